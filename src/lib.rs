@@ -1,0 +1,52 @@
+//! # uavmilp
+//!
+//! UAV trajectory planning with Mixed Integer Linear Programming under radar detection risk.
+//!
+//! The pipeline runs one way: a [`Scenario`] (TOML, validated) → a MILP built from the
+//! canonical model of MODEL.md ([`model`]) → the HiGHS solver behind a narrow interface
+//! ([`solver`]) → the trajectory and its figures ([`solution`]) → an independent check
+//! ([`verify`]) and outputs ([`output`]). [`plan`] runs the whole job.
+//!
+//! ```no_run
+//! use uavmilp::{PlanOptions, Scenario, plan};
+//! let scenario = Scenario::paper_fig6();
+//! let report = plan(&scenario, &PlanOptions::default())?;
+//! println!("{:?}: arrival after {:?} s", report.status, report.arrival_time_s());
+//! assert!(report.has_verified_trajectory());
+//! # Ok::<_, uavmilp::Error>(())
+//! ```
+#![deny(missing_docs)]
+#![deny(clippy::float_cmp)]
+
+pub mod model;
+pub mod output;
+mod plan;
+pub mod risk;
+pub mod scenario;
+pub mod solution;
+pub mod solver;
+pub mod trajectory;
+pub mod verify;
+
+pub use plan::{PlanOptions, PlanStatus, Report, plan, plan_with};
+pub use scenario::{Scenario, ScenarioError};
+pub use trajectory::{State, Trajectory};
+
+/// Everything that can stop a run before it has a result.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The scenario could not be read or is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The solver could not start.
+    #[error(transparent)]
+    Solver(#[from] solver::SolverError),
+    /// An output could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Output {
+        /// The output path.
+        path: String,
+        /// The reason.
+        message: String,
+    },
+}

@@ -1,0 +1,151 @@
+//! Cheap checks that explain infeasibility before (or after) a solve: the target or a
+//! waypoint out of reach within the horizon, and a budget below the least exposure any
+//! trajectory can have. Each check is a proof: when it fires, the model is infeasible.
+
+use super::bounds::Reach;
+use crate::risk::RiskTable;
+use crate::scenario::Scenario;
+
+/// The earliest step t ≥ 1 at which the reachable box from the start meets the box
+/// |r − p|∞ ≤ tol, or `None` within the reach's steps.
+fn earliest_step(p: [f64; 2], tol: f64, reach: &Reach) -> Option<usize> {
+    (1..reach.x.len()).find(|&t| {
+        let (x, y) = (reach.x[t], reach.y[t]);
+        x.lo <= p[0] + tol && x.hi >= p[0] - tol && y.lo <= p[1] + tol && y.hi >= p[1] - tol
+    })
+}
+
+/// Steps needed between two boxes at full speed: each axis moves at most v̄·Δt per step.
+fn leg_steps(s: &Scenario, from: ([f64; 2], f64), to: ([f64; 2], f64)) -> usize {
+    let step_km = s.vehicle.v_component_bound_kms() * s.time.dt_s;
+    let gap = (0..2)
+        .map(|a| ((from.0[a] - to.0[a]).abs() - from.1 - to.1).max(0.0))
+        .fold(0.0, f64::max);
+    (gap / step_km - 1e-9).ceil().max(0.0) as usize
+}
+
+/// A lower bound on the arrival step from reachability and the waypoint chain, with the
+/// reachable intervals extended past the horizon so that the shortfall can be stated.
+fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
+    let mut long = s.clone();
+    // Long enough to reach any point of a validated scenario from rest.
+    long.time.horizon_steps = s.time.horizon_steps.max(1) * 4 + 1000;
+    let reach = Reach::of(&long);
+    let m = &s.mission;
+    let mut stops: Vec<([f64; 2], f64, String)> = m
+        .waypoints
+        .iter()
+        .enumerate()
+        .map(|(w, wp)| {
+            (
+                wp.position_km,
+                wp.tolerance_km,
+                format!("mission.waypoints[{w}]"),
+            )
+        })
+        .collect();
+    stops.push((
+        m.target_km,
+        m.target_tolerance_km,
+        "mission.target_km".to_string(),
+    ));
+    let first = &stops[0];
+    let mut steps = earliest_step(first.0, first.1, &reach).unwrap_or(usize::MAX / 2);
+    let mut why = format!("{} needs at least {steps} step(s) from the start", first.2);
+    for pair in stops.windows(2) {
+        let leg = leg_steps(s, (pair[0].0, pair[0].1), (pair[1].0, pair[1].1));
+        steps = steps.saturating_add(leg);
+        why.push_str(&format!(", then {} at least {leg} more", pair[1].2));
+    }
+    (steps, why)
+}
+
+/// A proof of infeasibility found without solving, in words; `None` when none is found.
+pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
+    let horizon = s.time.horizon_steps as usize;
+    let (steps, why) = arrival_lower_bound(s);
+    if steps > horizon {
+        let speed = s.vehicle.v_max_kmh;
+        return Some(format!(
+            "target out of reach within the horizon: {why} (at most {:.3} km per axis per step at v_max = {speed} km/h, u_max = {} m/s²), \
+             but time.horizon_steps = {horizon}; raise it to at least {steps}",
+            s.vehicle.v_component_bound_kms() * s.time.dt_s,
+            s.vehicle.u_max_ms2
+        ));
+    }
+    if let Some(budget) = s.objective.exposure_budget {
+        let v_bar = s.vehicle.v_component_bound_kms();
+        let least_rate = table
+            .cells
+            .iter()
+            .map(|c| c.plane.min_over(c.x_km, c.y_km, v_bar))
+            .fold(f64::INFINITY, f64::min)
+            .max(0.0);
+        let least = steps as f64 * s.time.dt_s * least_rate;
+        if budget < least {
+            return Some(format!(
+                "budget too tight: objective.exposure_budget = {budget:e}, but any trajectory flies at least {steps} step(s) of {} s \
+                 where the linearised risk is at least {least_rate:e}, so its exposure is at least {least:e}",
+                s.time.dt_s
+            ));
+        }
+    }
+    None
+}
+
+/// What can be said after the solver proved infeasibility and the quick checks found nothing.
+pub fn after_infeasible_solve(s: &Scenario, _table: &RiskTable) -> String {
+    let (steps, _) = arrival_lower_bound(s);
+    let mut causes = vec![format!(
+        "the obstacles leave no route to the target (and waypoints) within time.horizon_steps = {} \
+         (a straight flight would need at least {steps})",
+        s.time.horizon_steps
+    )];
+    if s.objective.exposure_budget.is_some() {
+        causes
+            .push("objective.exposure_budget is below the least exposure of any route".to_string());
+    }
+    if s.model.interstep_avoidance {
+        causes.push(
+            "model.interstep_avoidance requires whole segments to clear the obstacles".to_string(),
+        );
+    }
+    format!(
+        "the solver proved that no trajectory meets every constraint; the quick checks (reach, waypoint chain, budget bound) \
+         found no single cause. Likely: {}",
+        causes.join("; or ")
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::DetectionModel;
+
+    fn table(s: &Scenario) -> RiskTable {
+        RiskTable::from_scenario(s, &DetectionModel::from_scenario(s))
+    }
+
+    #[test]
+    fn short_horizon_is_explained_with_the_steps_needed() {
+        let mut s = Scenario::paper_fig6();
+        s.time.horizon_steps = 5;
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("5 steps cannot reach the target");
+        assert!(msg.contains("target out of reach"), "{msg}");
+        assert!(msg.contains("time.horizon_steps = 5"), "{msg}");
+    }
+
+    #[test]
+    fn feasible_paper_scenario_has_no_obvious_cause() {
+        let s = Scenario::paper_fig6();
+        assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
+    }
+
+    #[test]
+    fn a_budget_below_the_least_exposure_is_caught() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.exposure_budget = Some(1e-6);
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("the budget is far too small");
+        assert!(msg.contains("objective.exposure_budget"), "{msg}");
+    }
+}

@@ -1,0 +1,225 @@
+//! Detection risk: the exact function D ([`detection`]) and its piecewise-linear
+//! approximation over a grid of cells ([`fit`], [`RiskTable`]).
+
+pub mod detection;
+pub mod fit;
+
+pub use detection::{DetectionModel, RadarSite};
+pub use fit::Plane;
+
+use crate::scenario::{FitKind, Scenario};
+
+/// One cell of the risk grid and its plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// [x_lo, x_hi] in km.
+    pub x_km: [f64; 2],
+    /// [y_lo, y_hi] in km.
+    pub y_km: [f64; 2],
+    /// The fitted plane.
+    pub plane: Plane,
+}
+
+impl Cell {
+    /// True when (x, y) lies in the closed cell, with `slack_km` to spare.
+    pub fn contains(&self, x_km: f64, y_km: f64, slack_km: f64) -> bool {
+        x_km >= self.x_km[0] - slack_km
+            && x_km <= self.x_km[1] + slack_km
+            && y_km >= self.y_km[0] - slack_km
+            && y_km <= self.y_km[1] + slack_km
+    }
+}
+
+/// The grid of cells and planes; cell i = ix + nx·iy (x cells first).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RiskTable {
+    /// x breakpoints in km.
+    pub x_breaks_km: Vec<f64>,
+    /// y breakpoints in km.
+    pub y_breaks_km: Vec<f64>,
+    /// The cells, x index fastest.
+    pub cells: Vec<Cell>,
+}
+
+impl RiskTable {
+    /// Fits every cell of a (validated) scenario with the scenario's fit.
+    pub fn from_scenario(s: &Scenario, model: &DetectionModel) -> RiskTable {
+        let v_max = s.vehicle.v_max_kms();
+        let five_point_speed = s
+            .risk
+            .five_point_speed_kmh
+            .map_or(v_max, |kmh| kmh / 3600.0);
+        let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
+            FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
+            FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed),
+        };
+        RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit)
+    }
+
+    /// A table from breakpoints and a fit per cell box.
+    pub fn build(
+        x_breaks_km: Vec<f64>,
+        y_breaks_km: Vec<f64>,
+        mut fit: impl FnMut([f64; 2], [f64; 2]) -> Plane,
+    ) -> RiskTable {
+        let mut cells = Vec::new();
+        for y in y_breaks_km.windows(2) {
+            for x in x_breaks_km.windows(2) {
+                let (xb, yb) = ([x[0], x[1]], [y[0], y[1]]);
+                cells.push(Cell {
+                    x_km: xb,
+                    y_km: yb,
+                    plane: fit(xb, yb),
+                });
+            }
+        }
+        RiskTable {
+            x_breaks_km,
+            y_breaks_km,
+            cells,
+        }
+    }
+
+    /// Number of cells along x.
+    pub fn nx(&self) -> usize {
+        self.x_breaks_km.len() - 1
+    }
+
+    /// Number of cells along y.
+    pub fn ny(&self) -> usize {
+        self.y_breaks_km.len() - 1
+    }
+
+    /// The box [x_lo, x_hi] × [y_lo, y_hi] the cells cover.
+    pub fn bounds_km(&self) -> ([f64; 2], [f64; 2]) {
+        let (x, y) = (&self.x_breaks_km, &self.y_breaks_km);
+        ([x[0], x[x.len() - 1]], [y[0], y[y.len() - 1]])
+    }
+
+    /// The cell that holds (x, y): the lowest index among closed cells that hold it.
+    pub fn cell_at(&self, x_km: f64, y_km: f64) -> Option<usize> {
+        let ix = axis_index(&self.x_breaks_km, x_km)?;
+        let iy = axis_index(&self.y_breaks_km, y_km)?;
+        Some(ix + self.nx() * iy)
+    }
+
+    /// D_L at a point, with the cell that holds it; `None` outside the grid.
+    pub fn eval(&self, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> Option<f64> {
+        self.cell_at(x_km, y_km)
+            .map(|i| self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms))
+    }
+
+    /// Largest relative error |D_L − D| / D per cell and overall, on `per_axis`² positions
+    /// per cell (edges included) × `headings` headings at speed `v_kms`.
+    pub fn fit_error(
+        &self,
+        model: &DetectionModel,
+        v_kms: f64,
+        per_axis: usize,
+        headings: usize,
+    ) -> FitErrorReport {
+        let per_cell: Vec<f64> = self
+            .cells
+            .iter()
+            .map(|cell| {
+                let mut worst: f64 = 0.0;
+                for i in 0..per_axis {
+                    for j in 0..per_axis {
+                        let fx = i as f64 / (per_axis - 1).max(1) as f64;
+                        let fy = j as f64 / (per_axis - 1).max(1) as f64;
+                        let x = cell.x_km[0] + fx * (cell.x_km[1] - cell.x_km[0]);
+                        let y = cell.y_km[0] + fy * (cell.y_km[1] - cell.y_km[0]);
+                        for k in 0..headings {
+                            let th = std::f64::consts::TAU * k as f64 / headings as f64;
+                            let (vx, vy) = (v_kms * th.cos(), v_kms * th.sin());
+                            let d = model.d(x, y, vx, vy);
+                            if d > 0.0 {
+                                let dl = cell.plane.eval(x, y, vx, vy);
+                                worst = worst.max((dl - d).abs() / d);
+                            }
+                        }
+                    }
+                }
+                worst
+            })
+            .collect();
+        let (worst_cell, max) =
+            per_cell
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, 0.0),
+                    |best, (i, e)| if e > best.1 { (i, e) } else { best },
+                );
+        FitErrorReport {
+            per_cell,
+            max_rel_error: max,
+            worst_cell,
+        }
+    }
+}
+
+/// Index of the interval of sorted breakpoints that holds v (closed; the lowest on a tie).
+fn axis_index(breaks: &[f64], v: f64) -> Option<usize> {
+    if v < breaks[0] || v > breaks[breaks.len() - 1] {
+        return None;
+    }
+    let upper = breaks.partition_point(|&b| b < v);
+    Some(upper.saturating_sub(1).min(breaks.len() - 2))
+}
+
+/// How far the planes are from D.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitErrorReport {
+    /// Largest relative error in each cell.
+    pub per_cell: Vec<f64>,
+    /// Largest relative error over all cells.
+    pub max_rel_error: f64,
+    /// The cell where it occurs.
+    pub worst_cell: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_are_indexed_x_first_and_closed() {
+        let t = RiskTable::build(vec![0.0, 1.0, 2.0, 3.0], vec![0.0, 1.0, 2.0], |_, _| {
+            Plane::default()
+        });
+        assert_eq!(t.cells.len(), 6);
+        assert_eq!(t.cell_at(2.5, 0.5), Some(2));
+        assert_eq!(t.cell_at(0.5, 1.5), Some(3));
+        assert_eq!(
+            t.cell_at(1.0, 1.0),
+            Some(0),
+            "a shared corner goes to the lowest cell"
+        );
+        assert_eq!(t.cell_at(3.0, 2.0), Some(5));
+        assert_eq!(t.cell_at(3.0001, 1.0), None);
+        assert_eq!(t.cells[4].x_km, [1.0, 2.0]);
+        assert_eq!(t.cells[4].y_km, [1.0, 2.0]);
+    }
+
+    #[test]
+    fn paper_scenario_fit_error_is_reported_per_cell() {
+        let s = Scenario::paper_fig6();
+        let m = DetectionModel::from_scenario(&s);
+        let t = RiskTable::from_scenario(&s, &m);
+        let r = t.fit_error(&m, s.vehicle.v_max_kms(), 7, 16);
+        assert_eq!(r.per_cell.len(), 64);
+        // At 10 km the relative variation of D over a 1.5 km cell is a few percent, and the
+        // heading-blind plane misses the ±(1 − b/a) aspect effect far from the radar.
+        assert!(
+            r.max_rel_error > 0.0 && r.max_rel_error < 0.5,
+            "{}",
+            r.max_rel_error
+        );
+        assert!(
+            (r.per_cell[r.worst_cell] - r.max_rel_error).abs() < 1e-15,
+            "worst cell carries the maximum"
+        );
+    }
+}

@@ -1,0 +1,348 @@
+//! Scenario files: what the user writes, in the paper's units (km, km/h, m/s², s).
+//!
+//! Reading is two stages: [`Scenario::from_toml_str`] parses the TOML (unknown fields are
+//! errors, with the nearest known name suggested) and then [`validate`] checks every
+//! invariant before any model is built. Accessors such as [`Vehicle::v_max_kms`] convert
+//! to the internal units, km and s.
+
+mod parse;
+mod validate;
+
+pub use parse::ScenarioError;
+pub use validate::validate;
+
+use serde::{Deserialize, Serialize};
+
+/// The built-in scenario of the paper's Figure 6, as reconstructed in MODEL.md.
+pub const PAPER_FIG6_TOML: &str = include_str!("../../scenarios/paper-fig6.toml");
+
+/// A whole planning problem.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Free-form name shown in reports.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Vehicle limits and radar cross-section shape.
+    pub vehicle: Vehicle,
+    /// Time discretisation.
+    pub time: Time,
+    /// Start, target and waypoints.
+    pub mission: Mission,
+    /// The planning region every position stays in before arrival.
+    pub region: Region,
+    /// Rectangular obstacles (open rectangles: touching the boundary is allowed).
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// Ground radars; their detection risks add.
+    #[serde(default)]
+    pub radars: Vec<Radar>,
+    /// How the detection risk is linearised.
+    #[serde(default)]
+    pub risk: Risk,
+    /// Objective weights and optional exposure budget.
+    #[serde(default)]
+    pub objective: Objective,
+    /// Solver settings.
+    #[serde(default)]
+    pub solver: SolverSettings,
+    /// Formulation options.
+    #[serde(default)]
+    pub model: ModelOptions,
+}
+
+/// Vehicle limits (Eqn 2) and the ellipsoid's axis ratio (Eqn 9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vehicle {
+    /// Largest speed |v_max| in km/h.
+    pub v_max_kmh: f64,
+    /// Largest acceleration |u_max| in m/s².
+    pub u_max_ms2: f64,
+    /// Sides N of the polygon that approximates the speed and acceleration circles.
+    pub polygon_sides: u32,
+    /// Flight altitude in km above the radars' ground level (0 km elevation).
+    pub altitude_km: f64,
+    /// Ellipsoid axis ratio b/a: nose-on cross-section over broadside cross-section.
+    pub rcs_axis_ratio: f64,
+}
+
+/// Time discretisation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Step length Δt in seconds.
+    pub dt_s: f64,
+    /// Number of steps T.
+    pub horizon_steps: u32,
+}
+
+/// Start, target and ordered waypoints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mission {
+    /// Start position (x, y) in km.
+    pub start_km: [f64; 2],
+    /// Start velocity (vx, vy) in km/h.
+    #[serde(default)]
+    pub start_velocity_kmh: [f64; 2],
+    /// Target position (x, y) in km.
+    pub target_km: [f64; 2],
+    /// Arrival tolerance in km, per axis (|x − x_f| ≤ tol and |y − y_f| ≤ tol).
+    #[serde(default)]
+    pub target_tolerance_km: f64,
+    /// Waypoints to visit in order before arrival.
+    #[serde(default)]
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// One waypoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Position (x, y) in km.
+    pub position_km: [f64; 2],
+    /// Visit tolerance in km, per axis.
+    #[serde(default)]
+    pub tolerance_km: f64,
+}
+
+/// Axis-aligned planning region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// [x_min, x_max] in km.
+    pub x_km: [f64; 2],
+    /// [y_min, y_max] in km.
+    pub y_km: [f64; 2],
+}
+
+/// Axis-aligned rectangular obstacle (Eqn 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// [x_min, x_max] in km.
+    pub x_km: [f64; 2],
+    /// [y_min, y_max] in km.
+    pub y_km: [f64; 2],
+}
+
+impl Obstacle {
+    /// True when (x, y) lies in the open rectangle, by more than `margin_km` on every side.
+    pub fn contains_strictly(&self, x: f64, y: f64, margin_km: f64) -> bool {
+        x > self.x_km[0] + margin_km
+            && x < self.x_km[1] - margin_km
+            && y > self.y_km[0] + margin_km
+            && y < self.y_km[1] - margin_km
+    }
+}
+
+/// A ground radar.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Radar {
+    /// Ground position (x, y) in km.
+    pub position_km: [f64; 2],
+    /// Scale σ of D (π·a folded in).
+    #[serde(default = "one")]
+    pub sigma: f64,
+    /// Ground elevation of the radar in km; the vehicle flies `altitude_km − elevation_km` above it.
+    #[serde(default)]
+    pub elevation_km: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Which plane fit per cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FitKind {
+    /// Canonical: least squares over 3×3 positions × 8 headings at v_max.
+    #[default]
+    LeastSquares,
+    /// The paper's five-point interpolation.
+    FivePoint,
+}
+
+/// Piecewise-linear approximation of D (Eqn 11).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Risk {
+    /// Uniform cells [nx, ny] over the region (ignored where breakpoints are given).
+    #[serde(default = "default_cells")]
+    pub cells: [u32; 2],
+    /// Explicit x breakpoints in km, strictly increasing, covering the region.
+    #[serde(default)]
+    pub x_breaks_km: Option<Vec<f64>>,
+    /// Explicit y breakpoints in km, strictly increasing, covering the region.
+    #[serde(default)]
+    pub y_breaks_km: Option<Vec<f64>>,
+    /// Plane fit per cell.
+    #[serde(default)]
+    pub fit: FitKind,
+    /// Speed of the five-point fit's sample points in km/h (default: v_max).
+    #[serde(default)]
+    pub five_point_speed_kmh: Option<f64>,
+}
+
+fn default_cells() -> [u32; 2] {
+    [8, 8]
+}
+
+impl Default for Risk {
+    fn default() -> Self {
+        Risk {
+            cells: default_cells(),
+            x_breaks_km: None,
+            y_breaks_km: None,
+            fit: FitKind::default(),
+            five_point_speed_kmh: None,
+        }
+    }
+}
+
+/// Objective weights (Eqn 6) and the optional exposure budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    /// μ1, per second of flight.
+    #[serde(default = "one")]
+    pub mu_time: f64,
+    /// μ2, per unit of exposure (D × seconds).
+    #[serde(default)]
+    pub mu_risk: f64,
+    /// Hard cap on the linearised exposure Σ e_t (D × seconds).
+    #[serde(default)]
+    pub exposure_budget: Option<f64>,
+}
+
+impl Default for Objective {
+    fn default() -> Self {
+        Objective {
+            mu_time: 1.0,
+            mu_risk: 0.0,
+            exposure_budget: None,
+        }
+    }
+}
+
+/// Solver settings a scenario may carry; the command line overrides them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSettings {
+    /// Wall-clock limit in seconds.
+    #[serde(default = "default_time_limit")]
+    pub time_limit_s: f64,
+    /// Relative MIP gap at which the solve counts as optimal.
+    #[serde(default = "default_gap")]
+    pub mip_rel_gap: f64,
+}
+
+fn default_time_limit() -> f64 {
+    120.0
+}
+
+fn default_gap() -> f64 {
+    1e-6
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            time_limit_s: default_time_limit(),
+            mip_rel_gap: default_gap(),
+        }
+    }
+}
+
+/// Formulation options that change the problem on purpose (all off in the canonical model).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelOptions {
+    /// Consecutive steps share the obstacle side binary, so every segment between samples
+    /// stays out of the obstacles, not only the samples (Richards & Turnbull 2013).
+    #[serde(default)]
+    pub interstep_avoidance: bool,
+}
+
+impl Vehicle {
+    /// v_max in km/s.
+    pub fn v_max_kms(&self) -> f64 {
+        self.v_max_kmh / 3600.0
+    }
+
+    /// u_max in km/s².
+    pub fn u_max_kms2(&self) -> f64 {
+        self.u_max_ms2 / 1000.0
+    }
+
+    /// The polygon's directions φ_n = 2πn/N, n = 1..N, as (cos φ_n, sin φ_n).
+    pub fn polygon_directions(&self) -> Vec<(f64, f64)> {
+        let n = self.polygon_sides;
+        (1..=n)
+            .map(|k| {
+                let phi = 2.0 * std::f64::consts::PI * f64::from(k) / f64::from(n);
+                (phi.cos(), phi.sin())
+            })
+            .collect()
+    }
+
+    /// Largest value one velocity component can take inside the speed polygon, km/s:
+    /// v_max / cos(π/N), reached at a vertex.
+    pub fn v_component_bound_kms(&self) -> f64 {
+        self.v_max_kms() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
+    }
+
+    /// Largest value one acceleration component can take inside the polygon, km/s².
+    pub fn u_component_bound_kms2(&self) -> f64 {
+        self.u_max_kms2() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
+    }
+}
+
+impl Mission {
+    /// Start velocity in km/s.
+    pub fn start_velocity_kms(&self) -> [f64; 2] {
+        [
+            self.start_velocity_kmh[0] / 3600.0,
+            self.start_velocity_kmh[1] / 3600.0,
+        ]
+    }
+}
+
+impl Scenario {
+    /// The built-in `paper-fig6` scenario.
+    pub fn paper_fig6() -> Scenario {
+        Scenario::from_toml_str(PAPER_FIG6_TOML, "paper-fig6 (built-in)")
+            .expect("the built-in scenario is valid")
+    }
+
+    /// Name for reports: the `name` field, or "unnamed".
+    pub fn display_name(&self) -> &str {
+        self.name.as_deref().unwrap_or("unnamed")
+    }
+
+    /// The risk cells' x breakpoints in km: explicit, or uniform over the region.
+    pub fn x_breaks_km(&self) -> Vec<f64> {
+        self.risk
+            .x_breaks_km
+            .clone()
+            .unwrap_or_else(|| uniform_breaks(self.region.x_km, self.risk.cells[0]))
+    }
+
+    /// The risk cells' y breakpoints in km: explicit, or uniform over the region.
+    pub fn y_breaks_km(&self) -> Vec<f64> {
+        self.risk
+            .y_breaks_km
+            .clone()
+            .unwrap_or_else(|| uniform_breaks(self.region.y_km, self.risk.cells[1]))
+    }
+}
+
+fn uniform_breaks(range: [f64; 2], cells: u32) -> Vec<f64> {
+    let n = cells.max(1);
+    (0..=n)
+        .map(|i| range[0] + (range[1] - range[0]) * f64::from(i) / f64::from(n))
+        .collect()
+}

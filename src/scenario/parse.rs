@@ -1,0 +1,164 @@
+//! TOML parsing with errors that name the file, the place and the fix.
+
+use super::{Scenario, validate};
+
+/// Why a scenario could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read at all.
+    #[error("{source_name}: cannot read the file: {message}")]
+    Io {
+        /// File name as given.
+        source_name: String,
+        /// The operating system's reason.
+        message: String,
+    },
+    /// Not valid TOML, a wrong type, a missing or an unknown field.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File name as given.
+        source_name: String,
+        /// The parser's message (with line and column), plus a suggestion where one helps.
+        message: String,
+    },
+    /// Parsed, but a value breaks an invariant.
+    #[error("{source_name}: {field} = {value}: expected {expected}")]
+    Invalid {
+        /// File name as given.
+        source_name: String,
+        /// Dotted path of the field, e.g. `radars[1].position_km`.
+        field: String,
+        /// The offending value as written.
+        value: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+}
+
+impl ScenarioError {
+    /// The field this error is about, where it is about one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            ScenarioError::Invalid { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario. `source_name` names the file in error messages.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Scenario, ScenarioError> {
+        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            source_name: source_name.to_string(),
+            message: describe_toml_error(&e),
+        })?;
+        validate(&scenario).map_err(|issue| ScenarioError::Invalid {
+            source_name: source_name.to_string(),
+            field: issue.field,
+            value: issue.value,
+            expected: issue.expected,
+        })?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let source_name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| ScenarioError::Io {
+            source_name: source_name.clone(),
+            message: e.to_string(),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
+            source_name: source_name.clone(),
+            message: format!(
+                "not UTF-8 text (invalid byte at offset {}): expected a TOML scenario file",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
+        Scenario::from_toml_str(&text, &source_name)
+    }
+}
+
+/// The toml crate's message on one line, with "did you mean" for unknown fields.
+fn describe_toml_error(error: &toml::de::Error) -> String {
+    let raw = error.to_string();
+    let mut message = raw
+        .lines()
+        .map(str::trim_end)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" | ");
+    if let Some(suggestion) = suggest_unknown_field(error.message()) {
+        message.push_str(&format!(" (did you mean `{suggestion}`?)"));
+    }
+    message
+}
+
+/// From serde's "unknown field `x`, expected one of `a`, `b`", the known name nearest to x.
+fn suggest_unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (unknown, rest) = rest.split_once('`')?;
+    let known: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    known
+        .into_iter()
+        .map(|k| (edit_distance(unknown, k), k))
+        .filter(|(d, k)| *d <= unknown.len().max(k.len()) / 2 + 1)
+        .min()
+        .map(|(_, k)| k.to_string())
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut current = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let substitution = previous[j] + usize::from(ca != *cb);
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+        }
+        previous = current;
+    }
+    previous[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_field_suggests_nearest_name() {
+        let text = super::super::PAPER_FIG6_TOML.replace("v_max_kmh", "vmax_kmh");
+        let err = Scenario::from_toml_str(&text, "s.toml").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("s.toml"), "{msg}");
+        assert!(msg.contains("vmax_kmh"), "{msg}");
+        assert!(msg.contains("did you mean `v_max_kmh`"), "{msg}");
+        assert!(msg.contains("line"), "{msg}");
+    }
+
+    #[test]
+    fn edit_distance_counts_edits() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("same", "same"), 0);
+    }
+
+    #[test]
+    fn wrong_type_names_the_place() {
+        let text = super::super::PAPER_FIG6_TOML.replace("dt_s = 20.0", "dt_s = \"twenty\"");
+        let msg = Scenario::from_toml_str(&text, "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("dt_s"), "{msg}");
+        assert!(msg.contains("line"), "{msg}");
+    }
+
+    #[test]
+    fn built_in_scenario_parses() {
+        let s = Scenario::paper_fig6();
+        assert_eq!(s.display_name(), "paper-fig6");
+        assert_eq!(s.time.horizon_steps, 24);
+        assert_eq!(s.x_breaks_km().len(), 9);
+    }
+}

@@ -1,0 +1,298 @@
+//! One check per invariant, run before any model is built. The first failing check is
+//! reported with the field's dotted path, the value as given and what was expected.
+
+use super::Scenario;
+
+/// Largest coordinate magnitude accepted, km: beyond it the MILP's numbers lose meaning.
+pub const MAX_COORDINATE_KM: f64 = 1.0e5;
+/// Largest speed accepted, km/h.
+pub const MAX_SPEED_KMH: f64 = 1.0e5;
+/// Largest acceleration accepted, m/s².
+pub const MAX_ACCELERATION_MS2: f64 = 1.0e4;
+/// Largest horizon accepted, steps: the model grows linearly in it and becomes unsolvable long before.
+pub const MAX_HORIZON_STEPS: u32 = 2000;
+/// Largest number of risk cells per axis.
+pub const MAX_CELLS_PER_AXIS: u32 = 200;
+/// Largest polygon side count.
+pub const MAX_POLYGON_SIDES: u32 = 360;
+
+/// One failed check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    /// Dotted path of the field.
+    pub field: String,
+    /// The value as given.
+    pub value: String,
+    /// What would have been accepted.
+    pub expected: String,
+}
+
+type Check = Result<(), Issue>;
+
+fn issue(field: impl Into<String>, value: impl std::fmt::Debug, expected: &str) -> Issue {
+    Issue {
+        field: field.into(),
+        value: format!("{value:?}"),
+        expected: expected.to_string(),
+    }
+}
+
+fn positive(field: &str, v: f64, max: f64) -> Check {
+    if !v.is_finite() {
+        return Err(issue(field, v, "a finite number"));
+    }
+    if v <= 0.0 {
+        return Err(issue(field, v, "a positive number"));
+    }
+    if v > max {
+        return Err(issue(field, v, &format!("at most {max:e}")));
+    }
+    Ok(())
+}
+
+fn non_negative(field: &str, v: f64, max: f64) -> Check {
+    if !v.is_finite() {
+        return Err(issue(field, v, "a finite number"));
+    }
+    if v < 0.0 {
+        return Err(issue(field, v, "a number ≥ 0"));
+    }
+    if v > max {
+        return Err(issue(field, v, &format!("at most {max:e}")));
+    }
+    Ok(())
+}
+
+fn point(field: &str, p: [f64; 2]) -> Check {
+    if p.iter().any(|c| !c.is_finite()) {
+        return Err(issue(field, p, "finite coordinates [x, y] in km"));
+    }
+    if p.iter().any(|c| c.abs() > MAX_COORDINATE_KM) {
+        return Err(issue(
+            field,
+            p,
+            &format!("coordinates within ±{MAX_COORDINATE_KM:e} km"),
+        ));
+    }
+    Ok(())
+}
+
+fn range(field: &str, r: [f64; 2]) -> Check {
+    if r.iter().any(|c| !c.is_finite()) {
+        return Err(issue(field, r, "a finite range [min, max] in km"));
+    }
+    if r.iter().any(|c| c.abs() > MAX_COORDINATE_KM) {
+        return Err(issue(
+            field,
+            r,
+            &format!("a range within ±{MAX_COORDINATE_KM:e} km"),
+        ));
+    }
+    if r[0] >= r[1] {
+        return Err(issue(
+            field,
+            r,
+            "a non-empty range [min, max] with min < max",
+        ));
+    }
+    Ok(())
+}
+
+fn breakpoints(field: &str, breaks: &[f64], covers: [f64; 2]) -> Check {
+    if breaks.len() < 2 {
+        return Err(issue(field, breaks, "at least two breakpoints"));
+    }
+    if breaks.iter().any(|b| !b.is_finite()) {
+        return Err(issue(field, breaks, "finite breakpoints in km"));
+    }
+    if breaks.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(issue(field, breaks, "strictly increasing breakpoints"));
+    }
+    if breaks.len() as u32 > MAX_CELLS_PER_AXIS + 1 {
+        return Err(issue(
+            field,
+            breaks.len(),
+            &format!("at most {} breakpoints", MAX_CELLS_PER_AXIS + 1),
+        ));
+    }
+    let (first, last) = (breaks[0], breaks[breaks.len() - 1]);
+    if first > covers[0] || last < covers[1] {
+        return Err(issue(
+            field,
+            breaks,
+            &format!(
+                "breakpoints covering the region [{}, {}] (first ≤ {}, last ≥ {})",
+                covers[0], covers[1], covers[0], covers[1]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn in_region(s: &Scenario, field: &str, p: [f64; 2]) -> Check {
+    let r = &s.region;
+    if p[0] < r.x_km[0] || p[0] > r.x_km[1] || p[1] < r.y_km[0] || p[1] > r.y_km[1] {
+        return Err(issue(
+            field,
+            p,
+            &format!(
+                "a point inside the region x ∈ [{}, {}], y ∈ [{}, {}] km",
+                r.x_km[0], r.x_km[1], r.y_km[0], r.y_km[1]
+            ),
+        ));
+    }
+    for (k, o) in s.obstacles.iter().enumerate() {
+        if o.contains_strictly(p[0], p[1], 0.0) {
+            return Err(issue(
+                field,
+                p,
+                &format!(
+                    "a point outside obstacles[{k}] (x ∈ [{}, {}], y ∈ [{}, {}] km); its boundary is allowed",
+                    o.x_km[0], o.x_km[1], o.y_km[0], o.y_km[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks every invariant of a parsed scenario; the first failure is returned.
+pub fn validate(s: &Scenario) -> Result<(), Issue> {
+    let v = &s.vehicle;
+    positive("vehicle.v_max_kmh", v.v_max_kmh, MAX_SPEED_KMH)?;
+    positive("vehicle.u_max_ms2", v.u_max_ms2, MAX_ACCELERATION_MS2)?;
+    if v.polygon_sides < 3 || v.polygon_sides > MAX_POLYGON_SIDES {
+        return Err(issue(
+            "vehicle.polygon_sides",
+            v.polygon_sides,
+            &format!("an integer from 3 to {MAX_POLYGON_SIDES}"),
+        ));
+    }
+    positive("vehicle.altitude_km", v.altitude_km, MAX_COORDINATE_KM)?;
+    positive("vehicle.rcs_axis_ratio", v.rcs_axis_ratio, 1.0e3)?;
+
+    positive("time.dt_s", s.time.dt_s, 1.0e6)?;
+    if s.time.horizon_steps < 1 || s.time.horizon_steps > MAX_HORIZON_STEPS {
+        return Err(issue(
+            "time.horizon_steps",
+            s.time.horizon_steps,
+            &format!("an integer from 1 to {MAX_HORIZON_STEPS}"),
+        ));
+    }
+
+    range("region.x_km", s.region.x_km)?;
+    range("region.y_km", s.region.y_km)?;
+    for (k, o) in s.obstacles.iter().enumerate() {
+        range(&format!("obstacles[{k}].x_km"), o.x_km)?;
+        range(&format!("obstacles[{k}].y_km"), o.y_km)?;
+    }
+
+    let m = &s.mission;
+    point("mission.start_km", m.start_km)?;
+    if m.start_velocity_kmh.iter().any(|c| !c.is_finite()) {
+        return Err(issue(
+            "mission.start_velocity_kmh",
+            m.start_velocity_kmh,
+            "finite components [vx, vy] in km/h",
+        ));
+    }
+    point("mission.target_km", m.target_km)?;
+    non_negative(
+        "mission.target_tolerance_km",
+        m.target_tolerance_km,
+        MAX_COORDINATE_KM,
+    )?;
+    for (w, wp) in m.waypoints.iter().enumerate() {
+        point(
+            &format!("mission.waypoints[{w}].position_km"),
+            wp.position_km,
+        )?;
+        non_negative(
+            &format!("mission.waypoints[{w}].tolerance_km"),
+            wp.tolerance_km,
+            MAX_COORDINATE_KM,
+        )?;
+    }
+    in_region(s, "mission.start_km", m.start_km)?;
+    in_region(s, "mission.target_km", m.target_km)?;
+    for (w, wp) in m.waypoints.iter().enumerate() {
+        in_region(
+            s,
+            &format!("mission.waypoints[{w}].position_km"),
+            wp.position_km,
+        )?;
+    }
+    let [vx, vy] = m.start_velocity_kmh;
+    // A relative slack of 1e-9 so that a start velocity exactly on the polygon is accepted.
+    let slack = 1e-9 * v.v_max_kmh;
+    if v.polygon_directions()
+        .iter()
+        .any(|(c, sn)| vx * c + vy * sn > v.v_max_kmh + slack)
+    {
+        return Err(issue(
+            "mission.start_velocity_kmh",
+            m.start_velocity_kmh,
+            &format!(
+                "a velocity inside the {}-gon of speed limit vehicle.v_max_kmh = {}",
+                v.polygon_sides, v.v_max_kmh
+            ),
+        ));
+    }
+
+    for (r, radar) in s.radars.iter().enumerate() {
+        point(&format!("radars[{r}].position_km"), radar.position_km)?;
+        positive(&format!("radars[{r}].sigma"), radar.sigma, 1.0e30)?;
+        if !radar.elevation_km.is_finite() {
+            return Err(issue(
+                format!("radars[{r}].elevation_km"),
+                radar.elevation_km,
+                "a finite elevation in km",
+            ));
+        }
+        let h = v.altitude_km - radar.elevation_km;
+        if h <= 0.0 {
+            return Err(issue(
+                format!("radars[{r}].elevation_km"),
+                radar.elevation_km,
+                &format!(
+                    "an elevation below vehicle.altitude_km = {} (the vehicle must fly above every radar)",
+                    v.altitude_km
+                ),
+            ));
+        }
+    }
+
+    let risk = &s.risk;
+    for (axis, n) in ["x", "y"].iter().zip(risk.cells) {
+        if n < 1 || n > MAX_CELLS_PER_AXIS {
+            return Err(issue(
+                "risk.cells",
+                risk.cells,
+                &format!("[nx, ny] with each from 1 to {MAX_CELLS_PER_AXIS} ({axis} is {n})"),
+            ));
+        }
+    }
+    if let Some(b) = &risk.x_breaks_km {
+        breakpoints("risk.x_breaks_km", b, s.region.x_km)?;
+    }
+    if let Some(b) = &risk.y_breaks_km {
+        breakpoints("risk.y_breaks_km", b, s.region.y_km)?;
+    }
+    if let Some(speed) = risk.five_point_speed_kmh {
+        positive("risk.five_point_speed_kmh", speed, MAX_SPEED_KMH)?;
+    }
+
+    let o = &s.objective;
+    non_negative("objective.mu_time", o.mu_time, 1.0e12)?;
+    non_negative("objective.mu_risk", o.mu_risk, 1.0e15)?;
+    if let Some(b) = o.exposure_budget {
+        non_negative("objective.exposure_budget", b, 1.0e12)?;
+    }
+
+    positive("solver.time_limit_s", s.solver.time_limit_s, 1.0e7)?;
+    let gap = s.solver.mip_rel_gap;
+    if !gap.is_finite() || !(0.0..1.0).contains(&gap) {
+        return Err(issue("solver.mip_rel_gap", gap, "a number in [0, 1)"));
+    }
+    Ok(())
+}

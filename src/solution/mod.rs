@@ -1,0 +1,137 @@
+//! Reading a solver's point back as a trajectory, and the figures a solution reports
+//! (MODEL.md, "What a solution reports").
+
+use serde::Serialize;
+
+use crate::model::{Built, Layout};
+use crate::risk::{DetectionModel, RiskTable};
+use crate::scenario::Scenario;
+use crate::trajectory::{State, Trajectory};
+
+/// Size of a model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub struct ModelSize {
+    /// Constraints.
+    pub rows: usize,
+    /// Variables.
+    pub columns: usize,
+    /// Integer (binary) variables.
+    pub binaries: usize,
+}
+
+impl ModelSize {
+    /// The size of a built model.
+    pub fn of(built: &Built) -> ModelSize {
+        ModelSize {
+            rows: built.milp.rows.len(),
+            columns: built.milp.columns.len(),
+            binaries: built.milp.num_integers(),
+        }
+    }
+}
+
+/// A trajectory read from a solution, with the cell chosen at each step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Extracted {
+    /// The trajectory up to arrival.
+    pub trajectory: Trajectory,
+    /// The cell index chosen at each step t = 0..=arrival (`None` at t = 0, or without cells).
+    pub cells: Vec<Option<usize>>,
+}
+
+/// Reads the trajectory up to the arrival step out of a point of the model.
+pub fn extract(layout: &Layout, values: &[f64], dt_s: f64) -> Extracted {
+    let arrival = (1..layout.arrival.len())
+        .filter_map(|t| layout.arrival[t].map(|v| (t, values[v.0])))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(layout.x.len() - 1, |(t, _)| t);
+    let states = (0..=arrival)
+        .map(|t| State {
+            position_km: [values[layout.x[t].0], values[layout.y[t].0]],
+            velocity_kms: [values[layout.vx[t].0], values[layout.vy[t].0]],
+        })
+        .collect();
+    let controls_kms2 = (0..arrival)
+        .map(|t| [values[layout.ux[t].0], values[layout.uy[t].0]])
+        .collect();
+    let cells = (0..=arrival)
+        .map(|t| {
+            let risk = layout.risk.as_ref()?;
+            risk.cell
+                .get(t)?
+                .iter()
+                .enumerate()
+                .max_by(|a, b| values[a.1.0].total_cmp(&values[b.1.0]))
+                .map(|(i, _)| i)
+        })
+        .collect();
+    Extracted {
+        trajectory: Trajectory {
+            dt_s,
+            states,
+            controls_kms2,
+        },
+        cells,
+    }
+}
+
+/// Exposure figures of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ExposureFigures {
+    /// Σ_{t=1..arrival} max(0, D_L(t))·Δt with the planes of the chosen cells.
+    pub exposure_linear: f64,
+    /// Σ_{t=1..arrival} D(r_t, v_t)·Δt with the exact D.
+    pub exposure_true: f64,
+    /// Largest |D_L − D| / D along the trajectory (`None` where D is zero everywhere on it).
+    pub max_rel_linearization_error: Option<f64>,
+}
+
+/// The linearised and true exposure of a trajectory. `cells` gives the chosen cell per step
+/// (where the model chose one); elsewhere the cell holding the point is used.
+pub fn exposure_figures(
+    trajectory: &Trajectory,
+    cells: &[Option<usize>],
+    table: &RiskTable,
+    model: &DetectionModel,
+) -> ExposureFigures {
+    let mut linear = 0.0;
+    let mut exact = 0.0;
+    let mut worst: Option<f64> = None;
+    for (t, st) in trajectory.states.iter().enumerate().skip(1) {
+        let [x, y] = st.position_km;
+        let [vx, vy] = st.velocity_kms;
+        let cell = cells
+            .get(t)
+            .copied()
+            .flatten()
+            .or_else(|| table.cell_at(x, y));
+        let dl = cell.map_or(0.0, |i| table.cells[i].plane.eval(x, y, vx, vy));
+        let d = model.d(x, y, vx, vy);
+        linear += dl.max(0.0) * trajectory.dt_s;
+        exact += d * trajectory.dt_s;
+        if d > 0.0 {
+            let e = (dl - d).abs() / d;
+            worst = Some(worst.map_or(e, |w: f64| w.max(e)));
+        }
+    }
+    ExposureFigures {
+        exposure_linear: linear,
+        exposure_true: exact,
+        max_rel_linearization_error: worst,
+    }
+}
+
+/// The scenario's display name and a short description of its size, for summaries.
+pub fn scenario_line(s: &Scenario) -> String {
+    format!(
+        "{}: T = {} steps of {} s, {} obstacle(s), {} radar(s), {} risk cell(s), μ1 = {}, μ2 = {}",
+        s.display_name(),
+        s.time.horizon_steps,
+        s.time.dt_s,
+        s.obstacles.len(),
+        s.radars.len(),
+        (s.x_breaks_km().len() - 1) * (s.y_breaks_km().len() - 1),
+        s.objective.mu_time,
+        s.objective.mu_risk
+    )
+}

@@ -1,0 +1,315 @@
+//! HiGHS through the `highs` crate, with the C API (`highs-sys`) for what the crate does not
+//! wrap: row and column names, the interrupt callback and solver info values.
+//!
+//! Known pitfalls handled here: HiGHS's own `time_limit` is not always honoured inside long
+//! node LPs, so a callback checks the wall clock (and the interrupt flag) and sets
+//! `user_interrupt`, which keeps the incumbent; the model status is read through the C API
+//! because the crate's enum panics on statuses it does not know; `try_solve` is used, never
+//! the panicking calls.
+
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use highs::{ColProblem, Model, Sense};
+use highs_sys as ffi;
+
+use super::{Incumbent, MilpSolver, Outcome, SolveOptions, SolveResult, SolveStats, SolverError};
+use crate::model::Milp;
+
+/// The values of HiGHS's `kHighsCallback*` constants (highs_c_api.h, HiGHS 1.16).
+const CALLBACK_LOGGING: c_int = 0;
+const CALLBACK_SIMPLEX_INTERRUPT: c_int = 1;
+const CALLBACK_IPM_INTERRUPT: c_int = 2;
+const CALLBACK_MIP_INTERRUPT: c_int = 6;
+
+/// How long past the time limit the guard waits for HiGHS to stop by itself, seconds.
+const GUARD_MARGIN_S: f64 = 0.05;
+
+/// The HiGHS backend.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Highs;
+
+/// What the callback needs: the clock, the limit and the outside interrupt.
+struct Guard {
+    start: Instant,
+    limit_s: f64,
+    interrupt: Option<Arc<AtomicBool>>,
+    log: bool,
+    stopped_for_time: AtomicBool,
+    stopped_for_interrupt: AtomicBool,
+}
+
+unsafe extern "C" fn on_callback(
+    kind: c_int,
+    message: *const c_char,
+    _out: *const ffi::HighsCallbackDataOut,
+    data_in: *mut ffi::HighsCallbackDataIn,
+    user: *mut c_void,
+) {
+    // SAFETY: `user` is the `Guard` passed to Highs_setCallback, alive for the whole run.
+    let guard = unsafe { &*(user as *const Guard) };
+    if kind == CALLBACK_LOGGING {
+        if guard.log && !message.is_null() {
+            // SAFETY: HiGHS passes a NUL-terminated log line.
+            let text = unsafe { CStr::from_ptr(message) }.to_string_lossy();
+            eprint!("{text}");
+        }
+        return;
+    }
+    if data_in.is_null() {
+        return;
+    }
+    let interrupted = guard
+        .interrupt
+        .as_ref()
+        .is_some_and(|f| f.load(Ordering::Relaxed));
+    let late = guard.start.elapsed().as_secs_f64() > guard.limit_s + GUARD_MARGIN_S;
+    if interrupted {
+        guard.stopped_for_interrupt.store(true, Ordering::Relaxed);
+    } else if late {
+        guard.stopped_for_time.store(true, Ordering::Relaxed);
+    }
+    if interrupted || late {
+        // SAFETY: HiGHS hands a valid, writable input struct to interrupt callbacks.
+        unsafe { (*data_in).user_interrupt = 1 };
+    }
+}
+
+fn check(status: ffi::HighsInt, what: &str) -> Result<(), SolverError> {
+    if status == ffi::STATUS_ERROR {
+        Err(SolverError::Rejected(format!("{what} failed")))
+    } else {
+        Ok(())
+    }
+}
+
+fn set_option<V: highs::HighsOptionValue>(
+    model: &mut Model,
+    name: &str,
+    value: V,
+) -> Result<(), SolverError> {
+    model
+        .try_set_option(name, value)
+        .map_err(|_| SolverError::Rejected(format!("option {name}")))
+}
+
+fn double_info(ptr: *const c_void, name: &CStr) -> Option<f64> {
+    let mut value = 0.0;
+    // SAFETY: `ptr` is a live Highs instance and `name` a NUL-terminated info key.
+    let status = unsafe { ffi::Highs_getDoubleInfoValue(ptr, name.as_ptr(), &mut value) };
+    (status == ffi::STATUS_OK && value.is_finite() && value.abs() < 1e30).then_some(value)
+}
+
+fn int_info(ptr: *const c_void, name: &CStr) -> Option<ffi::HighsInt> {
+    let mut value: ffi::HighsInt = 0;
+    // SAFETY: as above.
+    let status = unsafe { ffi::Highs_getIntInfoValue(ptr, name.as_ptr(), &mut value) };
+    (status == ffi::STATUS_OK).then_some(value)
+}
+
+fn int64_info(ptr: *const c_void, name: &CStr) -> Option<i64> {
+    let mut value: i64 = 0;
+    // SAFETY: as above.
+    let status = unsafe { ffi::Highs_getInt64InfoValue(ptr, name.as_ptr(), &mut value) };
+    (status == ffi::STATUS_OK).then_some(value)
+}
+
+/// A C string from one of our names (which never hold NUL).
+fn c_name(name: &str) -> CString {
+    CString::new(name.replace('\0', "?")).expect("NUL bytes were replaced")
+}
+
+impl Highs {
+    /// Loads a MILP into a HiGHS instance with names and options, ready to run.
+    fn load(milp: &Milp, options: &SolveOptions) -> Result<Model, SolverError> {
+        let mut problem = ColProblem::default();
+        let rows: Vec<highs::Row> = milp
+            .rows
+            .iter()
+            .map(|r| problem.add_row(r.lower..=r.upper))
+            .collect();
+        let mut per_column: Vec<Vec<(highs::Row, f64)>> = vec![Vec::new(); milp.columns.len()];
+        for (i, r) in milp.rows.iter().enumerate() {
+            for (v, c) in &r.terms {
+                per_column[v.0].push((rows[i], *c));
+            }
+        }
+        for (c, factors) in milp.columns.iter().zip(per_column) {
+            problem.add_column_with_integrality(c.cost, c.lower..=c.upper, factors, c.integer);
+        }
+        let mut model = problem
+            .try_optimise(Sense::Minimise)
+            .map_err(|s| SolverError::Rejected(format!("{s:?}")))?;
+        let ptr = model.as_mut_ptr();
+        for (i, r) in milp.rows.iter().enumerate() {
+            // SAFETY: live instance, row index in range, NUL-terminated name.
+            check(
+                unsafe {
+                    ffi::Highs_passRowName(ptr, i as ffi::HighsInt, c_name(&r.name).as_ptr())
+                },
+                "passRowName",
+            )?;
+        }
+        for (i, c) in milp.columns.iter().enumerate() {
+            // SAFETY: as above, for columns.
+            check(
+                unsafe {
+                    ffi::Highs_passColName(ptr, i as ffi::HighsInt, c_name(&c.name).as_ptr())
+                },
+                "passColName",
+            )?;
+        }
+        set_option(&mut model, "time_limit", options.time_limit_s)?;
+        set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
+        set_option(&mut model, "threads", options.threads.max(1) as i32)?;
+        set_option(&mut model, "random_seed", options.random_seed)?;
+        set_option(&mut model, "output_flag", options.log)?;
+        set_option(&mut model, "log_to_console", false)?;
+        if let Some(start) = &options.initial_solution {
+            model
+                .try_set_solution(Some(start), None, None, None)
+                .map_err(|s| SolverError::Rejected(format!("initial solution: {s:?}")))?;
+        }
+        Ok(model)
+    }
+}
+
+impl MilpSolver for Highs {
+    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
+        let start = Instant::now();
+        let mut model = Highs::load(milp, options)?;
+        let guard = Box::new(Guard {
+            start,
+            limit_s: options.time_limit_s,
+            interrupt: options.interrupt.clone(),
+            log: options.log,
+            stopped_for_time: AtomicBool::new(false),
+            stopped_for_interrupt: AtomicBool::new(false),
+        });
+        let ptr = model.as_mut_ptr();
+        let guard_ptr = &*guard as *const Guard as *mut c_void;
+        // SAFETY: the guard outlives the run (it is dropped at the end of this function).
+        unsafe {
+            check(
+                ffi::Highs_setCallback(ptr, Some(on_callback), guard_ptr),
+                "setCallback",
+            )?;
+            for kind in [
+                CALLBACK_LOGGING,
+                CALLBACK_SIMPLEX_INTERRUPT,
+                CALLBACK_IPM_INTERRUPT,
+                CALLBACK_MIP_INTERRUPT,
+            ] {
+                check(ffi::Highs_startCallback(ptr, kind), "startCallback")?;
+            }
+        }
+        let mut solved = model
+            .try_solve()
+            .map_err(|s| SolverError::Rejected(format!("run: {s:?}")))?;
+        let time_s = start.elapsed().as_secs_f64();
+        let ptr = solved.as_mut_ptr();
+        // SAFETY: live instance.
+        let status = unsafe { ffi::Highs_getModelStatus(ptr) };
+        let feasible =
+            int_info(ptr, c"primal_solution_status") == Some(ffi::SOLUTION_STATUS_FEASIBLE);
+        let incumbent = feasible.then(|| Incumbent {
+            values: solved.get_solution().columns().to_vec(),
+            // SAFETY: live instance.
+            objective: unsafe { ffi::Highs_getObjectiveValue(ptr) },
+        });
+        let stats = SolveStats {
+            time_s,
+            nodes: int64_info(ptr, c"mip_node_count").unwrap_or(0).max(0) as u64,
+            best_bound: double_info(ptr, c"mip_dual_bound"),
+            mip_gap: if feasible {
+                double_info(ptr, c"mip_gap")
+            } else {
+                None
+            },
+        };
+        let outcome = match status {
+            ffi::MODEL_STATUS_OPTIMAL => match incumbent {
+                Some(i) => Outcome::Optimal(i),
+                None => Outcome::Failed("optimal status without a solution".into()),
+            },
+            ffi::MODEL_STATUS_INFEASIBLE => Outcome::Infeasible,
+            ffi::MODEL_STATUS_UNBOUNDED | ffi::MODEL_STATUS_UNBOUNDED_OR_INFEASIBLE => {
+                Outcome::Unbounded
+            }
+            ffi::MODEL_STATUS_REACHED_TIME_LIMIT => Outcome::TimeLimit(incumbent),
+            ffi::MODEL_STATUS_REACHED_INTERRUPT | ffi::MODEL_STATUS_HIGHS_INTERRUPT => {
+                if guard.stopped_for_interrupt.load(Ordering::Relaxed) {
+                    Outcome::Interrupted(incumbent)
+                } else {
+                    Outcome::TimeLimit(incumbent)
+                }
+            }
+            other => Outcome::Failed(format!("HiGHS model status {other}")),
+        };
+        drop(solved);
+        drop(guard);
+        Ok(SolveResult { outcome, stats })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Milp;
+
+    /// max x + y s.t. x + 2y ≤ 4, 3x + y ≤ 6, x, y ∈ {0..3} integer: the LP optimum is
+    /// (1.6, 1.2) with 2.8; the integer optimum is 2, e.g. (1, 1).
+    #[test]
+    fn small_integer_program_is_optimal() {
+        let mut m = Milp::default();
+        let x = m.integer("x".into(), 0.0, 3.0);
+        let y = m.integer("y".into(), 0.0, 3.0);
+        m.add_cost(x, -1.0);
+        m.add_cost(y, -1.0);
+        m.row("a".into(), f64::NEG_INFINITY, vec![(x, 1.0), (y, 2.0)], 4.0);
+        m.row("b".into(), f64::NEG_INFINITY, vec![(x, 3.0), (y, 1.0)], 6.0);
+        let r = Highs.solve(&m, &SolveOptions::default()).unwrap();
+        match r.outcome {
+            Outcome::Optimal(i) => assert!((i.objective + 2.0).abs() < 1e-9),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn infeasible_is_reported_as_such() {
+        let mut m = Milp::default();
+        let x = m.binary("x".into());
+        m.row("r".into(), 2.0, vec![(x, 1.0)], 3.0);
+        let r = Highs.solve(&m, &SolveOptions::default()).unwrap();
+        assert_eq!(r.outcome, Outcome::Infeasible);
+    }
+
+    #[test]
+    fn an_interrupt_set_before_the_run_stops_it() {
+        let mut m = Milp::default();
+        // A knapsack big enough that presolve alone does not finish it.
+        let vars: Vec<_> = (0..60).map(|i| m.binary(format!("b{i}"))).collect();
+        for (i, v) in vars.iter().enumerate() {
+            m.add_cost(*v, -((i * 37 % 101) as f64 + 1.0));
+        }
+        let terms = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (*v, (i * 53 % 97) as f64 + 3.0))
+            .collect();
+        m.row("cap".into(), f64::NEG_INFINITY, terms, 500.5);
+        let flag = Arc::new(AtomicBool::new(true));
+        let opts = SolveOptions {
+            interrupt: Some(flag),
+            ..SolveOptions::default()
+        };
+        let r = Highs.solve(&m, &opts).unwrap();
+        assert!(
+            matches!(r.outcome, Outcome::Interrupted(_)),
+            "{:?}",
+            r.outcome
+        );
+    }
+}

@@ -1,0 +1,132 @@
+//! The solver interface: one trait, [`MilpSolver`], and its outcome as data.
+//!
+//! The model knows nothing of the solver; a backend takes a [`Milp`] and returns a
+//! [`SolveResult`] whose [`Outcome`] keeps optimal, time-limited with and without an
+//! incumbent, interrupted, infeasible and unbounded apart. The one backend is HiGHS
+//! ([`highs::Highs`]).
+
+pub mod highs;
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use crate::model::Milp;
+
+/// How to solve.
+#[derive(Debug, Clone)]
+pub struct SolveOptions {
+    /// Wall-clock limit in seconds, enforced by the backend's own limit and by a guard of
+    /// ours that interrupts it (HiGHS does not always stop on time by itself).
+    pub time_limit_s: f64,
+    /// Relative gap at which the incumbent counts as optimal.
+    pub mip_rel_gap: f64,
+    /// Solver threads. HiGHS fixes its thread pool at the first solve of a process.
+    pub threads: usize,
+    /// Print the solver's log on stderr.
+    pub log: bool,
+    /// A feasible point to start from (one value per column), if any.
+    pub initial_solution: Option<Vec<f64>>,
+    /// Set to true from elsewhere (e.g. Ctrl-C) to stop the solve and keep its incumbent.
+    pub interrupt: Option<Arc<AtomicBool>>,
+    /// The solver's random seed; fixed so that a run can be repeated.
+    pub random_seed: i32,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            time_limit_s: 120.0,
+            mip_rel_gap: 1e-6,
+            threads: 1,
+            log: false,
+            initial_solution: None,
+            interrupt: None,
+            random_seed: 0,
+        }
+    }
+}
+
+/// A feasible point and its objective.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Incumbent {
+    /// One value per column.
+    pub values: Vec<f64>,
+    /// Objective value.
+    pub objective: f64,
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Proven optimal within the gap.
+    Optimal(Incumbent),
+    /// Stopped at the time limit, with the best point found if any.
+    TimeLimit(Option<Incumbent>),
+    /// Stopped by an interrupt, with the best point found if any.
+    Interrupted(Option<Incumbent>),
+    /// No feasible point exists.
+    Infeasible,
+    /// The objective is unbounded (or the solver could not tell it from infeasible).
+    Unbounded,
+    /// Anything else the solver reported.
+    Failed(String),
+}
+
+impl Outcome {
+    /// The point found, whatever the status.
+    pub fn incumbent(&self) -> Option<&Incumbent> {
+        match self {
+            Outcome::Optimal(i) => Some(i),
+            Outcome::TimeLimit(i) | Outcome::Interrupted(i) => i.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// A short status word for reports and JSON.
+    pub fn status_word(&self) -> &'static str {
+        match self {
+            Outcome::Optimal(_) => "optimal",
+            Outcome::TimeLimit(_) => "time_limit",
+            Outcome::Interrupted(_) => "interrupted",
+            Outcome::Infeasible => "infeasible",
+            Outcome::Unbounded => "unbounded",
+            Outcome::Failed(_) => "error",
+        }
+    }
+}
+
+/// Figures of one solve.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveStats {
+    /// Wall-clock time of the solve in seconds.
+    pub time_s: f64,
+    /// Branch-and-bound nodes.
+    pub nodes: u64,
+    /// Best proven lower bound on the objective.
+    pub best_bound: Option<f64>,
+    /// Relative gap between the incumbent and the bound.
+    pub mip_gap: Option<f64>,
+}
+
+/// Outcome and figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Its figures.
+    pub stats: SolveStats,
+}
+
+/// Why a solver could not even start.
+#[derive(Debug, thiserror::Error)]
+pub enum SolverError {
+    /// The backend rejected the model or an option.
+    #[error("the solver rejected the model: {0}")]
+    Rejected(String),
+}
+
+/// A MILP backend.
+pub trait MilpSolver {
+    /// Solves a minimisation MILP.
+    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError>;
+}

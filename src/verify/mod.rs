@@ -1,0 +1,684 @@
+//! Independent verification of a trajectory against its scenario.
+//!
+//! The verifier reads only the [`Scenario`] and the [`Trajectory`]; it never looks at the MILP or
+//! the solver, so a wrong model or a wrong extraction of the solution shows up here. It checks
+//! the constraints of MODEL.md ("Constraints"), each binding from step 1 up to and including the
+//! arrival step (the last state; nothing after arrival exists in a trajectory):
+//!
+//! - **Shape** — at least one state, one control fewer than states, `dt_s` equal to the
+//!   scenario's Δt (relative 1e-9), arrival step ≤ `horizon_steps`, every number finite.
+//! - **Start** — r₀ and v₀ are the mission's start position and start velocity.
+//! - **Dynamics** — zero-order-hold double integrator, v_{t+1} = v_t + u_t Δt,
+//!   r_{t+1} = r_t + v_t Δt + ½ u_t Δt², per component.
+//! - **Speed and acceleration limits** — the N-gon of Eqn 2, vx cos φ_n + vy sin φ_n ≤ v_max for
+//!   t = 1..=arrival and the same for every control with u_max; the worst side is reported.
+//! - **Region** — the closed planning box, t = 1..=arrival.
+//! - **Obstacles** — open rectangles (touching is allowed), at the samples t = 1..=arrival.
+//!   The straight segments between consecutive samples t−1 → t are checked too; a segment
+//!   through an obstacle's interior is always listed in [`Verification::segment_crossings`],
+//!   but it is a violation only when the scenario asks for inter-step avoidance
+//!   (`model.interstep_avoidance`), since the canonical model constrains only the samples.
+//! - **Arrival** — the arrival step is ≥ 1 and its position lies within
+//!   `target_tolerance_km` of the target per axis (∞-norm, Eqn 5).
+//! - **Waypoints** — in order, at steps 1 ≤ s₁ ≤ s₂ ≤ … ≤ arrival, each within its tolerance per
+//!   axis; the earliest greedy assignment decides (it succeeds whenever any assignment does).
+//!
+//! # Tolerances
+//!
+//! A solver returns numbers that satisfy its rows only up to its feasibility tolerance, so every
+//! comparison allows a small slack ([`Tolerances`], default 1e-6 km = 1 mm on positions,
+//! 1e-8 km/s = 0.01 mm/s on velocities, and 1e-6 of v_max or u_max on the polygon limits). The
+//! slacks are far below anything that matters physically and far above the round-off of
+//! integrating a trajectory in `f64`. Tolerance zones widen what is allowed: boxes grow by the
+//! position slack, obstacles shrink by it.
+//!
+//! Besides the checks, [`Verification`] carries the true exposure Σ_{t=1..arrival} D(r_t, v_t) Δt
+//! with the exact detection function ([`true_exposure`]), the largest speed and the largest
+//! acceleration.
+
+use serde::Serialize;
+
+use crate::risk::DetectionModel;
+use crate::scenario::{Obstacle, Scenario};
+use crate::trajectory::Trajectory;
+
+#[cfg(test)]
+mod tests;
+
+/// Relative tolerance on the step length: a trajectory carries Δt copied from the scenario, so
+/// anything but round-off is a different time grid.
+const DT_REL_TOL: f64 = 1e-9;
+
+/// Slack allowed in each comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Positions, km, per component (dynamics, start, region, obstacles, target, waypoints).
+    /// Default 1e-6 km (1 mm).
+    pub position_km: f64,
+    /// Velocities, km/s, per component (dynamics, start). Default 1e-8 km/s (0.01 mm/s).
+    pub velocity_kms: f64,
+    /// Speed and acceleration polygon limits, relative to v_max and u_max. Default 1e-6.
+    pub limit_rel: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            position_km: 1e-6,
+            velocity_kms: 1e-8,
+            limit_rel: 1e-6,
+        }
+    }
+}
+
+/// What a violation is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViolationKind {
+    /// The start state differs from the mission's start.
+    Start,
+    /// A state does not follow from the previous state and control.
+    Dynamics,
+    /// A velocity lies outside the speed polygon.
+    SpeedLimit,
+    /// A control lies outside the acceleration polygon.
+    AccelerationLimit,
+    /// A position lies outside the planning region.
+    Region,
+    /// A sampled position lies inside an obstacle.
+    Obstacle,
+    /// The segment between two consecutive samples passes through an obstacle.
+    ObstacleSegment,
+    /// The last state is not at the target, or there is no step after the start.
+    Arrival,
+    /// A waypoint is not visited in order before arrival.
+    Waypoint,
+    /// The trajectory is malformed: counts, step length, horizon, non-finite numbers.
+    Shape,
+}
+
+/// One failed check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    /// What failed.
+    pub kind: ViolationKind,
+    /// The step it failed at (a state's or a control's index; for a segment, its end step),
+    /// where the failure belongs to one step.
+    pub step: Option<usize>,
+    /// Human-readable account naming the step and the amounts, in the paper's units.
+    pub message: String,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// The outcome of [`verify`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    /// True when there are no violations.
+    pub passed: bool,
+    /// Every failed check, in the order: shape, start, dynamics, limits, region, obstacles,
+    /// segments (with inter-step avoidance), arrival, waypoints.
+    pub violations: Vec<Violation>,
+    /// Segments between consecutive samples that pass through an obstacle's interior, whether
+    /// or not the scenario forbids them (kind [`ViolationKind::ObstacleSegment`]).
+    pub segment_crossings: Vec<Violation>,
+    /// Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact D (D × seconds).
+    pub exposure_true: f64,
+    /// Largest Euclidean speed over t = 1..=arrival, km/h.
+    pub max_speed_kmh: f64,
+    /// Largest Euclidean acceleration over the controls, m/s².
+    pub max_accel_ms2: f64,
+}
+
+/// Verifies a trajectory with the default [`Tolerances`].
+pub fn verify(scenario: &Scenario, trajectory: &Trajectory) -> Verification {
+    verify_with(scenario, trajectory, &Tolerances::default())
+}
+
+/// Verifies a trajectory against every constraint of the scenario, with the given slack.
+pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerances) -> Verification {
+    let mut c = Checker {
+        s: scenario,
+        tr: trajectory,
+        tol,
+        violations: Vec::new(),
+        crossings: Vec::new(),
+    };
+    // With no states there is nothing else to look at.
+    if c.shape() {
+        c.start();
+        c.dynamics();
+        c.speed_limit();
+        c.acceleration_limit();
+        c.region();
+        c.obstacles();
+        c.segments();
+        c.arrival();
+        c.waypoints();
+    }
+    let states = trajectory.states.get(1..).unwrap_or(&[]);
+    let max_speed_kmh = states
+        .iter()
+        .map(|st| norm(st.velocity_kms) * 3600.0)
+        .fold(0.0, f64::max);
+    let max_accel_ms2 = trajectory
+        .controls_kms2
+        .iter()
+        .map(|&u| norm(u) * 1000.0)
+        .fold(0.0, f64::max);
+    Verification {
+        passed: c.violations.is_empty(),
+        exposure_true: true_exposure(scenario, trajectory),
+        max_speed_kmh,
+        max_accel_ms2,
+        violations: c.violations,
+        segment_crossings: c.crossings,
+    }
+}
+
+/// True exposure Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact detection function D and the
+/// scenario's Δt (MODEL.md, "What a solution reports"). The start state is not counted.
+pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
+    let model = DetectionModel::from_scenario(scenario);
+    let dt = scenario.time.dt_s;
+    trajectory
+        .states
+        .iter()
+        .skip(1)
+        .map(|st| {
+            let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+            model.d(x, y, vx, vy) * dt
+        })
+        .sum()
+}
+
+/// Runs the checks and collects what fails.
+struct Checker<'a> {
+    s: &'a Scenario,
+    tr: &'a Trajectory,
+    tol: &'a Tolerances,
+    violations: Vec<Violation>,
+    crossings: Vec<Violation>,
+}
+
+impl Checker<'_> {
+    fn push(&mut self, kind: ViolationKind, step: Option<usize>, message: String) {
+        self.violations.push(Violation {
+            kind,
+            step,
+            message,
+        });
+    }
+
+    fn arrival_step(&self) -> usize {
+        self.tr.arrival_step()
+    }
+
+    /// Shape checks; false when there is no state at all.
+    fn shape(&mut self) -> bool {
+        let n = self.tr.states.len();
+        if n == 0 {
+            self.push(
+                ViolationKind::Shape,
+                None,
+                "the trajectory has no states; it must hold at least the start and the arrival step"
+                    .to_string(),
+            );
+            return false;
+        }
+        let arrival = n - 1;
+        let controls = self.tr.controls_kms2.len();
+        if controls != arrival {
+            self.push(
+                ViolationKind::Shape,
+                None,
+                format!(
+                    "the trajectory has {n} states (arrival step {arrival}) and {controls} controls; \
+                     expected {arrival} controls, one per step before arrival"
+                ),
+            );
+        }
+        let (dt, want) = (self.tr.dt_s, self.s.time.dt_s);
+        // Written so that a NaN step length fails too.
+        if !((dt - want).abs() <= DT_REL_TOL * want.abs()) {
+            self.push(
+                ViolationKind::Shape,
+                None,
+                format!(
+                    "the trajectory's step length is {} s; the scenario's is {} s",
+                    num(dt),
+                    num(want)
+                ),
+            );
+        }
+        let horizon = self.s.time.horizon_steps as usize;
+        if arrival > horizon {
+            self.push(
+                ViolationKind::Shape,
+                Some(arrival),
+                format!(
+                    "step {arrival}: the arrival step is beyond the horizon of {horizon} steps"
+                ),
+            );
+        }
+        for (t, st) in self.tr.states.iter().enumerate() {
+            let finite = st
+                .position_km
+                .iter()
+                .chain(st.velocity_kms.iter())
+                .all(|v| v.is_finite());
+            if !finite {
+                self.push(
+                    ViolationKind::Shape,
+                    Some(t),
+                    format!(
+                        "step {t}: the state has a non-finite number: position {} km, velocity {} km/s",
+                        pt(st.position_km),
+                        pt(st.velocity_kms)
+                    ),
+                );
+            }
+        }
+        for (t, u) in self.tr.controls_kms2.iter().enumerate() {
+            if !u.iter().all(|v| v.is_finite()) {
+                self.push(
+                    ViolationKind::Shape,
+                    Some(t),
+                    format!(
+                        "step {t}: the control has a non-finite number: {} km/s²",
+                        pt(*u)
+                    ),
+                );
+            }
+        }
+        true
+    }
+
+    fn start(&mut self) {
+        let st = self.tr.states[0];
+        let (r0, v0) = (self.s.mission.start_km, self.s.mission.start_velocity_kms());
+        let dr = dist_inf(st.position_km, r0);
+        let dv = dist_inf(st.velocity_kms, v0);
+        if dr > self.tol.position_km {
+            self.push(
+                ViolationKind::Start,
+                Some(0),
+                format!(
+                    "step 0: position {} km is {} km (per axis) from the mission's start {} km",
+                    pt(st.position_km),
+                    num(dr),
+                    pt(r0)
+                ),
+            );
+        }
+        if dv > self.tol.velocity_kms {
+            self.push(
+                ViolationKind::Start,
+                Some(0),
+                format!(
+                    "step 0: velocity {} km/h is {} km/h (per axis) from the mission's start velocity {} km/h",
+                    pt(kmh(st.velocity_kms)),
+                    num(dv * 3600.0),
+                    pt(self.s.mission.start_velocity_kmh)
+                ),
+            );
+        }
+    }
+
+    fn dynamics(&mut self) {
+        // The model's Δt, not the trajectory's: a differing Δt is already a shape violation.
+        let dt = self.s.time.dt_s;
+        let steps = self.tr.controls_kms2.len().min(self.arrival_step());
+        for t in 0..steps {
+            let (cur, next) = (self.tr.states[t], self.tr.states[t + 1]);
+            let u = self.tr.controls_kms2[t];
+            let ([x, y], [vx, vy]) = (cur.position_km, cur.velocity_kms);
+            let v_pred = [vx + u[0] * dt, vy + u[1] * dt];
+            let r_pred = [
+                x + vx * dt + 0.5 * u[0] * dt * dt,
+                y + vy * dt + 0.5 * u[1] * dt * dt,
+            ];
+            let dr = dist_inf(next.position_km, r_pred);
+            let dv = dist_inf(next.velocity_kms, v_pred);
+            let mut parts = Vec::new();
+            if dr > self.tol.position_km {
+                parts.push(format!(
+                    "position {} km is {} km (per axis) from {} km",
+                    pt(next.position_km),
+                    num(dr),
+                    pt(r_pred)
+                ));
+            }
+            if dv > self.tol.velocity_kms {
+                parts.push(format!(
+                    "velocity {} km/h is {} km/h (per axis) from {} km/h",
+                    pt(kmh(next.velocity_kms)),
+                    num(dv * 3600.0),
+                    pt(kmh(v_pred))
+                ));
+            }
+            if !parts.is_empty() {
+                self.push(
+                    ViolationKind::Dynamics,
+                    Some(t + 1),
+                    format!(
+                        "step {}: {}, the values that step {t} and its control {} m/s² give",
+                        t + 1,
+                        parts.join("; "),
+                        pt([u[0] * 1000.0, u[1] * 1000.0])
+                    ),
+                );
+            }
+        }
+    }
+
+    fn speed_limit(&mut self) {
+        let v_max = self.s.vehicle.v_max_kms();
+        let dirs = self.s.vehicle.polygon_directions();
+        let slack = self.tol.limit_rel * v_max;
+        for t in 1..self.tr.states.len() {
+            let v = self.tr.states[t].velocity_kms;
+            if let Some((excess, phi)) = polygon_excess(&dirs, v, v_max)
+                && excess > slack
+            {
+                self.push(
+                    ViolationKind::SpeedLimit,
+                    Some(t),
+                    format!(
+                        "step {t}: velocity {} km/h (speed {} km/h) exceeds the {}-sided speed polygon \
+                         of {} km/h by {} km/h, worst on the side at {}°",
+                        pt(kmh(v)),
+                        num(norm(v) * 3600.0),
+                        dirs.len(),
+                        num(self.s.vehicle.v_max_kmh),
+                        num(excess * 3600.0),
+                        num(phi)
+                    ),
+                );
+            }
+        }
+    }
+
+    fn acceleration_limit(&mut self) {
+        let u_max = self.s.vehicle.u_max_kms2();
+        let dirs = self.s.vehicle.polygon_directions();
+        let slack = self.tol.limit_rel * u_max;
+        for (t, &u) in self.tr.controls_kms2.iter().enumerate() {
+            if let Some((excess, phi)) = polygon_excess(&dirs, u, u_max)
+                && excess > slack
+            {
+                self.push(
+                    ViolationKind::AccelerationLimit,
+                    Some(t),
+                    format!(
+                        "step {t}: control {} m/s² (magnitude {} m/s²) exceeds the {}-sided \
+                         acceleration polygon of {} m/s² by {} m/s², worst on the side at {}°",
+                        pt([u[0] * 1000.0, u[1] * 1000.0]),
+                        num(norm(u) * 1000.0),
+                        dirs.len(),
+                        num(self.s.vehicle.u_max_ms2),
+                        num(excess * 1000.0),
+                        num(phi)
+                    ),
+                );
+            }
+        }
+    }
+
+    fn region(&mut self) {
+        let (xr, yr) = (self.s.region.x_km, self.s.region.y_km);
+        for t in 1..self.tr.states.len() {
+            let [x, y] = self.tr.states[t].position_km;
+            // Distance outside the box, per axis (negative inside).
+            let out = (xr[0] - x).max(x - xr[1]).max(yr[0] - y).max(y - yr[1]);
+            if out > self.tol.position_km {
+                self.push(
+                    ViolationKind::Region,
+                    Some(t),
+                    format!(
+                        "step {t}: position {} km is {} km outside the region x ∈ {}, y ∈ {} km",
+                        pt([x, y]),
+                        num(out),
+                        range(xr),
+                        range(yr)
+                    ),
+                );
+            }
+        }
+    }
+
+    fn obstacles(&mut self) {
+        let margin = self.tol.position_km;
+        for t in 1..self.tr.states.len() {
+            let [x, y] = self.tr.states[t].position_km;
+            for (k, o) in self.s.obstacles.iter().enumerate() {
+                if o.contains_strictly(x, y, margin) {
+                    self.push(
+                        ViolationKind::Obstacle,
+                        Some(t),
+                        format!(
+                            "step {t}: position {} km is {} km inside obstacles[{k}] {}",
+                            pt([x, y]),
+                            num(depth(o, [x, y])),
+                            describe(o)
+                        ),
+                    );
+                }
+            }
+        }
+    }
+
+    fn segments(&mut self) {
+        let margin = self.tol.position_km;
+        let forbidden = self.s.model.interstep_avoidance;
+        for t in 1..self.tr.states.len() {
+            let (a, b) = (
+                self.tr.states[t - 1].position_km,
+                self.tr.states[t].position_km,
+            );
+            for (k, o) in self.s.obstacles.iter().enumerate() {
+                let Some((s0, s1)) = clip_open(o, a, b, margin) else {
+                    continue;
+                };
+                let at = |s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                let (p, q) = (at(s0), at(s1));
+                let v = Violation {
+                    kind: ViolationKind::ObstacleSegment,
+                    step: Some(t),
+                    message: format!(
+                        "step {t}: the segment from step {} at {} km to step {t} at {} km passes \
+                         through obstacles[{k}] {} for {} km, from {} to {} km",
+                        t - 1,
+                        pt(a),
+                        pt(b),
+                        describe(o),
+                        num(norm([q[0] - p[0], q[1] - p[1]])),
+                        pt(p),
+                        pt(q)
+                    ),
+                };
+                if forbidden {
+                    self.violations.push(v.clone());
+                }
+                self.crossings.push(v);
+            }
+        }
+    }
+
+    fn arrival(&mut self) {
+        let arrival = self.arrival_step();
+        if arrival == 0 {
+            self.push(
+                ViolationKind::Arrival,
+                Some(0),
+                "step 0: the trajectory ends at the start; arrival is at a step t ≥ 1".to_string(),
+            );
+            return;
+        }
+        let r = self.tr.states[arrival].position_km;
+        let target = self.s.mission.target_km;
+        let reach = self.s.mission.target_tolerance_km;
+        let d = dist_inf(r, target);
+        if d > reach + self.tol.position_km {
+            self.push(
+                ViolationKind::Arrival,
+                Some(arrival),
+                format!(
+                    "step {arrival} (arrival): position {} km is {} km (per axis) from the target {} km; \
+                     the tolerance is {} km",
+                    pt(r),
+                    num(d),
+                    pt(target),
+                    num(reach)
+                ),
+            );
+        }
+    }
+
+    fn waypoints(&mut self) {
+        let arrival = self.arrival_step();
+        // Earliest step the next waypoint may use: s_w ≥ 1 and s_w ≥ s_{w−1}.
+        let mut from = 1;
+        let mut previous: Option<(usize, usize)> = None;
+        for (w, wp) in self.s.mission.waypoints.iter().enumerate() {
+            let reach = wp.tolerance_km + self.tol.position_km;
+            let dist = |t: usize| dist_inf(self.tr.states[t].position_km, wp.position_km);
+            // Greedy earliest visits: any feasible assignment can be moved earlier to this one.
+            if let Some(t) = (from..=arrival).find(|&t| dist(t) <= reach) {
+                from = t;
+                previous = Some((w, t));
+                continue;
+            }
+            let closest = (from..=arrival)
+                .map(|t| (t, dist(t)))
+                .filter(|(_, d)| d.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let after = match previous {
+                Some((pw, pt)) => format!(" (after waypoints[{pw}], visited at step {pt})"),
+                None => String::new(),
+            };
+            let nearest = match closest {
+                Some((t, d)) => format!("; the closest is step {t} at {} km", num(d)),
+                None => String::new(),
+            };
+            let later = if w + 1 < self.s.mission.waypoints.len() {
+                "; later waypoints are not checked"
+            } else {
+                ""
+            };
+            self.push(
+                ViolationKind::Waypoint,
+                None,
+                format!(
+                    "waypoints[{w}] at {} km (tolerance {} km per axis) is not visited at any step \
+                     {from}..={arrival}{after}{nearest}{later}",
+                    pt(wp.position_km),
+                    num(wp.tolerance_km)
+                ),
+            );
+            return;
+        }
+    }
+}
+
+/// The largest excess of `vx cos φ + vy sin φ` over `limit` among the polygon's sides, with the
+/// side's angle φ in degrees; `None` for a polygon without sides or non-finite input.
+fn polygon_excess(dirs: &[(f64, f64)], v: [f64; 2], limit: f64) -> Option<(f64, f64)> {
+    dirs.iter()
+        .enumerate()
+        .map(|(n, &(c, s))| {
+            let phi = 360.0 * (n + 1) as f64 / dirs.len() as f64;
+            (v[0] * c + v[1] * s - limit, phi)
+        })
+        .filter(|(e, _)| e.is_finite())
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The part of segment a → b (as fractions s0 < s1 of its length) that lies in the obstacle
+/// shrunk by `margin`, when the segment passes through that shrunk rectangle's open interior.
+/// Liang–Barsky clipping against the closed shrunk rectangle; by convexity, the clipped piece
+/// meets the open interior exactly when its midpoint lies in it, so a segment that runs along an
+/// edge or through a corner (touching) does not count.
+fn clip_open(o: &Obstacle, a: [f64; 2], b: [f64; 2], margin: f64) -> Option<(f64, f64)> {
+    let (x0, x1) = (o.x_km[0] + margin, o.x_km[1] - margin);
+    let (y0, y1) = (o.y_km[0] + margin, o.y_km[1] - margin);
+    // An obstacle thinner than twice the margin has no interior left.
+    if !(x0 < x1 && y0 < y1) {
+        return None;
+    }
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+    // Each pair (p, q) is one side: the point at s is inside it when p·s ≤ q.
+    for (p, q) in [
+        (-d[0], a[0] - x0),
+        (d[0], x1 - a[0]),
+        (-d[1], a[1] - y0),
+        (d[1], y1 - a[1]),
+    ] {
+        if p < 0.0 {
+            lo = lo.max(q / p);
+        } else if p > 0.0 {
+            hi = hi.min(q / p);
+        } else if q < 0.0 {
+            // Parallel to this side and outside it.
+            return None;
+        }
+    }
+    if !(lo <= hi) {
+        return None;
+    }
+    let s = 0.5 * (lo + hi);
+    let mid = [a[0] + s * d[0], a[1] + s * d[1]];
+    o.contains_strictly(mid[0], mid[1], margin)
+        .then_some((lo, hi))
+}
+
+/// How far a point lies inside a rectangle: the distance to its nearest side.
+fn depth(o: &Obstacle, p: [f64; 2]) -> f64 {
+    (p[0] - o.x_km[0])
+        .min(o.x_km[1] - p[0])
+        .min(p[1] - o.y_km[0])
+        .min(o.y_km[1] - p[1])
+}
+
+fn describe(o: &Obstacle) -> String {
+    format!("(x ∈ {}, y ∈ {} km)", range(o.x_km), range(o.y_km))
+}
+
+fn dist_inf(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).abs().max((a[1] - b[1]).abs())
+}
+
+fn norm(v: [f64; 2]) -> f64 {
+    v[0].hypot(v[1])
+}
+
+fn kmh(v: [f64; 2]) -> [f64; 2] {
+    [v[0] * 3600.0, v[1] * 3600.0]
+}
+
+/// A number for a message: plain with up to six decimals in the usual range, else scientific.
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a < f64::MIN_POSITIVE {
+        return format!("{x}");
+    }
+    if (1e-3..1e6).contains(&a) {
+        let s = format!("{x:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn pt(p: [f64; 2]) -> String {
+    format!("({}, {})", num(p[0]), num(p[1]))
+}
+
+fn range(r: [f64; 2]) -> String {
+    format!("[{}, {}]", num(r[0]), num(r[1]))
+}
