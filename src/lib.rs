@@ -28,7 +28,7 @@ pub mod solver;
 pub mod trajectory;
 pub mod verify;
 
-pub use plan::{PlanOptions, PlanStatus, Report, plan, plan_with};
+pub use plan::{PlanOptions, PlanStatus, Report, Subproblem, plan, plan_with};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{State, Trajectory};
 

@@ -7,9 +7,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::model::{self, diagnose};
+use crate::model::bounds::Reach;
+use crate::model::{self, BuildOptions, ProvenInfeasible, diagnose};
 use crate::risk::{DetectionModel, RiskTable};
-use crate::scenario::Scenario;
+use crate::scenario::{Formulation, Scenario};
 use crate::solution::{self, ExposureFigures, ModelSize};
 use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
 use crate::trajectory::Trajectory;
@@ -28,6 +29,8 @@ pub struct PlanOptions {
     pub log: bool,
     /// Set to true from elsewhere (Ctrl-C) to stop the solve and keep its incumbent.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// The encoding (overrides `model.formulation`).
+    pub formulation: Option<Formulation>,
 }
 
 /// How a planning run ended.
@@ -53,6 +56,8 @@ pub enum PlanStatus {
 pub struct Report {
     /// The scenario's name.
     pub scenario_name: String,
+    /// The encoding used.
+    pub formulation: Formulation,
     /// How it ended.
     pub status: PlanStatus,
     /// Why, in words, where the status needs it (infeasibility causes, solver failures).
@@ -65,11 +70,11 @@ pub struct Report {
     pub mip_gap: Option<f64>,
     /// Branch-and-bound nodes.
     pub nodes: u64,
-    /// Time to fit the risk and build the model, seconds.
+    /// Time to fit the risk and build the model(s), seconds.
     pub build_time_s: f64,
     /// Time in the solver, seconds.
     pub solve_time_s: f64,
-    /// Size of the model.
+    /// Size of the model that gave the trajectory (or of the last one solved).
     pub model: ModelSize,
     /// Largest relative error of the fitted planes over the whole grid (dense sample at v_max).
     pub fit_max_rel_error: f64,
@@ -81,6 +86,8 @@ pub struct Report {
     pub exposure: Option<ExposureFigures>,
     /// The independent verifier's verdict on the trajectory.
     pub verification: Option<Verification>,
+    /// The MILPs solved on the way.
+    pub subproblems: Vec<Subproblem>,
 }
 
 impl Report {
@@ -100,9 +107,226 @@ impl Report {
     }
 }
 
+/// One MILP solved on the way (one per arrival step tried by the decomposition).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Subproblem {
+    /// The fixed arrival step (`None` for the single canonical MILP).
+    pub arrival_step: Option<usize>,
+    /// "optimal", "infeasible" (or cut off by the incumbent), "pruned" (bounds alone),
+    /// "time_limit", "interrupted", "unbounded" or "error".
+    pub status: String,
+    /// Model size.
+    pub model: ModelSize,
+    /// Solver time in seconds.
+    pub solve_time_s: f64,
+    /// Branch-and-bound nodes.
+    pub nodes: u64,
+}
+
 /// Plans a validated scenario with the default solver.
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Report, crate::Error> {
     plan_with(scenario, options, &Highs)
+}
+
+/// The best point found so far, in the model it belongs to.
+struct Best {
+    objective: f64,
+    built: model::Built,
+    values: Vec<f64>,
+}
+
+/// What a search over one or more MILPs found.
+struct Search {
+    status: PlanStatus,
+    message: Option<String>,
+    best: Option<Best>,
+    best_bound: Option<f64>,
+    nodes: u64,
+    solve_time_s: f64,
+    build_time_s: f64,
+    subproblems: Vec<Subproblem>,
+}
+
+impl Search {
+    fn new() -> Search {
+        Search {
+            status: PlanStatus::Infeasible,
+            message: None,
+            best: None,
+            best_bound: None,
+            nodes: 0,
+            solve_time_s: 0.0,
+            build_time_s: 0.0,
+            subproblems: Vec::new(),
+        }
+    }
+
+    /// Solves one model; returns false when the search must stop (limit, interrupt, error).
+    fn solve(
+        &mut self,
+        built: model::Built,
+        arrival_step: Option<usize>,
+        base: &SolveOptions,
+        deadline: Instant,
+        solver: &dyn MilpSolver,
+    ) -> Result<bool, crate::Error> {
+        let remaining = deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
+        let size = ModelSize::of(&built);
+        if remaining <= 0.0 {
+            self.status = PlanStatus::TimeLimit;
+            return Ok(false);
+        }
+        let options = SolveOptions {
+            time_limit_s: remaining,
+            objective_cutoff: self
+                .best
+                .as_ref()
+                .map(|b| b.objective - built.objective_offset),
+            ..base.clone()
+        };
+        let result = solver.solve(&built.milp, &options)?;
+        self.nodes += result.stats.nodes;
+        self.solve_time_s += result.stats.time_s;
+        self.subproblems.push(Subproblem {
+            arrival_step,
+            status: result.outcome.status_word().to_string(),
+            model: size,
+            solve_time_s: result.stats.time_s,
+            nodes: result.stats.nodes,
+        });
+        let offset = built.objective_offset;
+        if let Some(inc) = result.outcome.incumbent() {
+            let objective = inc.objective + offset;
+            if self.best.as_ref().is_none_or(|b| objective < b.objective) {
+                self.best = Some(Best {
+                    objective,
+                    values: inc.values.clone(),
+                    built,
+                });
+            }
+        }
+        let (status, go_on) = match &result.outcome {
+            Outcome::Optimal(_) | Outcome::Infeasible => (None, true),
+            Outcome::TimeLimit(_) => (Some(PlanStatus::TimeLimit), false),
+            Outcome::Interrupted(_) => (Some(PlanStatus::Interrupted), false),
+            Outcome::Unbounded => (Some(PlanStatus::Unbounded), false),
+            Outcome::Failed(why) => {
+                self.message = Some(why.clone());
+                (Some(PlanStatus::Error), false)
+            }
+        };
+        if let Some(st) = status {
+            self.status = st;
+            // What this model could still have found below its bound.
+            let bound = result.stats.best_bound.map(|b| b + offset);
+            self.best_bound = match (self.best_bound, bound) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+        }
+        Ok(go_on)
+    }
+}
+
+/// The decomposition by arrival step: for t* = earliest..T, solve the model with the
+/// arrival fixed at t* (no λ, no relaxations, pruned), with the incumbent as cutoff. Exact:
+/// every feasible trajectory arrives at some t*. Two bounds spare solves: a t* whose own
+/// bound μ1·t*·Δt + μ2·(least exposure in the boxes that still reach the target at t*) is no
+/// better than the incumbent is skipped, and the search stops once the bound from the forward
+/// boxes alone, which holds for every later t* too, reaches it.
+fn search_decomposed(
+    s: &Scenario,
+    table: &RiskTable,
+    base: &SolveOptions,
+    solver: &dyn MilpSolver,
+) -> Result<Search, crate::Error> {
+    let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
+    let mut search = Search::new();
+    let horizon = s.time.horizon_steps as usize;
+    let earliest = diagnose::earliest_arrival(s).max(1);
+    let rates = diagnose::exposure_rate_bounds(s, table, &Reach::of(s));
+    let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
+    let mut exposure_bound: f64 = rates.iter().take(earliest).sum();
+    let no_better = |lower: f64, best: &Option<Best>| {
+        // Within the gap of the incumbent is as good as it.
+        best.as_ref()
+            .is_some_and(|b| lower >= b.objective - base.mip_rel_gap * b.objective.abs())
+    };
+    for t in earliest..=horizon {
+        exposure_bound += rates[t];
+        if no_better(
+            mu_time * dt * t as f64 + mu_risk * exposure_bound,
+            &search.best,
+        ) {
+            break;
+        }
+        let own_bound = diagnose::least_exposure(s, table, t)
+            .map(|e| (mu_time * dt * t as f64 + mu_risk * e, e));
+        let skip = match own_bound {
+            None => true,
+            Some((lower, e)) => {
+                no_better(lower, &search.best) || s.objective.exposure_budget.is_some_and(|b| e > b)
+            }
+        };
+        if skip {
+            search.subproblems.push(Subproblem {
+                arrival_step: Some(t),
+                status: "pruned".into(),
+                model: ModelSize::default(),
+                solve_time_s: 0.0,
+                nodes: 0,
+            });
+            continue;
+        }
+        let build_start = Instant::now();
+        let built = model::build_with(s, table, BuildOptions::strengthened(Some(t)));
+        search.build_time_s += build_start.elapsed().as_secs_f64();
+        match built {
+            Err(ProvenInfeasible(_)) => search.subproblems.push(Subproblem {
+                arrival_step: Some(t),
+                status: "pruned".into(),
+                model: ModelSize::default(),
+                solve_time_s: 0.0,
+                nodes: 0,
+            }),
+            Ok(built) => {
+                if !search.solve(built, Some(t), base, deadline, solver)? {
+                    let unexplored = mu_time * dt * t as f64 + mu_risk * exposure_bound;
+                    search.best_bound =
+                        Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
+                    return Ok(search);
+                }
+            }
+        }
+    }
+    if let Some(best) = &search.best {
+        search.status = PlanStatus::Optimal;
+        search.best_bound = Some(best.objective);
+    }
+    Ok(search)
+}
+
+/// The canonical model as one MILP.
+fn search_canonical(
+    s: &Scenario,
+    table: &RiskTable,
+    base: &SolveOptions,
+    solver: &dyn MilpSolver,
+) -> Result<Search, crate::Error> {
+    let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
+    let mut search = Search::new();
+    let build_start = Instant::now();
+    let built = model::build(s, table);
+    search.build_time_s = build_start.elapsed().as_secs_f64();
+    if search.solve(built, None, base, deadline, solver)? {
+        if let Some(best) = &search.best {
+            search.status = PlanStatus::Optimal;
+            search.best_bound = Some(best.objective);
+        }
+    }
+    Ok(search)
 }
 
 /// Plans a validated scenario with a given solver.
@@ -111,36 +335,36 @@ pub fn plan_with(
     options: &PlanOptions,
     solver: &dyn MilpSolver,
 ) -> Result<Report, crate::Error> {
-    let build_start = Instant::now();
+    let fit_start = Instant::now();
     let detection = DetectionModel::from_scenario(scenario);
     let table = RiskTable::from_scenario(scenario, &detection);
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
-    let built = model::build(scenario, &table);
-    let build_time_s = build_start.elapsed().as_secs_f64();
-    let size = ModelSize::of(&built);
+    let fit_time_s = fit_start.elapsed().as_secs_f64();
+    let formulation = options.formulation.unwrap_or(scenario.model.formulation);
     let mut report = Report {
         scenario_name: scenario.display_name().to_string(),
-        status: PlanStatus::Error,
+        formulation,
+        status: PlanStatus::Infeasible,
         message: None,
         objective: None,
         best_bound: None,
         mip_gap: None,
         nodes: 0,
-        build_time_s,
+        build_time_s: fit_time_s,
         solve_time_s: 0.0,
-        model: size,
+        model: ModelSize::default(),
         fit_max_rel_error: fit_error.max_rel_error,
         trajectory: None,
         cells: Vec::new(),
         exposure: None,
         verification: None,
+        subproblems: Vec::new(),
     };
     if let Some(cause) = diagnose::obvious_infeasibility(scenario, &table) {
-        report.status = PlanStatus::Infeasible;
         report.message = Some(cause);
         return Ok(report);
     }
-    let solve_options = SolveOptions {
+    let base = SolveOptions {
         time_limit_s: options.time_limit_s.unwrap_or(scenario.solver.time_limit_s),
         mip_rel_gap: options.mip_rel_gap.unwrap_or(scenario.solver.mip_rel_gap),
         threads: options.threads.max(1),
@@ -148,29 +372,29 @@ pub fn plan_with(
         initial_solution: None,
         interrupt: options.interrupt.clone(),
         random_seed: 0,
+        objective_cutoff: None,
     };
-    let result = solver.solve(&built.milp, &solve_options)?;
-    report.solve_time_s = result.stats.time_s;
-    report.nodes = result.stats.nodes;
-    report.best_bound = result.stats.best_bound;
-    report.mip_gap = result.stats.mip_gap;
-    report.status = match &result.outcome {
-        Outcome::Optimal(_) => PlanStatus::Optimal,
-        Outcome::TimeLimit(_) => PlanStatus::TimeLimit,
-        Outcome::Interrupted(_) => PlanStatus::Interrupted,
-        Outcome::Infeasible => PlanStatus::Infeasible,
-        Outcome::Unbounded => PlanStatus::Unbounded,
-        Outcome::Failed(why) => {
-            report.message = Some(why.clone());
-            PlanStatus::Error
-        }
+    let search = match formulation {
+        Formulation::Decomposed => search_decomposed(scenario, &table, &base, solver)?,
+        Formulation::Canonical => search_canonical(scenario, &table, &base, solver)?,
     };
+    report.status = search.status;
+    report.message = search.message;
+    report.nodes = search.nodes;
+    report.solve_time_s = search.solve_time_s;
+    report.build_time_s += search.build_time_s;
+    report.subproblems = search.subproblems;
+    report.best_bound = search.best_bound;
     if report.status == PlanStatus::Infeasible {
         report.message = Some(diagnose::after_infeasible_solve(scenario, &table));
     }
-    if let Some(incumbent) = result.outcome.incumbent() {
-        let extracted = solution::extract(&built.layout, &incumbent.values, scenario.time.dt_s);
-        report.objective = Some(incumbent.objective);
+    if let Some(best) = search.best {
+        report.model = ModelSize::of(&best.built);
+        let extracted = solution::extract(&best.built.layout, &best.values, scenario.time.dt_s);
+        report.objective = Some(best.objective);
+        report.mip_gap = report
+            .best_bound
+            .map(|b| ((best.objective - b) / best.objective.abs().max(1e-12)).max(0.0));
         report.exposure = Some(solution::exposure_figures(
             &extracted.trajectory,
             &extracted.cells,
@@ -180,6 +404,8 @@ pub fn plan_with(
         report.verification = Some(verify::verify(scenario, &extracted.trajectory));
         report.trajectory = Some(extracted.trajectory);
         report.cells = extracted.cells;
+    } else if let Some(last) = report.subproblems.last() {
+        report.model = last.model;
     }
     Ok(report)
 }

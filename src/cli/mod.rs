@@ -11,6 +11,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
 use uavmilp::output::{self, csv, json};
+use uavmilp::scenario::Formulation;
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, model, risk, solution};
 
 /// Exit code of bad input or usage.
@@ -52,6 +53,9 @@ struct SolveArgs {
     /// Wall-clock limit of the solve in seconds (overrides solver.time_limit_s).
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
+    /// Model encoding (overrides model.formulation); all are exact.
+    #[arg(long, value_enum, value_name = "NAME")]
+    formulation: Option<FormulationArg>,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     threads: usize,
@@ -70,6 +74,23 @@ struct SolveArgs {
     /// Print nothing on stdout.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FormulationArg {
+    /// One strengthened MILP per arrival step, stopped by a bound (default).
+    Decomposed,
+    /// The canonical model of MODEL.md as one MILP.
+    Canonical,
+}
+
+impl From<FormulationArg> for Formulation {
+    fn from(f: FormulationArg) -> Formulation {
+        match f {
+            FormulationArg::Decomposed => Formulation::Decomposed,
+            FormulationArg::Canonical => Formulation::Canonical,
+        }
+    }
 }
 
 /// Parses the command line and runs it.
@@ -162,6 +183,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         threads: args.threads,
         log: args.log,
         interrupt: Some(interrupt),
+        formulation: args.formulation.map(Formulation::from),
     };
     let report = uavmilp::plan(&scenario, &options)?;
     if let Some(path) = &args.json {
@@ -233,13 +255,20 @@ fn summary(s: &Scenario, r: &Report) -> String {
             ),
         );
     }
+    let solved = r
+        .subproblems
+        .iter()
+        .filter(|p| p.status != "pruned")
+        .count();
     line(
         "model",
         format!(
-            "{} rows, {} columns, {} binaries; risk fit error up to {:.2} % over the grid",
+            "{} rows, {} columns, {} binaries ({:?} formulation, {} MILP(s) solved); risk fit error up to {:.2} % over the grid",
             r.model.rows,
             r.model.columns,
             r.model.binaries,
+            r.formulation,
+            solved,
             100.0 * r.fit_max_rel_error
         ),
     );

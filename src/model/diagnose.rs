@@ -24,6 +24,48 @@ fn leg_steps(s: &Scenario, from: ([f64; 2], f64), to: ([f64; 2], f64)) -> usize 
     (gap / step_km - 1e-9).ceil().max(0.0) as usize
 }
 
+/// Per-step lower bounds on Δt·max(0, D_L) for positions in the given boxes (cut by the
+/// region): the least plane value over the cells each box meets.
+pub fn exposure_rate_bounds(s: &Scenario, table: &RiskTable, boxes: &Reach) -> Vec<f64> {
+    let v_bar = s.vehicle.v_component_bound_kms();
+    let (rx, ry) = (s.region.x_km, s.region.y_km);
+    (0..boxes.x.len())
+        .map(|t| {
+            if t == 0 {
+                return 0.0;
+            }
+            let (bx, by) = (boxes.x[t], boxes.y[t]);
+            let (x0, x1) = (bx.lo.max(rx[0]), bx.hi.min(rx[1]));
+            let (y0, y1) = (by.lo.max(ry[0]), by.hi.min(ry[1]));
+            let least = table
+                .cells
+                .iter()
+                .filter(|c| {
+                    c.x_km[0] <= x1 && c.x_km[1] >= x0 && c.y_km[0] <= y1 && c.y_km[1] >= y0
+                })
+                .map(|c| {
+                    let x = [c.x_km[0].max(x0), c.x_km[1].min(x1)];
+                    let y = [c.y_km[0].max(y0), c.y_km[1].min(y1)];
+                    c.plane.min_over(x, y, v_bar)
+                })
+                .fold(f64::INFINITY, f64::min);
+            if least.is_finite() {
+                s.time.dt_s * least.max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// A lower bound on the linearised exposure of any trajectory that arrives at step
+/// `arrival`, from the boxes that still reach the target in time; `None` when no trajectory
+/// can arrive then.
+pub fn least_exposure(s: &Scenario, table: &RiskTable, arrival: usize) -> Option<f64> {
+    let boxes = Reach::toward_arrival(s, arrival)?;
+    Some(exposure_rate_bounds(s, table, &boxes).iter().sum())
+}
+
 /// A lower bound on the arrival step from reachability and the waypoint chain, with the
 /// reachable intervals extended past the horizon so that the shortfall can be stated.
 fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
@@ -60,6 +102,11 @@ fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
     (steps, why)
 }
 
+/// A lower bound on the arrival step (reachability from the start, then the waypoint chain).
+pub fn earliest_arrival(s: &Scenario) -> usize {
+    arrival_lower_bound(s).0
+}
+
 /// A proof of infeasibility found without solving, in words; `None` when none is found.
 pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
     let horizon = s.time.horizon_steps as usize;
@@ -74,19 +121,14 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let v_bar = s.vehicle.v_component_bound_kms();
-        let least_rate = table
-            .cells
-            .iter()
-            .map(|c| c.plane.min_over(c.x_km, c.y_km, v_bar))
-            .fold(f64::INFINITY, f64::min)
-            .max(0.0);
-        let least = steps as f64 * s.time.dt_s * least_rate;
-        if budget < least {
+        let least = (steps.max(1)..=horizon)
+            .filter_map(|t| least_exposure(s, table, t))
+            .fold(f64::INFINITY, f64::min);
+        if least.is_finite() && budget < least {
             return Some(format!(
-                "budget too tight: objective.exposure_budget = {budget:e}, but any trajectory flies at least {steps} step(s) of {} s \
-                 where the linearised risk is at least {least_rate:e}, so its exposure is at least {least:e}",
-                s.time.dt_s
+                "budget too tight: objective.exposure_budget = {budget:e}, but every trajectory that reaches the target \
+                 within the horizon has a linearised exposure of at least {least:e} (least plane value over the cells it \
+                 must cross, step by step)"
             ));
         }
     }
@@ -96,15 +138,16 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
 /// What can be said after the solver proved infeasibility and the quick checks found nothing.
 pub fn after_infeasible_solve(s: &Scenario, _table: &RiskTable) -> String {
     let (steps, _) = arrival_lower_bound(s);
-    let mut causes = vec![format!(
-        "the obstacles leave no route to the target (and waypoints) within time.horizon_steps = {} \
-         (a straight flight would need at least {steps})",
-        s.time.horizon_steps
-    )];
+    let mut causes = Vec::new();
     if s.objective.exposure_budget.is_some() {
         causes
             .push("objective.exposure_budget is below the least exposure of any route".to_string());
     }
+    causes.push(format!(
+        "the obstacles leave no route to the target (and waypoints) within time.horizon_steps = {} \
+         (a straight flight would need at least {steps})",
+        s.time.horizon_steps
+    ));
     if s.model.interstep_avoidance {
         causes.push(
             "model.interstep_avoidance requires whole segments to clear the obstacles".to_string(),

@@ -5,8 +5,8 @@
 //! can be read back as a trajectory.
 
 pub mod bounds;
-pub mod canonical;
 pub mod diagnose;
+pub mod formulation;
 pub mod milp;
 
 pub use milp::{Column, Milp, Row, Var};
@@ -21,13 +21,13 @@ pub struct Layout {
     pub x: Vec<Var>,
     /// y_t, t = 0..=T.
     pub y: Vec<Var>,
-    /// vx_t (km/s), t = 0..=T.
+    /// vx_t·Δt (km per step), t = 0..=T.
     pub vx: Vec<Var>,
-    /// vy_t (km/s), t = 0..=T.
+    /// vy_t·Δt (km per step), t = 0..=T.
     pub vy: Vec<Var>,
-    /// ux_t (km/s²), t = 0..T.
+    /// ux_t·Δt² (km per step²), t = 0..T.
     pub ux: Vec<Var>,
-    /// uy_t (km/s²), t = 0..T.
+    /// uy_t·Δt² (km per step²), t = 0..T.
     pub uy: Vec<Var>,
     /// λ_t indexed by t (index 0 unused, `None` where the step cannot be the arrival).
     pub arrival: Vec<Option<Var>>,
@@ -38,8 +38,11 @@ pub struct Layout {
 /// Where the cell and exposure variables live.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RiskLayout {
-    /// δ_{i,t}: `cell[t][i]` (empty at t = 0).
-    pub cell: Vec<Vec<Var>>,
+    /// Per step t, the candidate cells and their binaries δ_{i,t} (empty at t = 0, or where
+    /// one cell was the only candidate).
+    pub cell: Vec<Vec<(usize, Var)>>,
+    /// Per step t, the cell the step is in when it was the only candidate.
+    pub fixed_cell: Vec<Option<usize>>,
     /// e_t indexed by t (`None` at t = 0).
     pub exposure: Vec<Option<Var>>,
 }
@@ -51,9 +54,23 @@ pub struct Built {
     pub milp: Milp,
     /// Which column is which.
     pub layout: Layout,
+    /// Constant added to the MILP's objective to give J (μ1·t*·Δt with a fixed arrival step).
+    pub objective_offset: f64,
 }
 
-/// Builds the canonical model.
+pub use formulation::{BuildOptions, ProvenInfeasible};
+
+/// Builds the literal canonical model of MODEL.md (one MILP over the whole horizon).
 pub fn build(scenario: &Scenario, table: &RiskTable) -> Built {
-    canonical::build(scenario, table)
+    formulation::build(scenario, table, BuildOptions::canonical())
+        .expect("the canonical build proves nothing infeasible")
+}
+
+/// Builds the model with the given strengthenings.
+pub fn build_with(
+    scenario: &Scenario,
+    table: &RiskTable,
+    options: BuildOptions,
+) -> Result<Built, ProvenInfeasible> {
+    formulation::build(scenario, table, options)
 }

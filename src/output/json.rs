@@ -3,7 +3,8 @@
 
 use serde::Serialize;
 
-use crate::plan::{PlanStatus, Report};
+use crate::plan::{PlanStatus, Report, Subproblem};
+use crate::scenario::Formulation;
 use crate::solution::ModelSize;
 use crate::verify::Verification;
 
@@ -35,6 +36,8 @@ pub struct TrajectoryRow {
 pub struct JsonReport<'a> {
     /// Scenario name.
     pub scenario: &'a str,
+    /// The model encoding: "decomposed" or "canonical".
+    pub formulation: Formulation,
     /// "optimal", "time_limit", "interrupted", "infeasible", "unbounded" or "error".
     pub status: PlanStatus,
     /// Why, where the status needs words.
@@ -63,8 +66,10 @@ pub struct JsonReport<'a> {
     pub build_time_s: f64,
     /// Branch-and-bound nodes.
     pub nodes: u64,
-    /// Model size.
+    /// Size of the model that gave the trajectory.
     pub model: ModelSize,
+    /// Every MILP solved (one per arrival step tried by the decomposition).
+    pub subproblems: &'a [Subproblem],
     /// The verifier's verdict.
     pub verification: Option<&'a Verification>,
     /// The trajectory from t = 0 to arrival (empty without one).
@@ -102,6 +107,7 @@ impl<'a> JsonReport<'a> {
         let exposure = report.exposure.as_ref();
         JsonReport {
             scenario: &report.scenario_name,
+            formulation: report.formulation,
             status: report.status,
             message: report.message.as_deref(),
             objective: report.objective,
@@ -117,6 +123,7 @@ impl<'a> JsonReport<'a> {
             build_time_s: report.build_time_s,
             nodes: report.nodes,
             model: report.model,
+            subproblems: &report.subproblems,
             verification: report.verification.as_ref(),
             trajectory: trajectory_rows(report),
         }

@@ -48,14 +48,16 @@ impl Plane {
 }
 
 /// The five sample points of the five-point fit, in the cell's unit square (0 = lo, 1 = hi)
-/// with a heading in degrees: the four corners, each flown along the cell's boundary
-/// counter-clockwise, and the centre flown at 45°. They are affinely independent in
-/// (x, y, vx, vy), so the 5×5 system has one solution for any cell and speed.
+/// with a heading in degrees: three corners flown along +x, and the centre flown along +y and
+/// at 45°. They are affinely independent in (x, y, vx, vy) — the corners fix the position
+/// slopes, the two centre headings the velocity ones — so the 5×5 system has one solution
+/// for any cell and speed. (Sets that are symmetric under x ↔ y, or the four corners flown
+/// round the cell, are singular.)
 pub const FIVE_POINTS: [(f64, f64, f64); 5] = [
     (0.0, 0.0, 0.0),
-    (1.0, 0.0, 90.0),
-    (1.0, 1.0, 180.0),
-    (0.0, 1.0, 270.0),
+    (1.0, 0.0, 0.0),
+    (0.0, 1.0, 0.0),
+    (0.5, 0.5, 90.0),
     (0.5, 0.5, 45.0),
 ];
 

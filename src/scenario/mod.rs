@@ -257,10 +257,26 @@ impl Default for SolverSettings {
     }
 }
 
-/// Formulation options that change the problem on purpose (all off in the canonical model).
+/// How the model is encoded; every choice is an exact reformulation of MODEL.md.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Formulation {
+    /// One MILP per arrival step in increasing order, each strengthened by reachability
+    /// pruning, stopped by a bound: the fastest exact encoding (the default).
+    #[default]
+    Decomposed,
+    /// The canonical model of MODEL.md as one MILP over the whole horizon, literally.
+    Canonical,
+}
+
+/// Formulation options: the encoding (exact) and the options that change the problem on
+/// purpose (all off in the canonical model).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelOptions {
+    /// The encoding of the model.
+    #[serde(default)]
+    pub formulation: Formulation,
     /// Consecutive steps share the obstacle side binary, so every segment between samples
     /// stays out of the obstacles, not only the samples (Richards & Turnbull 2013).
     #[serde(default)]
@@ -287,6 +303,37 @@ impl Vehicle {
                 (phi.cos(), phi.sin())
             })
             .collect()
+    }
+
+    /// The largest value of the component along direction `theta` (radians) over the N-gon of
+    /// apothem `apothem`: the polygon's support function, reached at a vertex. The vertices
+    /// lie between the face normals φ_n, at 2πn/N + π/N, at radius apothem / cos(π/N).
+    fn polygon_support(&self, apothem: f64, theta: f64) -> f64 {
+        let n = f64::from(self.polygon_sides);
+        let radius = apothem / (std::f64::consts::PI / n).cos();
+        (0..self.polygon_sides)
+            .map(|k| {
+                let vertex = std::f64::consts::TAU * (f64::from(k) + 0.5) / n;
+                radius * (theta - vertex).cos()
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Per axis, [lo, hi] of a component inside the N-gon of apothem `apothem`.
+    fn polygon_box(&self, apothem: f64) -> [[f64; 2]; 2] {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let h = |theta: f64| self.polygon_support(apothem, theta);
+        [[-h(PI), h(0.0)], [-h(3.0 * FRAC_PI_2), h(FRAC_PI_2)]]
+    }
+
+    /// Per axis, [lo, hi] of a velocity component inside the speed polygon, km/s.
+    pub fn velocity_box_kms(&self) -> [[f64; 2]; 2] {
+        self.polygon_box(self.v_max_kms())
+    }
+
+    /// Per axis, [lo, hi] of an acceleration component inside its polygon, km/s².
+    pub fn control_box_kms2(&self) -> [[f64; 2]; 2] {
+        self.polygon_box(self.u_max_kms2())
     }
 
     /// Largest value one velocity component can take inside the speed polygon, km/s:

@@ -39,7 +39,8 @@ pub struct Extracted {
     pub cells: Vec<Option<usize>>,
 }
 
-/// Reads the trajectory up to the arrival step out of a point of the model.
+/// Reads the trajectory up to the arrival step out of a point of the model, converting the
+/// per-step velocity and control columns back to km/s and km/s².
 pub fn extract(layout: &Layout, values: &[f64], dt_s: f64) -> Extracted {
     let arrival = (1..layout.arrival.len())
         .filter_map(|t| layout.arrival[t].map(|v| (t, values[v.0])))
@@ -48,21 +49,28 @@ pub fn extract(layout: &Layout, values: &[f64], dt_s: f64) -> Extracted {
     let states = (0..=arrival)
         .map(|t| State {
             position_km: [values[layout.x[t].0], values[layout.y[t].0]],
-            velocity_kms: [values[layout.vx[t].0], values[layout.vy[t].0]],
+            velocity_kms: [values[layout.vx[t].0] / dt_s, values[layout.vy[t].0] / dt_s],
         })
         .collect();
     let controls_kms2 = (0..arrival)
-        .map(|t| [values[layout.ux[t].0], values[layout.uy[t].0]])
+        .map(|t| {
+            let per_step = dt_s * dt_s;
+            [
+                values[layout.ux[t].0] / per_step,
+                values[layout.uy[t].0] / per_step,
+            ]
+        })
         .collect();
     let cells = (0..=arrival)
         .map(|t| {
             let risk = layout.risk.as_ref()?;
-            risk.cell
-                .get(t)?
-                .iter()
-                .enumerate()
-                .max_by(|a, b| values[a.1.0].total_cmp(&values[b.1.0]))
-                .map(|(i, _)| i)
+            risk.fixed_cell.get(t).copied().flatten().or_else(|| {
+                risk.cell
+                    .get(t)?
+                    .iter()
+                    .max_by(|a, b| values[a.1.0].total_cmp(&values[b.1.0]))
+                    .map(|&(i, _)| i)
+            })
         })
         .collect();
     Extracted {

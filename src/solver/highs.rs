@@ -165,8 +165,15 @@ impl Highs {
         set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
         set_option(&mut model, "threads", options.threads.max(1) as i32)?;
         set_option(&mut model, "random_seed", options.random_seed)?;
+        // Rows are scaled to O(1) (see model::formulation); 1e-7 on them is 0.1 mm and a
+        // relative 1e-7 on the limits, ten times inside the verifier's tolerances.
+        set_option(&mut model, "mip_feasibility_tolerance", 1e-7)?;
         set_option(&mut model, "output_flag", options.log)?;
         set_option(&mut model, "log_to_console", false)?;
+        if let Some(cutoff) = options.objective_cutoff {
+            // HiGHS takes it as the MIP's initial upper limit.
+            set_option(&mut model, "objective_bound", cutoff)?;
+        }
         if let Some(start) = &options.initial_solution {
             model
                 .try_set_solution(Some(start), None, None, None)

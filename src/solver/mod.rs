@@ -30,6 +30,9 @@ pub struct SolveOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// The solver's random seed; fixed so that a run can be repeated.
     pub random_seed: i32,
+    /// Only points with an objective below this are of interest (a known incumbent's value);
+    /// the solve reports infeasible when none exists.
+    pub objective_cutoff: Option<f64>,
 }
 
 impl Default for SolveOptions {
@@ -42,6 +45,7 @@ impl Default for SolveOptions {
             initial_solution: None,
             interrupt: None,
             random_seed: 0,
+            objective_cutoff: None,
         }
     }
 }

@@ -29,7 +29,9 @@
 //! comparison allows a small slack ([`Tolerances`], default 1e-6 km = 1 mm on positions,
 //! 1e-8 km/s = 0.01 mm/s on velocities, and 1e-6 of v_max or u_max on the polygon limits). The
 //! slacks are far below anything that matters physically and far above the round-off of
-//! integrating a trajectory in `f64`. Tolerance zones widen what is allowed: boxes grow by the
+//! integrating a trajectory in `f64`. [`verify`] uses [`Tolerances::for_scenario`], which
+//! widens the velocity slack to 1 mm per step (1e-6 km / Δt) because the model's velocity
+//! columns are in km per step; the solver is run ten times tighter than these slacks. Tolerance zones widen what is allowed: boxes grow by the
 //! position slack, obstacles shrink by it.
 //!
 //! Besides the checks, [`Verification`] carries the true exposure Σ_{t=1..arrival} D(r_t, v_t) Δt
@@ -67,6 +69,19 @@ impl Default for Tolerances {
             position_km: 1e-6,
             velocity_kms: 1e-8,
             limit_rel: 1e-6,
+        }
+    }
+}
+
+impl Tolerances {
+    /// The tolerances for a scenario's time step. The model holds velocities as km per step,
+    /// so the solver's residual on a velocity row is a length; per second it is that length
+    /// over Δt. Positions and limits keep the defaults.
+    pub fn for_scenario(s: &Scenario) -> Tolerances {
+        let default = Tolerances::default();
+        Tolerances {
+            velocity_kms: default.velocity_kms.max(default.position_km / s.time.dt_s),
+            ..default
         }
     }
 }
@@ -136,7 +151,7 @@ pub struct Verification {
 
 /// Verifies a trajectory with the default [`Tolerances`].
 pub fn verify(scenario: &Scenario, trajectory: &Trajectory) -> Verification {
-    verify_with(scenario, trajectory, &Tolerances::default())
+    verify_with(scenario, trajectory, &Tolerances::for_scenario(scenario))
 }
 
 /// Verifies a trajectory against every constraint of the scenario, with the given slack.
@@ -243,8 +258,9 @@ impl Checker<'_> {
             );
         }
         let (dt, want) = (self.tr.dt_s, self.s.time.dt_s);
-        // Written so that a NaN step length fails too.
-        if !((dt - want).abs() <= DT_REL_TOL * want.abs()) {
+        // Negated so that a NaN step length fails too.
+        let same_dt = (dt - want).abs() <= DT_REL_TOL * want.abs();
+        if !same_dt {
             self.push(
                 ViolationKind::Shape,
                 None,
@@ -628,7 +644,8 @@ fn clip_open(o: &Obstacle, a: [f64; 2], b: [f64; 2], margin: f64) -> Option<(f64
             return None;
         }
     }
-    if !(lo <= hi) {
+    // f64::max and f64::min drop NaN quotients, so lo and hi are numbers.
+    if lo > hi {
         return None;
     }
     let s = 0.5 * (lo + hi);

@@ -122,6 +122,9 @@ fn a_correct_diagonal_trajectory_passes() {
     let tr = diagonal();
     let mut s = scenario();
     s.mission.target_km = last(&tr);
+    // Out of the way of the diagonal.
+    s.obstacles[0].x_km = [1.0, 2.0];
+    s.obstacles[0].y_km = [-1.5, -0.5];
     assert_passes(&verify(&s, &tr));
 }
 
@@ -171,7 +174,8 @@ fn a_perturbed_position_breaks_the_dynamics_into_and_out_of_it() {
 #[test]
 fn a_perturbed_velocity_breaks_the_dynamics() {
     let mut tr = straight();
-    tr.states[3].velocity_kms[0] += 1e-6;
+    // Slower, so that only the dynamics break, not the speed limit.
+    tr.states[3].velocity_kms[0] -= 1e-6;
     let v = verify(&scenario(), &tr);
     // Step 3 itself, then step 4's position and velocity both follow from the wrong v_3.
     assert_eq!(only(&v, ViolationKind::Dynamics), [Some(3), Some(4)]);
