@@ -254,8 +254,8 @@ fn search_decomposed(
         best.as_ref()
             .is_some_and(|b| lower >= b.objective - base.mip_rel_gap * b.objective.abs())
     };
-    for t in earliest..=horizon {
-        exposure_bound += rates[t];
+    for (t, rate) in rates.iter().enumerate().take(horizon + 1).skip(earliest) {
+        exposure_bound += rate;
         if no_better(
             mu_time * dt * t as f64 + mu_risk * exposure_bound,
             &search.best,
@@ -320,11 +320,11 @@ fn search_canonical(
     let build_start = Instant::now();
     let built = model::build(s, table);
     search.build_time_s = build_start.elapsed().as_secs_f64();
-    if search.solve(built, None, base, deadline, solver)? {
-        if let Some(best) = &search.best {
-            search.status = PlanStatus::Optimal;
-            search.best_bound = Some(best.objective);
-        }
+    if search.solve(built, None, base, deadline, solver)?
+        && let Some(best) = &search.best
+    {
+        search.status = PlanStatus::Optimal;
+        search.best_bound = Some(best.objective);
     }
     Ok(search)
 }

@@ -148,7 +148,10 @@ impl Milp {
                 lhs.push_str(" 0");
             }
             let rn = lp_name(&r.name, 'r', k);
-            if r.lower == r.upper {
+            // An equality row is stored with the same value on both sides.
+            #[allow(clippy::float_cmp)]
+            let equality = r.lower == r.upper;
+            if equality {
                 let _ = writeln!(out, " {rn}:{lhs} = {}", r.upper);
             } else {
                 if r.lower.is_finite() {

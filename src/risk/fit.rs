@@ -156,8 +156,9 @@ fn solve5(mut m: [[f64; 5]; 5], mut rhs: [f64; 5]) -> Option<[f64; 5]> {
         rhs.swap(col, pivot);
         for r in col + 1..5 {
             let f = m[r][col] / m[col][col];
-            for k in col..5 {
-                m[r][k] -= f * m[col][k];
+            let pivot_row = m[col];
+            for (k, value) in m[r].iter_mut().enumerate().skip(col) {
+                *value -= f * pivot_row[k];
             }
             rhs[r] -= f * rhs[col];
         }

@@ -199,8 +199,9 @@ mod tests {
         );
         assert_eq!(t.cell_at(3.0, 2.0), Some(5));
         assert_eq!(t.cell_at(3.0001, 1.0), None);
-        assert_eq!(t.cells[4].x_km, [1.0, 2.0]);
-        assert_eq!(t.cells[4].y_km, [1.0, 2.0]);
+        let c = &t.cells[4];
+        assert!((c.x_km[0] - 1.0).abs() < 1e-15 && (c.x_km[1] - 2.0).abs() < 1e-15);
+        assert!((c.y_km[0] - 1.0).abs() < 1e-15 && (c.y_km[1] - 2.0).abs() < 1e-15);
     }
 
     #[test]

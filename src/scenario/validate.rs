@@ -264,7 +264,7 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
 
     let risk = &s.risk;
     for (axis, n) in ["x", "y"].iter().zip(risk.cells) {
-        if n < 1 || n > MAX_CELLS_PER_AXIS {
+        if !(1..=MAX_CELLS_PER_AXIS).contains(&n) {
             return Err(issue(
                 "risk.cells",
                 risk.cells,
