@@ -308,17 +308,22 @@ fn search_decomposed(
     Ok(search)
 }
 
-/// The canonical model as one MILP.
-fn search_canonical(
+/// One MILP over the whole horizon: the canonical model, or its paper encoding.
+fn search_single(
     s: &Scenario,
     table: &RiskTable,
+    paper: bool,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
     let build_start = Instant::now();
-    let built = model::build(s, table);
+    let built = if paper {
+        model::build_paper(s, table)
+    } else {
+        model::build(s, table)
+    };
     search.build_time_s = build_start.elapsed().as_secs_f64();
     if search.solve(built, None, base, deadline, solver)?
         && let Some(best) = &search.best
@@ -376,7 +381,8 @@ pub fn plan_with(
     };
     let search = match formulation {
         Formulation::Decomposed => search_decomposed(scenario, &table, &base, solver)?,
-        Formulation::Canonical => search_canonical(scenario, &table, &base, solver)?,
+        Formulation::Canonical => search_single(scenario, &table, false, &base, solver)?,
+        Formulation::Paper => search_single(scenario, &table, true, &base, solver)?,
     };
     report.status = search.status;
     report.message = search.message;

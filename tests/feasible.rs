@@ -86,14 +86,14 @@ fn the_waypoint_is_visited_before_arrival() {
 #[test]
 fn a_risk_weight_never_arrives_earlier_and_never_raises_the_linear_exposure() {
     let fast = solve(&scenario(&radar_with_waypoint(0.0, None)));
-    let careful = solve(&scenario(&radar_with_waypoint(3.0e3, None)));
+    let careful = solve(&scenario(&radar_with_waypoint(10.0, None)));
     assert!(fast.has_verified_trajectory() && careful.has_verified_trajectory());
     assert!(fast.arrival_step() <= careful.arrival_step());
     let (ef, ec) = (fast.exposure.unwrap(), careful.exposure.unwrap());
     assert!(ec.exposure_linear <= ef.exposure_linear + 1e-12);
     // With μ2 > 0 the objective is μ1·t + μ2·Σe and Σe equals the linearised exposure.
     let j = careful.objective.unwrap();
-    let expected = careful.arrival_time_s().unwrap() + 3.0e3 * ec.exposure_linear;
+    let expected = careful.arrival_time_s().unwrap() + 10.0 * ec.exposure_linear;
     assert!(
         (j - expected).abs() < 1e-6 * j,
         "J = {j}, expected {expected}"

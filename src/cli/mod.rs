@@ -82,6 +82,8 @@ enum FormulationArg {
     Decomposed,
     /// The canonical model of MODEL.md as one MILP.
     Canonical,
+    /// The canonical model with the paper's cell encoding (Eqn 11, McCormick).
+    Paper,
 }
 
 impl From<FormulationArg> for Formulation {
@@ -89,6 +91,7 @@ impl From<FormulationArg> for Formulation {
         match f {
             FormulationArg::Decomposed => Formulation::Decomposed,
             FormulationArg::Canonical => Formulation::Canonical,
+            FormulationArg::Paper => Formulation::Paper,
         }
     }
 }

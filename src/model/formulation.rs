@@ -69,12 +69,23 @@ pub struct BuildOptions {
     pub drop_idle_risk: bool,
     /// Leave out velocity copies of cells whose planes have no velocity terms.
     pub drop_zero_velocity_terms: bool,
+    /// Encode the cells as the paper's Eqn 11 does (variables scaled to [0, 1], McCormick
+    /// products W = V·δ) instead of disaggregated copies; see [`super::paper`].
+    pub paper_cells: bool,
 }
 
 impl BuildOptions {
     /// The literal canonical model of MODEL.md.
     pub fn canonical() -> BuildOptions {
         BuildOptions::default()
+    }
+
+    /// The canonical model with the cells encoded as in the paper (Eqn 11 and after).
+    pub fn paper() -> BuildOptions {
+        BuildOptions {
+            paper_cells: true,
+            ..BuildOptions::default()
+        }
     }
 
     /// Every strengthening on, for a fixed arrival step.
@@ -84,6 +95,7 @@ impl BuildOptions {
             prune: true,
             drop_idle_risk: true,
             drop_zero_velocity_terms: true,
+            paper_cells: false,
         }
     }
 }
@@ -92,14 +104,14 @@ impl BuildOptions {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ProvenInfeasible(pub String);
 
-struct Builder<'a> {
-    s: &'a Scenario,
-    opts: BuildOptions,
-    horizon: usize,
-    reach: Reach,
-    milp: Milp,
-    layout: Layout,
-    objective_offset: f64,
+pub(super) struct Builder<'a> {
+    pub(super) s: &'a Scenario,
+    pub(super) opts: BuildOptions,
+    pub(super) horizon: usize,
+    pub(super) reach: Reach,
+    pub(super) milp: Milp,
+    pub(super) layout: Layout,
+    pub(super) objective_offset: f64,
 }
 
 /// Builds the model; with a fixed arrival step, the bounds may prove it infeasible first.
@@ -137,7 +149,11 @@ pub fn build(
     b.waypoints()?;
     let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
     if !(opts.drop_idle_risk && idle) {
-        b.risk(table);
+        if opts.paper_cells {
+            super::paper::risk(&mut b, table);
+        } else {
+            b.risk(table);
+        }
     }
     Ok(Built {
         milp: b.milp,
@@ -147,7 +163,7 @@ pub fn build(
 }
 
 impl Builder<'_> {
-    fn dt(&self) -> f64 {
+    pub(super) fn dt(&self) -> f64 {
         self.s.time.dt_s
     }
 
@@ -156,7 +172,7 @@ impl Builder<'_> {
     }
 
     /// Terms of M·A_t = M·Σ_{s<t} λ_s (none with a fixed arrival step).
-    fn arrived_before(&self, t: usize, m: f64) -> Vec<(Var, f64)> {
+    pub(super) fn arrived_before(&self, t: usize, m: f64) -> Vec<(Var, f64)> {
         (1..t)
             .filter_map(|s| {
                 self.layout
@@ -178,7 +194,7 @@ impl Builder<'_> {
     }
 
     /// Every value the position can take at step t, before or after arrival.
-    fn reach_pos(&self, axis: usize, t: usize) -> Interval {
+    pub(super) fn reach_pos(&self, axis: usize, t: usize) -> Interval {
         if axis == 0 {
             self.reach.x[t]
         } else {

@@ -8,6 +8,7 @@ pub mod bounds;
 pub mod diagnose;
 pub mod formulation;
 pub mod milp;
+mod paper;
 
 pub use milp::{Column, Milp, Row, Var};
 
@@ -59,6 +60,13 @@ pub struct Built {
 }
 
 pub use formulation::{BuildOptions, ProvenInfeasible};
+
+/// Builds the canonical model with the paper's cell encoding (Eqn 11: [0, 1] scaling and
+/// McCormick products).
+pub fn build_paper(scenario: &Scenario, table: &RiskTable) -> Built {
+    formulation::build(scenario, table, BuildOptions::paper())
+        .expect("the paper build proves nothing infeasible")
+}
 
 /// Builds the literal canonical model of MODEL.md (one MILP over the whole horizon).
 pub fn build(scenario: &Scenario, table: &RiskTable) -> Built {

@@ -3,6 +3,7 @@
 
 pub mod csv;
 pub mod json;
+pub mod plot;
 
 use std::io::Write;
 use std::path::Path;

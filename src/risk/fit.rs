@@ -82,7 +82,17 @@ pub fn least_squares(
             }
         }
     }
-    fit_samples(&samples, x_km, y_km, v_max_kms)
+    let mut plane = fit_samples(&samples, x_km, y_km, v_max_kms);
+    // The headings come in opposite pairs and D(v) = D(−v): the velocity terms are exactly
+    // zero, and what the arithmetic leaves is rounding. Zero them so that the model can drop
+    // the velocity copies.
+    let scale = samples.iter().map(|(_, d)| d.abs()).fold(0.0, f64::max);
+    for coef in [&mut plane.c, &mut plane.d] {
+        if coef.abs() * v_max_kms <= 1e-9 * scale {
+            *coef = 0.0;
+        }
+    }
+    plane
 }
 
 /// The five-point interpolation on one cell, sample points flown at `speed_kms`.
@@ -216,7 +226,7 @@ mod tests {
             "symmetric cell: a = b"
         );
         // D is even in v and the headings come in opposite pairs: no velocity terms.
-        assert!(p.c.abs() * V_MAX_KMS < 1e-12 * p.e && p.d.abs() * V_MAX_KMS < 1e-12 * p.e);
+        assert!(p.c == 0.0 && p.d == 0.0, "c = {:e}, d = {:e}", p.c, p.d);
     }
 
     #[test]

@@ -267,6 +267,9 @@ pub enum Formulation {
     Decomposed,
     /// The canonical model of MODEL.md as one MILP over the whole horizon, literally.
     Canonical,
+    /// The canonical model with the cells encoded as the paper writes Eqn 11: variables
+    /// scaled to [0, 1] and McCormick products W = V·δ (the baseline for comparisons).
+    Paper,
 }
 
 /// Formulation options: the encoding (exact) and the options that change the problem on

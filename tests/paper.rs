@@ -1,0 +1,100 @@
+//! The built-in paper scenario (Figure 6) and the exactness of the formulations: every
+//! encoding must reach the same optimal objective.
+
+mod common;
+
+use common::{radar_with_waypoint, scenario, wall};
+use uavmilp::scenario::Formulation;
+use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, plan};
+
+fn solve_with(s: &Scenario, formulation: Formulation) -> Report {
+    let options = PlanOptions {
+        time_limit_s: Some(300.0),
+        formulation: Some(formulation),
+        ..PlanOptions::default()
+    };
+    plan(s, &options).expect("planning runs")
+}
+
+fn paper(mu_risk: f64) -> Report {
+    let mut s = Scenario::paper_fig6();
+    s.objective.mu_risk = mu_risk;
+    solve_with(&s, Formulation::Decomposed)
+}
+
+#[test]
+fn paper_scenario_is_optimal_and_verified_and_risk_never_speeds_it_up() {
+    let fast = paper(0.0);
+    let careful = paper(2.7e4);
+    for r in [&fast, &careful] {
+        assert_eq!(r.status, PlanStatus::Optimal);
+        assert!(r.has_verified_trajectory(), "{:?}", r.verification);
+        assert!(r.mip_gap.unwrap() <= 1e-6);
+    }
+    assert!(fast.arrival_step() <= careful.arrival_step());
+    // Straight flight from (−4, −4) to (1.1, 1.1) at 40 m/s after 40 s of 1 m/s²: 200 m,
+    // 600 m, then 800 m per 20 s step — 7.2 km after 10 steps, short of the 7.21 km needed.
+    assert_eq!(fast.arrival_step(), Some(11));
+    assert!((fast.objective.unwrap() - 220.0).abs() < 1e-6);
+    let (ef, ec) = (fast.exposure.unwrap(), careful.exposure.unwrap());
+    assert!(ec.exposure_linear <= ef.exposure_linear + 1e-12);
+    let j = careful.objective.unwrap();
+    let expected = careful.arrival_time_s().unwrap() + 2.7e4 * ec.exposure_linear;
+    assert!(
+        (j - expected).abs() < 1e-6 * j,
+        "J = {j}, μ1·t + μ2·E = {expected}"
+    );
+}
+
+/// Canonical (one MILP, MODEL.md literally), paper (Eqn 11's McCormick encoding) and
+/// decomposed (per arrival step, pruned) reach the same optimum.
+fn assert_same_optimum(s: &Scenario) {
+    let canonical = solve_with(s, Formulation::Canonical);
+    for other in [Formulation::Paper, Formulation::Decomposed] {
+        let r = solve_with(s, other);
+        assert_eq!(canonical.status, r.status, "{} {other:?}", s.display_name());
+        if canonical.status == PlanStatus::Optimal {
+            let (a, b) = (canonical.objective.unwrap(), r.objective.unwrap());
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1.0),
+                "{}: canonical {a}, {other:?} {b}",
+                s.display_name()
+            );
+            assert!(canonical.has_verified_trajectory() && r.has_verified_trajectory());
+        }
+    }
+}
+
+#[test]
+fn formulations_agree_on_obstacles_waypoints_budgets_and_radars() {
+    assert_same_optimum(&scenario(&wall(20, false)));
+    assert_same_optimum(&scenario(&wall(20, true)));
+    assert_same_optimum(&scenario(&wall(13, false)));
+    assert_same_optimum(&scenario(&radar_with_waypoint(0.0, None)));
+    assert_same_optimum(&scenario(&radar_with_waypoint(10.0, None)));
+    let mut two_radars = scenario(&radar_with_waypoint(10.0, None));
+    two_radars.radars.push(uavmilp::scenario::Radar {
+        position_km: [2.0, 1.0],
+        sigma: 0.5,
+        elevation_km: 0.2,
+    });
+    two_radars.name = Some("two-radars".into());
+    assert_same_optimum(&two_radars);
+}
+
+#[test]
+fn formulations_agree_on_the_paper_scenario_without_risk() {
+    let mut s = Scenario::paper_fig6();
+    s.objective.mu_risk = 0.0;
+    assert_same_optimum(&s);
+}
+
+#[test]
+#[ignore = "the canonical single MILP takes minutes at μ2 > 0 (cargo test --release -- --ignored)"]
+fn formulations_agree_on_the_paper_scenario_with_risk() {
+    for mu in [2.7e4, 2.8e4] {
+        let mut s = Scenario::paper_fig6();
+        s.objective.mu_risk = mu;
+        assert_same_optimum(&s);
+    }
+}
