@@ -25,6 +25,7 @@ pub mod risk;
 pub mod scenario;
 pub mod solution;
 pub mod solver;
+pub mod tradeoff;
 pub mod trajectory;
 pub mod verify;
 

@@ -91,6 +91,29 @@ pub struct Report {
 }
 
 impl Report {
+    /// A report with nothing found yet (status infeasible until a search says otherwise).
+    pub(crate) fn unsolved(scenario: &Scenario, formulation: Formulation) -> Report {
+        Report {
+            scenario_name: scenario.display_name().to_string(),
+            formulation,
+            status: PlanStatus::Infeasible,
+            message: None,
+            objective: None,
+            best_bound: None,
+            mip_gap: None,
+            nodes: 0,
+            build_time_s: 0.0,
+            solve_time_s: 0.0,
+            model: ModelSize::default(),
+            fit_max_rel_error: 0.0,
+            trajectory: None,
+            cells: Vec::new(),
+            exposure: None,
+            verification: None,
+            subproblems: Vec::new(),
+        }
+    }
+
     /// Arrival step, where there is a trajectory.
     pub fn arrival_step(&self) -> Option<usize> {
         self.trajectory.as_ref().map(Trajectory::arrival_step)
@@ -346,25 +369,9 @@ pub fn plan_with(
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     let fit_time_s = fit_start.elapsed().as_secs_f64();
     let formulation = options.formulation.unwrap_or(scenario.model.formulation);
-    let mut report = Report {
-        scenario_name: scenario.display_name().to_string(),
-        formulation,
-        status: PlanStatus::Infeasible,
-        message: None,
-        objective: None,
-        best_bound: None,
-        mip_gap: None,
-        nodes: 0,
-        build_time_s: fit_time_s,
-        solve_time_s: 0.0,
-        model: ModelSize::default(),
-        fit_max_rel_error: fit_error.max_rel_error,
-        trajectory: None,
-        cells: Vec::new(),
-        exposure: None,
-        verification: None,
-        subproblems: Vec::new(),
-    };
+    let mut report = Report::unsolved(scenario, formulation);
+    report.build_time_s = fit_time_s;
+    report.fit_max_rel_error = fit_error.max_rel_error;
     if let Some(cause) = diagnose::obvious_infeasibility(scenario, &table) {
         report.message = Some(cause);
         return Ok(report);

@@ -10,8 +10,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
+use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
 use uavmilp::scenario::Formulation;
+use uavmilp::tradeoff;
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, model, risk, solution};
 
 /// Exit code of bad input or usage.
@@ -38,6 +40,80 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Solve once per risk weight (in parallel) and overlay the trajectories (Figure 6).
+    Sweep(SweepArgs),
+    /// The Pareto front of arrival time against exposure (ε-constraint on the budget).
+    Front(FrontArgs),
+    /// Maps of the exact D, the fitted D_L and their relative error (Figures 4 and 5).
+    RiskMap(RiskMapArgs),
+}
+
+/// Options shared by every command that solves.
+#[derive(Args, Clone)]
+struct SolverArgs {
+    /// Relative MIP gap (overrides solver.mip_rel_gap).
+    #[arg(long, value_name = "G")]
+    gap: Option<f64>,
+    /// Wall-clock limit of each solve in seconds (overrides solver.time_limit_s).
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Model encoding (overrides model.formulation); all are exact.
+    #[arg(long, value_enum, value_name = "NAME")]
+    formulation: Option<FormulationArg>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Scenario file (TOML); without it, the built-in paper-fig6 scenario.
+    scenario: Option<PathBuf>,
+    /// Risk weights μ2, comma-separated.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        default_value = "0,2.7e4,2.8e4"
+    )]
+    mu_risk: Vec<f64>,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Draw the trajectories here (.svg or .png).
+    #[arg(long, value_name = "PATH")]
+    plot: Option<PathBuf>,
+    /// Write every report here as JSON.
+    #[arg(long, value_name = "PATH")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct FrontArgs {
+    /// Scenario file (TOML); without it, the built-in paper-fig6 scenario.
+    scenario: Option<PathBuf>,
+    /// Budgets between the two extremes (each gives one Pareto point at most).
+    #[arg(long, value_name = "N", default_value_t = 6)]
+    points: usize,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Draw the front here (.svg or .png).
+    #[arg(long, value_name = "PATH")]
+    plot: Option<PathBuf>,
+    /// Draw the front's trajectories here (.svg or .png).
+    #[arg(long, value_name = "PATH")]
+    plot_trajectories: Option<PathBuf>,
+    /// Write the front here as JSON.
+    #[arg(long, value_name = "PATH")]
+    json: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct RiskMapArgs {
+    /// Scenario file (TOML); without it, the built-in paper-fig6 scenario.
+    scenario: Option<PathBuf>,
+    /// Folder for detection, linearised and relative-error maps.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Picture format: svg or png.
+    #[arg(long, default_value = "svg")]
+    format: String,
 }
 
 #[derive(Args)]
@@ -68,6 +144,9 @@ struct SolveArgs {
     /// Write the MILP in CPLEX LP format here (before solving).
     #[arg(long, value_name = "PATH")]
     write_lp: Option<PathBuf>,
+    /// Draw the trajectory here (.svg or .png).
+    #[arg(long, value_name = "PATH")]
+    plot: Option<PathBuf>,
     /// Print the solver's log on stderr.
     #[arg(long)]
     log: bool,
@@ -77,6 +156,7 @@ struct SolveArgs {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
+#[value(rename_all = "lower")]
 enum FormulationArg {
     /// One strengthened MILP per arrival step, stopped by a bound (default).
     Decomposed,
@@ -109,7 +189,185 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Solve(args) => solve(args),
         Command::Check { scenario } => check(&scenario),
+        Command::Sweep(args) => sweep(args),
+        Command::Front(args) => front(args),
+        Command::RiskMap(args) => risk_map(args),
     }
+}
+
+impl SolverArgs {
+    fn options(&self) -> anyhow::Result<PlanOptions> {
+        if let Some(g) = self.gap {
+            anyhow::ensure!(
+                g.is_finite() && (0.0..1.0).contains(&g),
+                "--gap {g}: expected a number in [0, 1)"
+            );
+        }
+        if let Some(t) = self.time_limit {
+            anyhow::ensure!(
+                t.is_finite() && t > 0.0,
+                "--time-limit {t}: expected a positive number of seconds"
+            );
+        }
+        Ok(PlanOptions {
+            time_limit_s: self.time_limit,
+            mip_rel_gap: self.gap,
+            formulation: self.formulation.map(Formulation::from),
+            ..PlanOptions::default()
+        })
+    }
+}
+
+/// A progress bar on stderr, drawn only when stderr is a terminal.
+fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(len as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}")
+    {
+        bar.set_style(style);
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    let scenario = load(args.scenario.as_deref())?;
+    for &mu in &args.mu_risk {
+        anyhow::ensure!(
+            mu.is_finite() && mu >= 0.0,
+            "--mu-risk {mu}: expected finite weights ≥ 0"
+        );
+    }
+    let options = args.solver.options()?;
+    let bar = progress_bar(args.mu_risk.len(), "sweep");
+    let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let rows: Vec<tradeoff::Row> = points
+        .iter()
+        .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
+        .collect();
+    print!("{}", tradeoff::table("μ2", &rows));
+    if let Some(path) = &args.json {
+        let entries: Vec<serde_json::Value> = points
+            .iter()
+            .map(|p| serde_json::json!({"mu_risk": p.parameter, "report": json::JsonReport::of(&p.report)}))
+            .collect();
+        output::write_atomic(path, serde_json::to_string_pretty(&entries)?.as_bytes())?;
+    }
+    if let Some(path) = &args.plot {
+        let tracks: Vec<Track> = points
+            .iter()
+            .map(|p| Track {
+                label: format!("μ2 = {}", p.parameter),
+                report: &p.report,
+            })
+            .collect();
+        plot::plot_trajectories(&scenario, &tracks, path)?;
+    }
+    let all = points.iter().all(|p| p.report.has_verified_trajectory());
+    Ok(if all {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_NO_TRAJECTORY)
+    })
+}
+
+fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
+    let scenario = load(args.scenario.as_deref())?;
+    let options = args.solver.options()?;
+    let bar = progress_bar(args.points + 2, "front");
+    let points = match tradeoff::front(&scenario, args.points, &options, &|| bar.inc(1)) {
+        Ok(points) => points,
+        Err(e) => {
+            bar.finish_and_clear();
+            eprintln!("uavmilp: no front: {e}");
+            return Ok(ExitCode::from(EXIT_NO_TRAJECTORY));
+        }
+    };
+    bar.finish_and_clear();
+    let rows: Vec<tradeoff::Row> = points
+        .iter()
+        .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))
+        .collect();
+    print!("{}", tradeoff::table("budget ε", &rows));
+    if let Some(path) = &args.json {
+        let entries: Vec<serde_json::Value> = points
+            .iter()
+            .map(|p| {
+                serde_json::json!({
+                    "budget": p.budget,
+                    "arrival_time_s": p.arrival_time_s,
+                    "exposure_linear": p.exposure_linear,
+                    "exposure_true": p.exposure_true,
+                    "supported": p.supported,
+                    "report": json::JsonReport::of(&p.report),
+                })
+            })
+            .collect();
+        output::write_atomic(path, serde_json::to_string_pretty(&entries)?.as_bytes())?;
+    }
+    if let Some(path) = &args.plot {
+        let marks: Vec<plot::FrontMark> = points
+            .iter()
+            .map(|p| plot::FrontMark {
+                arrival_time_s: p.arrival_time_s,
+                exposure_linear: p.exposure_linear,
+                exposure_true: p.exposure_true,
+                supported: p.supported,
+            })
+            .collect();
+        plot::plot_front(
+            &format!("{}: time vs exposure", scenario.display_name()),
+            &marks,
+            path,
+        )?;
+    }
+    if let Some(path) = &args.plot_trajectories {
+        let tracks: Vec<Track> = points
+            .iter()
+            .map(|p| Track {
+                label: format!("t = {} s", p.arrival_time_s),
+                report: &p.report,
+            })
+            .collect();
+        plot::plot_trajectories(&scenario, &tracks, path)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn risk_map(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
+    let scenario = load(args.scenario.as_deref())?;
+    let written = plot::plot_risk_maps(&scenario, &args.out, &args.format)?;
+    let detection = risk::DetectionModel::from_scenario(&scenario);
+    let table = risk::RiskTable::from_scenario(&scenario, &detection);
+    let fit = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
+    println!("{}", fit_grid(&table, &fit.per_cell));
+    println!(
+        "largest relative error of the {:?} fit: {:.2} % (cell {})",
+        scenario.risk.fit,
+        100.0 * fit.max_rel_error,
+        fit.worst_cell
+    );
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The per-cell largest relative error as a grid, north at the top.
+fn fit_grid(table: &risk::RiskTable, per_cell: &[f64]) -> String {
+    let mut out = String::from("largest relative error per cell (%), rows from north to south:\n");
+    for iy in (0..table.ny()).rev() {
+        let row: Vec<String> = (0..table.nx())
+            .map(|ix| format!("{:6.2}", 100.0 * per_cell[ix + table.nx() * iy]))
+            .collect();
+        out.push_str(&row.join(" "));
+        out.push('\n');
+    }
+    out
 }
 
 fn load(path: Option<&Path>) -> anyhow::Result<Scenario> {
@@ -128,6 +386,7 @@ fn check(path: &Path) -> anyhow::Result<ExitCode> {
     let fit = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
     println!("{}: valid", path.display());
     println!("  {}", solution::scenario_line(&s));
+    print!("{}", fit_grid(&table, &fit.per_cell));
     println!(
         "  model: {} rows, {} columns, {} binaries; fit error up to {:.2} % (cell {})",
         size.rows,
@@ -194,6 +453,17 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(path) = &args.csv {
         output::write_atomic(path, csv::to_csv(&report).as_bytes())?;
+    }
+    if let Some(path) = &args.plot {
+        let label = format!("μ2 = {}", scenario.objective.mu_risk);
+        plot::plot_trajectories(
+            &scenario,
+            &[Track {
+                label,
+                report: &report,
+            }],
+            path,
+        )?;
     }
     if !args.quiet {
         print!("{}", summary(&scenario, &report));

@@ -523,6 +523,18 @@ impl<'a> Figure<'a> {
 
     /// Draws the figure with the backend the format asks for and writes the file.
     fn render(&self, path: &Path, format: Format) -> Result<(), crate::Error> {
+        render(self, path, format)
+    }
+}
+
+/// Something drawn on any backend, so that one piece of code makes both SVG and PNG.
+trait Drawable {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
+}
+
+/// Draws with the backend the format asks for and writes the file atomically.
+fn render(item: &impl Drawable, path: &Path, format: Format) -> Result<(), crate::Error> {
+    {
         fonts().map_err(|m| output_error(path, m))?;
         let (w, h) = FIGURE_SIZE;
         let fail = |e: DrawError| output_error(path, format!("cannot draw: {}", e.0));
@@ -531,7 +543,7 @@ impl<'a> Figure<'a> {
                 let mut svg = String::new();
                 {
                     let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
-                    self.draw(&root).map_err(fail)?;
+                    item.draw(&root).map_err(fail)?;
                     root.present().map_err(|e| fail(e.into()))?;
                 }
                 svg.into_bytes()
@@ -541,7 +553,7 @@ impl<'a> Figure<'a> {
                 {
                     let root =
                         BitMapBackend::with_buffer(&mut rgb, FIGURE_SIZE).into_drawing_area();
-                    self.draw(&root).map_err(fail)?;
+                    item.draw(&root).map_err(fail)?;
                     root.present().map_err(|e| fail(e.into()))?;
                 }
                 encode_png(&rgb, w, h).map_err(|m| output_error(path, m))?
@@ -549,7 +561,9 @@ impl<'a> Figure<'a> {
         };
         super::write_atomic(path, &bytes)
     }
+}
 
+impl Drawable for Figure<'_> {
     /// The whole figure: titles, chart with its layers, colour bar.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         root.fill(&WHITE)?;
@@ -609,7 +623,9 @@ impl<'a> Figure<'a> {
         }
         draw_colour_bar(&bar, &self.scale, layout.top, layout.bottom + X_LABEL_AREA)
     }
+}
 
+impl Figure<'_> {
     /// The corner of the chart where the legend hides the fewest states and mission points.
     fn legend_corner(&self) -> SeriesLabelPosition {
         let [x0, x1] = self.scenario.region.x_km;
@@ -1062,4 +1078,128 @@ mod tests {
         let RGBColor(r, g, b) = s.colour_at(1.0);
         assert_eq!((r, g, b), HEAT[HEAT.len() - 1]);
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Trade-off front
+
+/// One point of a time-versus-exposure plot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontMark {
+    /// Arrival time in seconds.
+    pub arrival_time_s: f64,
+    /// Linearised exposure, D·s.
+    pub exposure_linear: f64,
+    /// True exposure, D·s.
+    pub exposure_true: f64,
+    /// Also an optimum of some weighted sum (drawn filled; unsupported points hollow).
+    pub supported: bool,
+}
+
+struct FrontFigure<'a> {
+    title: String,
+    marks: &'a [FrontMark],
+}
+
+impl Drawable for FrontFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        root.fill(&WHITE)?;
+        let t = |m: &FrontMark| m.arrival_time_s;
+        let (t0, t1) = self
+            .marks
+            .iter()
+            .map(t)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (e0, e1) = self
+            .marks
+            .iter()
+            .flat_map(|m| [m.exposure_linear, m.exposure_true])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let pad = |lo: f64, hi: f64| {
+            let d = (hi - lo).abs().max(1e-12 * hi.abs().max(1.0)).max(1e-300);
+            (lo - 0.08 * d, hi + 0.08 * d)
+        };
+        let ((t0, t1), (e0, e1)) = (pad(t0, t1), pad(e0, e1));
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 20, FontStyle::Bold))
+            .margin(16)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA + 30)
+            .build_cartesian_2d(t0..t1, e0..e1)?;
+        chart
+            .configure_mesh()
+            .x_desc("arrival time [s]")
+            .y_desc("exposure [D·s]")
+            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        let linear = RGBColor(31, 90, 200);
+        let exact = RGBColor(200, 60, 30);
+        let series =
+            |get: fn(&FrontMark) -> f64| self.marks.iter().map(move |m| (m.arrival_time_s, get(m)));
+        chart
+            .draw_series(LineSeries::new(
+                series(|m| m.exposure_linear),
+                linear.stroke_width(2),
+            ))?
+            .label("linearised exposure (filled: also a weighted-sum optimum)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], linear.stroke_width(2))
+            });
+        chart
+            .draw_series(LineSeries::new(
+                series(|m| m.exposure_true),
+                exact.stroke_width(2),
+            ))?
+            .label("true exposure")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], exact.stroke_width(2))
+            });
+        for m in self.marks {
+            let style = if m.supported {
+                linear.filled()
+            } else {
+                linear.stroke_width(2)
+            };
+            chart.draw_series(std::iter::once(Circle::new(
+                (m.arrival_time_s, m.exposure_linear),
+                6,
+                style,
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (m.arrival_time_s, m.exposure_true),
+                4,
+                exact.filled(),
+            )))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// The trade-off front: linearised and true exposure against arrival time, one mark per
+/// Pareto point (filled where a weighted sum also finds it).
+pub fn plot_front(title: &str, marks: &[FrontMark], path: &Path) -> Result<(), crate::Error> {
+    let format = Format::of(path)?;
+    if marks.is_empty() {
+        return Err(output_error(path, "no front points to draw".into()));
+    }
+    render(
+        &FrontFigure {
+            title: title.to_string(),
+            marks,
+        },
+        path,
+        format,
+    )
 }

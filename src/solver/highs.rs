@@ -183,8 +183,61 @@ impl Highs {
     }
 }
 
-impl MilpSolver for Highs {
-    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
+/// The model's size after HiGHS's MIP presolve, by running the presolve once more on a
+/// solved instance (the run itself does not keep its presolved model: after a MIP run
+/// `Highs_getPresolvedNumRow` and `Highs_getPresolvedNumCol` return 0). Callbacks are stopped
+/// and the time limit lifted first so that neither cuts the presolve short. `None` when the
+/// presolve fails or proves the model infeasible (HiGHS then keeps no presolved model).
+/// The figures are those of the first presolve; the MIP solver may restart and presolve
+/// further during the run.
+fn presolve_again(ptr: *mut c_void) -> Option<(usize, usize)> {
+    // SAFETY: live instance; the callback kinds are valid; the option name is NUL-terminated.
+    unsafe {
+        for kind in [
+            CALLBACK_LOGGING,
+            CALLBACK_SIMPLEX_INTERRUPT,
+            CALLBACK_IPM_INTERRUPT,
+            CALLBACK_MIP_INTERRUPT,
+        ] {
+            ffi::Highs_stopCallback(ptr, kind);
+        }
+        if ffi::Highs_setDoubleOptionValue(ptr, c"time_limit".as_ptr(), f64::INFINITY)
+            == ffi::STATUS_ERROR
+        {
+            return None;
+        }
+        if ffi::Highs_presolve(ptr) != ffi::STATUS_OK {
+            return None;
+        }
+        let rows = ffi::Highs_getPresolvedNumRow(ptr).max(0) as usize;
+        let columns = ffi::Highs_getPresolvedNumCol(ptr).max(0) as usize;
+        let status = ffi::Highs_getModelStatus(ptr);
+        let proven_infeasible = status == ffi::MODEL_STATUS_INFEASIBLE
+            || status == ffi::MODEL_STATUS_UNBOUNDED_OR_INFEASIBLE;
+        // An empty presolved model is genuine only when presolve solved the model outright.
+        (!(proven_infeasible && rows == 0 && columns == 0)).then_some((rows, columns))
+    }
+}
+
+impl Highs {
+    /// As [`MilpSolver::solve`], and then presolves the model once more to fill
+    /// [`SolveStats::presolved_rows`] and [`SolveStats::presolved_columns`]. The extra presolve
+    /// runs after the clock has stopped: it is not in [`SolveStats::time_s`], but it does take
+    /// wall-clock time (typically a few per cent of the solve).
+    pub fn solve_with_presolve_figures(
+        &self,
+        milp: &Milp,
+        options: &SolveOptions,
+    ) -> Result<SolveResult, SolverError> {
+        self.run(milp, options, true)
+    }
+
+    fn run(
+        &self,
+        milp: &Milp,
+        options: &SolveOptions,
+        presolve_figures: bool,
+    ) -> Result<SolveResult, SolverError> {
         let start = Instant::now();
         let mut model = Highs::load(milp, options)?;
         let guard = Box::new(Guard {
@@ -226,7 +279,7 @@ impl MilpSolver for Highs {
             // SAFETY: live instance.
             objective: unsafe { ffi::Highs_getObjectiveValue(ptr) },
         });
-        let stats = SolveStats {
+        let mut stats = SolveStats {
             time_s,
             nodes: int64_info(ptr, c"mip_node_count").unwrap_or(0).max(0) as u64,
             best_bound: double_info(ptr, c"mip_dual_bound"),
@@ -235,6 +288,8 @@ impl MilpSolver for Highs {
             } else {
                 None
             },
+            presolved_rows: None,
+            presolved_columns: None,
         };
         let outcome = match status {
             ffi::MODEL_STATUS_OPTIMAL => match incumbent {
@@ -255,9 +310,19 @@ impl MilpSolver for Highs {
             }
             other => Outcome::Failed(format!("HiGHS model status {other}")),
         };
+        if presolve_figures && let Some((rows, columns)) = presolve_again(ptr) {
+            stats.presolved_rows = Some(rows);
+            stats.presolved_columns = Some(columns);
+        }
         drop(solved);
         drop(guard);
         Ok(SolveResult { outcome, stats })
+    }
+}
+
+impl MilpSolver for Highs {
+    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
+        self.run(milp, options, false)
     }
 }
 
@@ -282,6 +347,40 @@ mod tests {
             Outcome::Optimal(i) => assert!((i.objective + 2.0).abs() < 1e-9),
             other => panic!("{other:?}"),
         }
+    }
+
+    /// x + y + z ≥ 1.5 with x = y fixed by a row and z ≤ 0: presolve removes rows and
+    /// columns, and the run alone does not report the presolved size.
+    #[test]
+    fn presolve_figures_come_from_a_second_presolve() {
+        let mut m = Milp::default();
+        let x = m.binary("x".into());
+        let y = m.binary("y".into());
+        let z = m.integer("z".into(), 0.0, 0.0);
+        let w = m.integer("w".into(), 0.0, 5.0);
+        m.add_cost(x, 1.0);
+        m.add_cost(y, 2.0);
+        m.add_cost(w, 1.0);
+        m.row("eq".into(), 0.0, vec![(x, 1.0), (y, -1.0)], 0.0);
+        m.row(
+            "cover".into(),
+            1.5,
+            vec![(x, 1.0), (y, 1.0), (z, 1.0)],
+            f64::INFINITY,
+        );
+        m.row("w".into(), 1.0, vec![(w, 1.0), (x, 1.0)], f64::INFINITY);
+        let plain = Highs.solve(&m, &SolveOptions::default()).unwrap();
+        assert_eq!(plain.stats.presolved_rows, None);
+        let r = Highs
+            .solve_with_presolve_figures(&m, &SolveOptions::default())
+            .unwrap();
+        assert_eq!(r.outcome, plain.outcome);
+        let (rows, columns) = (
+            r.stats.presolved_rows.unwrap(),
+            r.stats.presolved_columns.unwrap(),
+        );
+        assert!(rows <= 3 && columns <= 4, "{rows} rows, {columns} columns");
+        assert!(rows < 3 || columns < 4, "presolve removed nothing");
     }
 
     #[test]

@@ -110,6 +110,14 @@ pub struct SolveStats {
     pub best_bound: Option<f64>,
     /// Relative gap between the incumbent and the bound.
     pub mip_gap: Option<f64>,
+    /// Rows of the model after the solver's presolve, where the backend reports it. HiGHS
+    /// does not keep the MIP presolve's model after a run (`Highs_getPresolvedNumRow` gives 0
+    /// then), so its [`MilpSolver::solve`] leaves this `None` and
+    /// [`highs::Highs::solve_with_presolve_figures`] presolves once more after the run to fill it.
+    pub presolved_rows: Option<usize>,
+    /// Columns of the model after the solver's presolve, where the backend reports it (as
+    /// [`presolved_rows`](SolveStats::presolved_rows)).
+    pub presolved_columns: Option<usize>,
 }
 
 /// Outcome and figures.
