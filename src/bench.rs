@@ -147,6 +147,45 @@ impl MilpSolver for Recorder {
     }
 }
 
+/// The scenario files (`*.toml`) of a directory, in natural order (digit runs compare as
+/// numbers, so `cells-4x4` comes before `cells-12x12`): the default suite is
+/// `scenario_files("benches/scenarios")`.
+pub fn scenario_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
+            files.push(path);
+        }
+    }
+    files.sort_by_key(|p| natural_key(&p.file_name().unwrap_or_default().to_string_lossy()));
+    Ok(files)
+}
+
+/// A sort key in which runs of digits compare as numbers.
+fn natural_key(name: &str) -> Vec<(String, u64)> {
+    let mut key = Vec::new();
+    let mut text = String::new();
+    let mut chars = name.chars().peekable();
+    while let Some(&c) = chars.peek() {
+        if c.is_ascii_digit() {
+            let mut number = 0u64;
+            while let Some(&d) = chars.peek().filter(|d| d.is_ascii_digit()) {
+                number = number
+                    .saturating_mul(10)
+                    .saturating_add(u64::from(d as u8 - b'0'));
+                chars.next();
+            }
+            key.push((std::mem::take(&mut text), number));
+        } else {
+            text.push(c);
+            chars.next();
+        }
+    }
+    key.push((text, 0));
+    key
+}
+
 /// One planning run and what the benchmark keeps of it.
 struct Measured {
     report: Result<Report, String>,
@@ -296,7 +335,8 @@ pub fn run(
     let repeats = options.repeats.max(1);
     let mut rows = Vec::new();
     for (i, scenario) in scenarios.iter().enumerate() {
-        let mut runs: Vec<Vec<Measured>> = options.formulations.iter().map(|_| Vec::new()).collect();
+        let mut runs: Vec<Vec<Measured>> =
+            options.formulations.iter().map(|_| Vec::new()).collect();
         for r in 0..repeats {
             for (k, &formulation) in options.formulations.iter().enumerate() {
                 let m = measure(scenario, formulation, options.time_limit_s);
@@ -715,9 +755,10 @@ pub fn markdown(rows: &[BenchRow], options: &BenchOptions) -> String {
                     _ => None,
                 })
                 .collect();
-            let cells = spread(&values).map_or(["—".to_string(), "—".into(), "—".into()], |s| {
-                s.map(fmt_ratio)
-            });
+            let cells = spread(&values)
+                .map_or(["—".to_string(), "—".into(), "—".into()], |s| {
+                    s.map(fmt_ratio)
+                });
             let _ = writeln!(
                 out,
                 "| {} / decomposed | {} | {} | {} | {} |",
@@ -811,7 +852,11 @@ mod tests {
             status,
             message: None,
             objective: j,
-            best_bound: if status == PlanStatus::Optimal { j } else { None },
+            best_bound: if status == PlanStatus::Optimal {
+                j
+            } else {
+                None
+            },
             mip_gap: None,
             arrival_step: j.map(|_| 10),
             rows: 100,
@@ -845,7 +890,10 @@ mod tests {
         ];
         let issues = check_agreement(&rows);
         assert_eq!(issues.len(), 1, "{issues:?}");
-        assert!(issues[0].starts_with("b: decomposed and paper"), "{issues:?}");
+        assert!(
+            issues[0].starts_with("b: decomposed and paper"),
+            "{issues:?}"
+        );
     }
 
     #[test]
@@ -854,11 +902,21 @@ mod tests {
         paper.best_bound = Some(380.0);
         let mut canonical = row("a", Canonical, TimeLimit, Some(450.0), 60.0);
         canonical.best_bound = Some(420.0);
-        let rows = vec![row("a", Decomposed, Optimal, Some(400.0), 0.1), paper, canonical];
+        let rows = vec![
+            row("a", Decomposed, Optimal, Some(400.0), 0.1),
+            paper,
+            canonical,
+        ];
         let issues = check_agreement(&rows);
         assert_eq!(issues.len(), 2, "{issues:?}");
-        assert!(issues[0].contains("paper (time limit) found J = 390"), "{issues:?}");
-        assert!(issues[1].contains("canonical (time limit) proved the bound 420"), "{issues:?}");
+        assert!(
+            issues[0].contains("paper (time limit) found J = 390"),
+            "{issues:?}"
+        );
+        assert!(
+            issues[1].contains("canonical (time limit) proved the bound 420"),
+            "{issues:?}"
+        );
     }
 
     #[test]
@@ -872,8 +930,15 @@ mod tests {
         ];
         let issues = check_agreement(&rows);
         assert_eq!(issues.len(), 3, "{issues:?}");
-        assert!(issues.iter().any(|i| i.contains("failed the independent verification")));
-        assert_eq!(issues.iter().filter(|i| i.contains("infeasible")).count(), 2);
+        assert!(
+            issues
+                .iter()
+                .any(|i| i.contains("failed the independent verification"))
+        );
+        assert_eq!(
+            issues.iter().filter(|i| i.contains("infeasible")).count(),
+            2
+        );
     }
 
     #[test]
@@ -938,10 +1003,24 @@ mod tests {
     }
 
     #[test]
+    fn the_suite_lists_in_natural_order() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenarios");
+        let names: Vec<String> = scenario_files(&dir)
+            .unwrap()
+            .iter()
+            .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+            .collect();
+        let at = |n: &str| names.iter().position(|x| x == n).unwrap();
+        assert!(at("cells-4x4") < at("cells-8x8") && at("cells-8x8") < at("cells-12x12"));
+        assert!(at("paper-mu0") < at("paper-mu27000"));
+        assert!(at("horizon-20") < at("horizon-60"));
+    }
+
+    #[test]
     fn dates_are_civil() {
         assert_eq!(civil_from_days(0), (1970, 1, 1));
         assert_eq!(civil_from_days(19_782), (2024, 2, 29));
-        assert_eq!(civil_from_days(20_000), (2024, 10, 5));
+        assert_eq!(civil_from_days(20_000), (2024, 10, 4));
     }
 
     /// The three formulations on the paper's example agree, and each finds it optimal.

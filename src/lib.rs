@@ -18,6 +18,7 @@
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
 
+pub mod bench;
 pub mod model;
 pub mod output;
 mod plan;

@@ -89,7 +89,11 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
         start_km: point(u, region.x_km, region.y_km)?,
         start_velocity_kmh: [speed * heading.cos(), speed * heading.sin()],
         target_km: point(u, region.x_km, region.y_km)?,
-        target_tolerance_km: if u.arbitrary()? { 0.0 } else { span(u, 0.0, 1.0)? },
+        target_tolerance_km: if u.arbitrary()? {
+            0.0
+        } else {
+            span(u, 0.0, 1.0)?
+        },
         waypoints,
     };
     let cells = [u.int_in_range(1..=3)?, u.int_in_range(1..=3)?];
@@ -114,7 +118,11 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
     };
     let objective = Objective {
         mu_time: span(u, 0.0, 10.0)?,
-        mu_risk: if u.arbitrary()? { 0.0 } else { span(u, 0.0, 1e5)? },
+        mu_risk: if u.arbitrary()? {
+            0.0
+        } else {
+            span(u, 0.0, 1e5)?
+        },
         exposure_budget: if u.arbitrary()? {
             Some(span(u, 0.0, 1.0)?)
         } else {
@@ -172,7 +180,12 @@ fn check(milp: &Milp, what: &str) {
             c.lower,
             c.upper
         );
-        assert!(c.cost.is_finite(), "{what}: column {} cost {}", c.name, c.cost);
+        assert!(
+            c.cost.is_finite(),
+            "{what}: column {} cost {}",
+            c.name,
+            c.cost
+        );
         if c.integer {
             assert!(
                 c.lower.is_finite() && c.upper.is_finite(),
@@ -206,8 +219,19 @@ fn check(milp: &Milp, what: &str) {
             r.upper
         );
         for (v, a) in &r.terms {
-            assert!(a.is_finite(), "{what}: row {} coefficient {a} on column {}", r.name, v.0);
-            assert!(v.0 < milp.columns.len(), "{what}: row {} uses column {} of {}", r.name, v.0, milp.columns.len());
+            assert!(
+                a.is_finite(),
+                "{what}: row {} coefficient {a} on column {}",
+                r.name,
+                v.0
+            );
+            assert!(
+                v.0 < milp.columns.len(),
+                "{what}: row {} uses column {} of {}",
+                r.name,
+                v.0,
+                milp.columns.len()
+            );
         }
     }
 }
