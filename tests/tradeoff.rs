@@ -26,15 +26,26 @@ fn more_weight_on_risk_never_arrives_earlier_nor_flies_more_exposed() {
     for w in points.windows(2) {
         let (a, b) = (&w[0].report, &w[1].report);
         let (ea, eb) = (a.exposure.unwrap(), b.exposure.unwrap());
-        assert!(a.arrival_step() <= b.arrival_step(), "arrival must not decrease");
+        assert!(
+            a.arrival_step() <= b.arrival_step(),
+            "arrival must not decrease"
+        );
         // Optimality alone guarantees the linearised exposure does not increase.
         assert!(eb.exposure_linear <= ea.exposure_linear + 1e-9);
         // The true exposure is not guaranteed by the model (the fit is off by up to ~100 %
         // at this altitude), but on this scenario it falls too.
-        assert!(eb.exposure_true <= ea.exposure_true + 1e-9, "true exposure rose: {} → {}", ea.exposure_true, eb.exposure_true);
+        assert!(
+            eb.exposure_true <= ea.exposure_true + 1e-9,
+            "true exposure rose: {} → {}",
+            ea.exposure_true,
+            eb.exposure_true
+        );
     }
     let (first, last) = (&points[0].report, &points[2].report);
-    assert!(last.arrival_step() > first.arrival_step(), "the trade-off is real: risk buys time");
+    assert!(
+        last.arrival_step() > first.arrival_step(),
+        "the trade-off is real: risk buys time"
+    );
 }
 
 #[test]
@@ -44,7 +55,10 @@ fn the_front_is_monotone_and_spans_both_extremes() {
     assert!(pts.len() >= 3, "{} points", pts.len());
     for w in pts.windows(2) {
         assert!(w[0].arrival_time_s < w[1].arrival_time_s);
-        assert!(w[1].exposure_linear < w[0].exposure_linear, "more time must buy less exposure");
+        assert!(
+            w[1].exposure_linear < w[0].exposure_linear,
+            "more time must buy less exposure"
+        );
     }
     // The extremes: the fastest arrival (as with μ2 = 0) and the least exposure of all.
     let fastest = sweep(&s, &[0.0], &options(), &|| {}).unwrap();

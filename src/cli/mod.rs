@@ -123,15 +123,8 @@ struct SolveArgs {
     /// Risk weight μ2 (overrides objective.mu_risk).
     #[arg(long, value_name = "X")]
     mu_risk: Option<f64>,
-    /// Relative MIP gap (overrides solver.mip_rel_gap).
-    #[arg(long, value_name = "G")]
-    gap: Option<f64>,
-    /// Wall-clock limit of the solve in seconds (overrides solver.time_limit_s).
-    #[arg(long, value_name = "S")]
-    time_limit: Option<f64>,
-    /// Model encoding (overrides model.formulation); all are exact.
-    #[arg(long, value_enum, value_name = "NAME")]
-    formulation: Option<FormulationArg>,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     threads: usize,
@@ -410,18 +403,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         );
         scenario.objective.mu_risk = mu;
     }
-    if let Some(g) = args.gap {
-        anyhow::ensure!(
-            g.is_finite() && (0.0..1.0).contains(&g),
-            "--gap {g}: expected a number in [0, 1)"
-        );
-    }
-    if let Some(t) = args.time_limit {
-        anyhow::ensure!(
-            t.is_finite() && t > 0.0,
-            "--time-limit {t}: expected a positive number of seconds"
-        );
-    }
+    let base = args.solver.options()?;
     if let Some(path) = &args.write_lp {
         let detection = risk::DetectionModel::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
@@ -440,12 +422,10 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         });
     }
     let options = PlanOptions {
-        time_limit_s: args.time_limit,
-        mip_rel_gap: args.gap,
         threads: args.threads,
         log: args.log,
         interrupt: Some(interrupt),
-        formulation: args.formulation.map(Formulation::from),
+        ..base
     };
     let report = uavmilp::plan(&scenario, &options)?;
     if let Some(path) = &args.json {

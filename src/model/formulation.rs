@@ -785,6 +785,11 @@ impl Builder<'_> {
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
         }
+        self.finish_risk(layout);
+    }
+
+    /// The optional budget Σ e_t ≤ B, then the risk layout is stored.
+    pub(super) fn finish_risk(&mut self, layout: RiskLayout) {
         if let Some(budget) = self.s.objective.exposure_budget {
             let terms = layout
                 .exposure

@@ -151,14 +151,5 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         exposure.extend(b.arrived_before(t, m_exposure));
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
     }
-    if let Some(budget) = b.s.objective.exposure_budget {
-        let terms = layout
-            .exposure
-            .iter()
-            .flatten()
-            .map(|&e| (e, 1.0))
-            .collect();
-        b.milp.row("exposure_budget".into(), NEG, terms, budget);
-    }
-    b.layout.risk = Some(layout);
+    b.finish_risk(layout);
 }
