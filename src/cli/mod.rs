@@ -12,9 +12,9 @@ use clap::{Args, Parser, Subcommand};
 
 use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
-use uavmilp::scenario::Formulation;
-use uavmilp::tradeoff;
+use uavmilp::scenario::{FitKind, Formulation};
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, model, risk, solution};
+use uavmilp::{bench, tradeoff};
 
 /// Exit code of bad input or usage.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -46,6 +46,34 @@ enum Command {
     Front(FrontArgs),
     /// Maps of the exact D, the fitted D_L and their relative error (Figures 4 and 5).
     RiskMap(RiskMapArgs),
+    /// Run the benchmark suite: every formulation on every scenario, interleaved.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Scenario files; without any, every file in benches/scenarios/.
+    scenarios: Vec<PathBuf>,
+    /// Formulations to compare, comma-separated.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "decomposed,canonical,paper"
+    )]
+    formulations: Vec<FormulationArg>,
+    /// Runs of each formulation on each scenario (times are medians).
+    #[arg(long, default_value_t = 1)]
+    repeats: usize,
+    /// Wall-clock limit of each solve in seconds.
+    #[arg(long, default_value_t = 60.0)]
+    time_limit: f64,
+    /// Write the Markdown table here.
+    #[arg(long, value_name = "PATH")]
+    out: Option<PathBuf>,
+    /// Write the rows as JSON here.
+    #[arg(long, value_name = "PATH")]
+    json: Option<PathBuf>,
 }
 
 /// Options shared by every command that solves.
@@ -60,6 +88,17 @@ struct SolverArgs {
     /// Model encoding (overrides model.formulation); all are exact.
     #[arg(long, value_enum, value_name = "NAME")]
     formulation: Option<FormulationArg>,
+    /// Plane fit of the risk per cell (overrides risk.fit).
+    #[arg(long, value_enum, value_name = "FIT")]
+    fit: Option<FitArg>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FitArg {
+    /// Least squares on 3×3 positions × 8 headings at v_max (canonical).
+    LeastSquares,
+    /// The paper's five-point interpolation.
+    FivePoint,
 }
 
 #[derive(Args)]
@@ -185,10 +224,66 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Sweep(args) => sweep(args),
         Command::Front(args) => front(args),
         Command::RiskMap(args) => risk_map(args),
+        Command::Bench(args) => bench(args),
     }
 }
 
+fn bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        args.time_limit.is_finite() && args.time_limit > 0.0,
+        "--time-limit {}: expected a positive number of seconds",
+        args.time_limit
+    );
+    let files = if args.scenarios.is_empty() {
+        bench::scenario_files(Path::new("benches/scenarios")).context("benches/scenarios")?
+    } else {
+        args.scenarios.clone()
+    };
+    let scenarios = files
+        .iter()
+        .map(|f| Scenario::from_file(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = bench::BenchOptions {
+        formulations: args
+            .formulations
+            .iter()
+            .map(|&f| Formulation::from(f))
+            .collect(),
+        repeats: args.repeats.max(1),
+        time_limit_s: args.time_limit,
+    };
+    let rows = bench::run(&scenarios, &options, |line| eprintln!("{line}"));
+    let table = bench::markdown(&rows, &options);
+    print!("{table}");
+    if let Some(path) = &args.out {
+        output::write_atomic(path, table.as_bytes())?;
+    }
+    if let Some(path) = &args.json {
+        output::write_atomic(path, bench::json(&rows).as_bytes())?;
+    }
+    let disagreements = bench::check_agreement(&rows);
+    for d in &disagreements {
+        eprintln!("uavmilp: formulations disagree: {d}");
+    }
+    Ok(if disagreements.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_NO_TRAJECTORY)
+    })
+}
+
 impl SolverArgs {
+    /// The scenario with the command line's overrides of its own fields.
+    fn apply(&self, mut s: Scenario) -> Scenario {
+        if let Some(fit) = self.fit {
+            s.risk.fit = match fit {
+                FitArg::LeastSquares => FitKind::LeastSquares,
+                FitArg::FivePoint => FitKind::FivePoint,
+            };
+        }
+        s
+    }
+
     fn options(&self) -> anyhow::Result<PlanOptions> {
         if let Some(g) = self.gap {
             anyhow::ensure!(
@@ -227,7 +322,7 @@ fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
 }
 
 fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
-    let scenario = load(args.scenario.as_deref())?;
+    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
     for &mu in &args.mu_risk {
         anyhow::ensure!(
             mu.is_finite() && mu >= 0.0,
@@ -269,7 +364,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
-    let scenario = load(args.scenario.as_deref())?;
+    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
     let options = args.solver.options()?;
     let bar = progress_bar(args.points + 2, "front");
     let points = match tradeoff::front(&scenario, args.points, &options, &|| bar.inc(1)) {
@@ -395,7 +490,7 @@ fn check(path: &Path) -> anyhow::Result<ExitCode> {
 }
 
 fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
-    let mut scenario = load(args.scenario.as_deref())?;
+    let mut scenario = args.solver.apply(load(args.scenario.as_deref())?);
     if let Some(mu) = args.mu_risk {
         anyhow::ensure!(
             mu.is_finite() && mu >= 0.0,
