@@ -399,7 +399,15 @@ pub fn plan_with(
     report.subproblems = search.subproblems;
     report.best_bound = search.best_bound;
     if report.status == PlanStatus::Infeasible {
-        report.message = Some(diagnose::after_infeasible_solve(scenario, &table));
+        let solved_any = report.subproblems.iter().any(|p| p.status != "pruned");
+        report.message = Some(if solved_any {
+            diagnose::after_infeasible_solve(scenario, &table)
+        } else {
+            "no arrival step within the horizon is possible: at every step the states that can still \
+             reach the target in time leave the region or cannot be reached from the start (speed and \
+             acceleration limits, start velocity), so no solver run was needed"
+                .to_string()
+        });
     }
     if let Some(best) = search.best {
         report.model = ModelSize::of(&best.built);

@@ -257,7 +257,7 @@ impl Row {
 
 /// A plain-text table of rows under a header naming the parameter.
 pub fn table(parameter: &str, rows: &[Row]) -> String {
-    let fmt = |v: Option<f64>, p: &dyn Fn(f64) -> String| v.map_or("—".to_string(), |v| p(v));
+    let fmt = |v: Option<f64>, p: &dyn Fn(f64) -> String| v.map_or("—".to_string(), p);
     let mut out = format!(
         "{parameter:>10}  {:<11} {:>9} {:>13} {:>13} {:>9} {:>8}{}\n",
         "status",

@@ -8,9 +8,9 @@
 //! own error (`Scenario::from_file`) says the same and, for validation errors, names the same
 //! field through `ScenarioError::field()`. `check FILE` fails the same way.
 //!
-//! Cases marked `#[ignore = "finding: …"]` are inputs the program does not reject today; they
-//! stay in the table so that the fix is checked as soon as it lands
-//! (`cargo test --test bad_corpus -- --ignored`).
+//! The first run of this corpus found four inputs that were not rejected (a 3-element
+//! `[x, y]`, breakpoints and a radar elevation of 1e300 km, raw control bytes echoed in the
+//! message); they are fixed and stay here as regression cases.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -174,9 +174,8 @@ corpus! {
     float_for_integer: "float-for-integer.toml" => Line(13, 17), "expected u32";
     negative_integer: "negative-integer.toml" => Line(7, 17), "polygon_sides = -8";
     integer_overflow: "integer-overflow.toml" => Line(13, 17), "4294967296";
-    #[ignore = "finding: a 3-element target_km = [1.0, 1.0, 1.0] is accepted (third element silently dropped); exit 0"]
     array_too_long: "array-too-long.toml" => Line(18, 13), "target_km";
-    array_too_short: "array-too-short.toml" => Line(34, 9), "invalid length 1, expected an array of length 2";
+    array_too_short: "array-too-short.toml" => Line(34, 9), "invalid length 1, expected an array of exactly 2 numbers";
     number_for_array: "number-for-array.toml" => Line(16, 12), "start_km = -4.0";
     table_for_array_of_tables: "table-for-array-of-tables.toml" => Line(25, 1), "[obstacles]";
     unknown_enum_variant: "unknown-enum-variant.toml" => Line(35, 7), "unknown variant `cubic`";
@@ -217,9 +216,7 @@ corpus! {
     absurd_region: "absurd-region.toml" => Field("region.y_km"), "1e300";
     absurd_speed: "absurd-speed.toml" => Field("vehicle.v_max_kmh"), "1e300";
     absurd_start_velocity: "absurd-start-velocity.toml" => Field("mission.start_velocity_kmh"), "1e300";
-    #[ignore = "finding: risk.x_breaks_km = [-1e300, 0.0, 1e300] passes validation (no magnitude limit on breakpoints); solved, exit 0"]
     absurd_breakpoints: "absurd-breakpoints.toml" => Field("risk.x_breaks_km"), "1e300";
-    #[ignore = "finding: radars[0].elevation_km = -1e300 passes validation (only finiteness checked); solved, exit 0"]
     absurd_radar_elevation: "absurd-radar-elevation.toml" => Field("radars[0].elevation_km"), "1e300";
     // Inverted and empty ranges.
     inverted_region: "inverted-region.toml" => Field("region.x_km"), "min < max";
@@ -243,7 +240,6 @@ corpus! {
     bom_then_error: "bom-then-error.toml" => Line(12, 8), "dt_s = \"fast\"";
     json_instead: "json-instead.json" => Line(2, 1), "invalid key-value pair";
     binary_garbage: "binary-garbage.bin" => Whole, "not UTF-8 text (invalid byte at offset 40)";
-    #[ignore = "finding: the parse message echoes the raw NUL and BEL bytes of the input to stderr"]
     control_chars: "control-chars.toml" => Line(12, 3), "invalid unquoted key";
 }
 

@@ -20,6 +20,7 @@ use std::f64::consts::PI;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
+use uavmilp::model::{self, BuildOptions, Milp};
 use uavmilp::risk::fit::{FIVE_POINTS, five_point};
 use uavmilp::risk::{DetectionModel, RiskTable};
 use uavmilp::scenario::Formulation;
@@ -613,6 +614,186 @@ proptest! {
             prop_assert!(
                 (got - want).abs() <= 1e-8 * want.abs().max(1e-12),
                 "at ({}, {}, {}°): plane {} vs D {}", fx, fy, deg, got, want
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Regressions from the `build_model` fuzz target (fuzz/): every model built from a valid
+// scenario has sane numbers, and a strengthened build proves infeasibility instead of
+// panicking.
+// ---------------------------------------------------------------------------------------
+
+/// Every bound, coefficient and cost is a number; lower ≤ upper; no +∞ lower or −∞ upper.
+fn assert_sane(milp: &Milp, what: &str) {
+    for c in &milp.columns {
+        assert!(
+            !c.lower.is_nan() && !c.upper.is_nan() && c.lower <= c.upper,
+            "{what}: column {} has bounds [{}, {}]",
+            c.name,
+            c.lower,
+            c.upper
+        );
+        assert!(
+            c.lower < f64::INFINITY && c.upper > f64::NEG_INFINITY && c.cost.is_finite(),
+            "{what}: column {} [{}, {}] cost {}",
+            c.name,
+            c.lower,
+            c.upper,
+            c.cost
+        );
+    }
+    for r in &milp.rows {
+        assert!(
+            !r.lower.is_nan() && !r.upper.is_nan() && r.lower <= r.upper,
+            "{what}: row {} has bounds [{}, {}]",
+            r.name,
+            r.lower,
+            r.upper
+        );
+        assert!(
+            r.lower < f64::INFINITY && r.upper > f64::NEG_INFINITY,
+            "{what}: row {} [{}, {}]",
+            r.name,
+            r.lower,
+            r.upper
+        );
+        for (v, a) in &r.terms {
+            assert!(
+                a.is_finite() && v.0 < milp.columns.len(),
+                "{what}: row {} term {a} on column {}",
+                r.name,
+                v.0
+            );
+        }
+    }
+}
+
+/// Builds every variant of the model; a panic or an insane number fails.
+fn build_all(s: &Scenario) {
+    let detection = DetectionModel::from_scenario(s);
+    let table = RiskTable::from_scenario(s, &detection);
+    assert_sane(&model::build(s, &table).milp, "canonical");
+    assert_sane(&model::build_paper(s, &table).milp, "paper");
+    let arrivals = std::iter::once(None).chain((1..=s.time.horizon_steps as usize).map(Some));
+    for t in arrivals {
+        let built = std::panic::catch_unwind(|| {
+            model::build_with(s, &table, BuildOptions::strengthened(t))
+        })
+        .unwrap_or_else(|_| panic!("build_with(strengthened({t:?})) panicked"));
+        if let Ok(built) = built {
+            assert_sane(&built.milp, &format!("strengthened({t:?})"));
+        }
+    }
+}
+
+/// fuzz/artifacts/build_model/crash-1010ebbdb7333999b0f3a72fbe8e284033e9da3f: the start lies
+/// on the region's x_min edge with a velocity pointing out of the region, faster than u_max
+/// can brake within one step, so no position at step 1 is inside the region.
+const FUZZ_START_ON_EDGE_MOVING_OUT: &str = r#"
+name = "fuzz"
+[vehicle]
+v_max_kmh = 266.4969863431754
+u_max_ms2 = 13.513291371023119
+polygon_sides = 18
+altitude_km = 3.2091187914854653
+rcs_axis_ratio = 0.7877180132753491
+[time]
+dt_s = 0.5
+horizon_steps = 1
+[mission]
+start_km = [30.002380407415885, 31.756785159834585]
+start_velocity_kmh = [-14.713298166628999, 14.112456923567622]
+target_km = [30.314847981426812, 44.24098490647336]
+[region]
+x_km = [30.002380407415885, 69.99761959258412]
+y_km = [30.07617303730831, 69.92382696269169]
+[risk]
+cells = [1, 1]
+x_breaks_km = [30.000991836423285, 69.99761959258412]
+y_breaks_km = [29.080033569848172, 69.92387273975739]
+fit = "five-point"
+[objective]
+mu_time = 5.317616540779736
+mu_risk = 59.51018539711605
+"#;
+
+/// fuzz/artifacts/build_model/crash-5bccb6218b9bdbba3d6492033ab9ab8cc08143b9: the same at a
+/// later step, 0.16 km inside the x_max edge with 152 km/h outward and 0.24 m/s² to brake:
+/// the vehicle leaves the region at step 8 (column cell_x[t=8][cell=0]).
+const FUZZ_LEAVES_REGION_AT_STEP_8: &str = r#"
+name = "fuzz"
+[vehicle]
+v_max_kmh = 1992.2568093385214
+u_max_ms2 = 0.24435797665369652
+polygon_sides = 6
+altitude_km = 17.04604867627985
+rcs_axis_ratio = 0.7824811169604029
+[time]
+dt_s = 0.5
+horizon_steps = 8
+[mission]
+start_km = [69.84382695850061, -63.39772767982556]
+start_velocity_kmh = [152.3768661609013, 3.170647802415762]
+target_km = [69.9005837639362, -30.06396581979095]
+[region]
+x_km = [30.002380407415885, 69.99761959258412]
+y_km = [-69.91161974517433, -30.06396581979095]
+[risk]
+cells = [1, 1]
+x_breaks_km = [29.496498054474706, 70.50350194552529]
+y_breaks_km = [-70.06462195773251, -29.685648889906158]
+fit = "five-point"
+[objective]
+mu_time = 0.4217593652246891
+mu_risk = 99613.94674601358
+"#;
+
+#[test]
+fn fuzz_regression_start_on_edge_moving_out_builds() {
+    for text in [FUZZ_START_ON_EDGE_MOVING_OUT, FUZZ_LEAVES_REGION_AT_STEP_8] {
+        let s = Scenario::from_toml_str(text, "fuzz.toml").expect("valid");
+        build_all(&s);
+    }
+}
+
+#[test]
+fn fuzz_regression_leaving_the_region_plans_as_infeasible() {
+    let s = Scenario::from_toml_str(FUZZ_LEAVES_REGION_AT_STEP_8, "fuzz.toml").expect("valid");
+    for formulation in [None, Some(Formulation::Canonical), Some(Formulation::Paper)] {
+        let r = run(&s, formulation);
+        assert_eq!(
+            r.status,
+            PlanStatus::Infeasible,
+            "{formulation:?}: {:?}",
+            r.message
+        );
+    }
+}
+
+#[test]
+fn fuzz_regression_start_on_edge_moving_out_plans_as_infeasible() {
+    // The same start with a reachable target and a long horizon: still infeasible (step 1
+    // leaves the region), and planning says so without panicking.
+    for (target, horizon) in [
+        ("[30.314847981426812, 44.24098490647336]", 1),
+        ("[30.2, 31.9]", 40),
+    ] {
+        let text = FUZZ_START_ON_EDGE_MOVING_OUT
+            .replace(
+                "target_km = [30.314847981426812, 44.24098490647336]",
+                &format!("target_km = {target}"),
+            )
+            .replace("horizon_steps = 1", &format!("horizon_steps = {horizon}"));
+        let s = Scenario::from_toml_str(&text, "fuzz.toml").expect("valid");
+        for formulation in [None, Some(Formulation::Canonical), Some(Formulation::Paper)] {
+            let r = run(&s, formulation);
+            assert_eq!(
+                r.status,
+                PlanStatus::Infeasible,
+                "{formulation:?}: {:?}",
+                r.message
             );
         }
     }

@@ -5,7 +5,7 @@
 
 #![no_main]
 
-use arbitrary::{Arbitrary, Unstructured};
+use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
 use uavmilp::model::{self, BuildOptions, Milp};
 use uavmilp::risk::{DetectionModel, RiskTable};
@@ -241,6 +241,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(s) = scenario(&mut u) else { return };
     if validate(&s).is_err() {
         return;
+    }
+    if std::env::var_os("UAVMILP_FUZZ_SHOW").is_some() {
+        // To turn a crash into a regression test: the scenario this input maps to.
+        eprintln!("{s:#?}");
     }
     let detection = DetectionModel::from_scenario(&s);
     let table = RiskTable::from_scenario(&s, &detection);

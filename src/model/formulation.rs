@@ -120,7 +120,34 @@ pub fn build(
     table: &RiskTable,
     opts: BuildOptions,
 ) -> Result<Built, ProvenInfeasible> {
-    let horizon = opts.arrival_step.unwrap_or(s.time.horizon_steps as usize);
+    let mut horizon = opts.arrival_step.unwrap_or(s.time.horizon_steps as usize);
+    if opts.prune && opts.arrival_step.is_none() {
+        // A step whose reachable box misses the region can only come after arrival: arrival
+        // is earlier, and the steps from there on (free flight after arrival) can go.
+        let forward = Reach::of(s);
+        let misses = |t: usize| {
+            forward.x[t]
+                .meet(Interval {
+                    lo: s.region.x_km[0],
+                    hi: s.region.x_km[1],
+                })
+                .is_empty()
+                || forward.y[t]
+                    .meet(Interval {
+                        lo: s.region.y_km[0],
+                        hi: s.region.y_km[1],
+                    })
+                    .is_empty()
+        };
+        if let Some(t) = (1..=horizon).find(|&t| misses(t)) {
+            if t == 1 {
+                return Err(ProvenInfeasible(
+                    "the start velocity carries the vehicle out of the region at step 1, whatever the control".into(),
+                ));
+            }
+            horizon = t - 1;
+        }
+    }
     let reach = match (opts.arrival_step, opts.prune) {
         (Some(t), true) => Reach::toward_arrival(s, t)
             .ok_or_else(|| ProvenInfeasible(format!("the target cannot be reached at step {t}")))?,
@@ -614,12 +641,16 @@ impl Builder<'_> {
             // Candidate cells: all, or (pruned) those the pre-arrival box meets.
             let candidates: Vec<usize> = (0..table.cells.len())
                 .filter(|&i| {
+                    if !self.opts.prune {
+                        return true;
+                    }
                     let c = &table.cells[i];
-                    !self.opts.prune
-                        || (c.x_km[0] <= bx.hi
-                            && c.x_km[1] >= bx.lo
-                            && c.y_km[0] <= by.hi
-                            && c.y_km[1] >= by.lo)
+                    !bx.is_empty()
+                        && !by.is_empty()
+                        && c.x_km[0] <= bx.hi
+                        && c.x_km[1] >= bx.lo
+                        && c.y_km[0] <= by.hi
+                        && c.y_km[1] >= by.lo
                 })
                 .collect();
             let with_velocity = !self.opts.drop_zero_velocity_terms

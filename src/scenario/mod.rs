@@ -82,11 +82,14 @@ pub struct Time {
 #[serde(deny_unknown_fields)]
 pub struct Mission {
     /// Start position (x, y) in km.
+    #[serde(deserialize_with = "pair")]
     pub start_km: [f64; 2],
     /// Start velocity (vx, vy) in km/h.
     #[serde(default)]
+    #[serde(deserialize_with = "pair")]
     pub start_velocity_kmh: [f64; 2],
     /// Target position (x, y) in km.
+    #[serde(deserialize_with = "pair")]
     pub target_km: [f64; 2],
     /// Arrival tolerance in km, per axis (|x − x_f| ≤ tol and |y − y_f| ≤ tol).
     #[serde(default)]
@@ -101,6 +104,7 @@ pub struct Mission {
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// Position (x, y) in km.
+    #[serde(deserialize_with = "pair")]
     pub position_km: [f64; 2],
     /// Visit tolerance in km, per axis.
     #[serde(default)]
@@ -112,8 +116,10 @@ pub struct Waypoint {
 #[serde(deny_unknown_fields)]
 pub struct Region {
     /// [x_min, x_max] in km.
+    #[serde(deserialize_with = "pair")]
     pub x_km: [f64; 2],
     /// [y_min, y_max] in km.
+    #[serde(deserialize_with = "pair")]
     pub y_km: [f64; 2],
 }
 
@@ -122,8 +128,10 @@ pub struct Region {
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
     /// [x_min, x_max] in km.
+    #[serde(deserialize_with = "pair")]
     pub x_km: [f64; 2],
     /// [y_min, y_max] in km.
+    #[serde(deserialize_with = "pair")]
     pub y_km: [f64; 2],
 }
 
@@ -142,6 +150,7 @@ impl Obstacle {
 #[serde(deny_unknown_fields)]
 pub struct Radar {
     /// Ground position (x, y) in km.
+    #[serde(deserialize_with = "pair")]
     pub position_km: [f64; 2],
     /// Scale σ of D (π·a folded in).
     #[serde(default = "one")]
@@ -153,6 +162,19 @@ pub struct Radar {
 
 fn one() -> f64 {
     1.0
+}
+
+/// A two-element array such as `[x, y]`, rejecting any other length (serde's fixed-size
+/// arrays would silently drop extra elements in TOML).
+fn pair<'de, D, T>(deserializer: D) -> Result<[T; 2], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    let items: Vec<T> = Vec::deserialize(deserializer)?;
+    let n = items.len();
+    <[T; 2]>::try_from(items)
+        .map_err(|_| serde::de::Error::invalid_length(n, &"an array of exactly 2 numbers"))
 }
 
 /// Which plane fit per cell.
@@ -172,6 +194,7 @@ pub enum FitKind {
 pub struct Risk {
     /// Uniform cells [nx, ny] over the region (ignored where breakpoints are given).
     #[serde(default = "default_cells")]
+    #[serde(deserialize_with = "pair")]
     pub cells: [u32; 2],
     /// Explicit x breakpoints in km, strictly increasing, covering the region.
     #[serde(default)]

@@ -87,7 +87,17 @@ fn describe_toml_error(error: &toml::de::Error) -> String {
         .map(str::trim_end)
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
-        .join(" | ");
+        .join(" | ")
+        .chars()
+        // The parser quotes the offending line: never echo raw control bytes to a terminal.
+        .map(|c| {
+            if c.is_control() {
+                format!("\\u{{{:x}}}", u32::from(c))
+            } else {
+                c.to_string()
+            }
+        })
+        .collect::<String>();
     if let Some(suggestion) = suggest_unknown_field(error.message()) {
         message.push_str(&format!(" (did you mean `{suggestion}`?)"));
     }

@@ -105,6 +105,13 @@ fn breakpoints(field: &str, breaks: &[f64], covers: [f64; 2]) -> Check {
     if breaks.iter().any(|b| !b.is_finite()) {
         return Err(issue(field, breaks, "finite breakpoints in km"));
     }
+    if breaks.iter().any(|b| b.abs() > MAX_COORDINATE_KM) {
+        return Err(issue(
+            field,
+            breaks,
+            &format!("breakpoints within ±{MAX_COORDINATE_KM:e} km"),
+        ));
+    }
     if breaks.windows(2).any(|w| w[0] >= w[1]) {
         return Err(issue(field, breaks, "strictly increasing breakpoints"));
     }
@@ -242,11 +249,11 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     for (r, radar) in s.radars.iter().enumerate() {
         point(&format!("radars[{r}].position_km"), radar.position_km)?;
         positive(&format!("radars[{r}].sigma"), radar.sigma, 1.0e30)?;
-        if !radar.elevation_km.is_finite() {
+        if !radar.elevation_km.is_finite() || radar.elevation_km.abs() > MAX_COORDINATE_KM {
             return Err(issue(
                 format!("radars[{r}].elevation_km"),
                 radar.elevation_km,
-                "a finite elevation in km",
+                &format!("a finite elevation within ±{MAX_COORDINATE_KM:e} km"),
             ));
         }
         let h = v.altitude_km - radar.elevation_km;
