@@ -8,4 +8,4 @@ run sweep --mu-risk 0,2.7e4,2.8e4 --plot docs/fig6.png
 run risk-map --out docs/risk-map --format png
 run sweep scenarios/paper-low-altitude.toml --mu-risk 0,25,50 --time-limit 120 --plot docs/low-altitude-sweep.png
 run front tests/data/low-altitude-small.toml --points 3 --plot docs/front.png --plot-trajectories docs/front-trajectories.png
-run sweep scenarios/paper-five-point.toml --mu-risk 0,2.7e4,2.8e4 --time-limit 120 --plot docs/paper-five-point.png
+run sweep scenarios/paper-five-point.toml --mu-risk 0,2.7e4,2.8e4 --time-limit 100 --plot docs/paper-five-point.png

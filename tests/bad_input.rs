@@ -228,3 +228,27 @@ fn syntax_errors_and_wrong_types_give_line_and_column() {
         "{msg}"
     );
 }
+
+#[test]
+fn five_points_must_be_five_independent_triples() {
+    let with = |points: &str| {
+        parse_with(
+            "fit = \"least-squares\"",
+            &format!("fit = \"five-point\"\nfive_points = {points}"),
+        )
+    };
+    let e = with(
+        "[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.5, 0.5, 0.0]]",
+    );
+    assert_names(&e, "risk.five_points", "[[0.0, 0.0, 0.0]");
+    assert!(e.to_string().contains("affinely independent"), "{e}");
+    let e = with(
+        "[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 90.0], [0.5, 0.5, 45.0]]",
+    );
+    assert_names(&e, "risk.five_points", "2.0");
+    let msg = with("[[0.0, 0.0, 0.0]]").to_string();
+    assert!(
+        msg.contains("five [x, y, heading_deg] points") && msg.contains("line"),
+        "{msg}"
+    );
+}

@@ -604,8 +604,8 @@ proptest! {
             axis_ratio: ratio,
         };
         let (x, y) = ([corner[0], corner[0] + size[0]], [corner[1], corner[1] + size[1]]);
-        let plane = five_point(&detection, x, y, speed);
-        for (fx, fy, deg) in FIVE_POINTS {
+        let plane = five_point(&detection, x, y, speed, &FIVE_POINTS);
+        for [fx, fy, deg] in FIVE_POINTS {
             let (px, py) = (x[0] + fx * size[0], y[0] + fy * size[1]);
             let th = deg.to_radians();
             let (vx, vy) = (speed * th.cos(), speed * th.sin());

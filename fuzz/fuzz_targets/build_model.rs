@@ -146,6 +146,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
             y_breaks_km,
             fit,
             five_point_speed_kmh,
+            five_points: None,
         },
         objective,
         solver: SolverSettings::default(),

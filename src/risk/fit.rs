@@ -47,18 +47,20 @@ impl Plane {
     }
 }
 
-/// The five sample points of the five-point fit, in the cell's unit square (0 = lo, 1 = hi)
-/// with a heading in degrees: three corners flown along +x, and the centre flown along +y and
-/// at 45°. They are affinely independent in (x, y, vx, vy) — the corners fix the position
-/// slopes, the two centre headings the velocity ones — so the 5×5 system has one solution
-/// for any cell and speed. (Sets that are symmetric under x ↔ y, or the four corners flown
-/// round the cell, are singular.)
-pub const FIVE_POINTS: [(f64, f64, f64); 5] = [
-    (0.0, 0.0, 0.0),
-    (1.0, 0.0, 0.0),
-    (0.0, 1.0, 0.0),
-    (0.5, 0.5, 90.0),
-    (0.5, 0.5, 45.0),
+/// The default sample points of the five-point fit, in the cell's unit square (0 = lo,
+/// 1 = hi) with a heading in degrees. This design is symmetric under the reflection
+/// (x, y, vx, vy) → (y, x, −vy, −vx), so its planes have a = b and c = −d on a cell symmetric
+/// about the diagonal, as the paper's do; flown at 0.75 km/h it reproduces the paper's plane
+/// for cell [0, 1]² at h = 10 km within 1 % (a = b = −2.2565e-6, c = −d = −6.98e-7 per km/h,
+/// e = 1.0052e-4 against −2.2468e-6, −6.911e-7, 1.00138e-4). It was the best of the 3 834
+/// symmetric designs on the 3 × 3 grid × 8 headings (`benches/five_point_search.py`). A
+/// scenario can give its own points (`risk.five_points`), which must be affinely independent.
+pub const FIVE_POINTS: [[f64; 3]; 5] = [
+    [0.5, 0.5, 135.0],
+    [0.0, 0.0, 0.0],
+    [0.0, 0.0, 270.0],
+    [1.0, 0.5, 45.0],
+    [0.5, 1.0, 225.0],
 ];
 
 /// A sample of D: position (km), velocity (km/s), value.
@@ -95,11 +97,28 @@ pub fn least_squares(
     plane
 }
 
-/// The five-point interpolation on one cell, sample points flown at `speed_kms`.
-pub fn five_point(model: &DetectionModel, x_km: [f64; 2], y_km: [f64; 2], speed_kms: f64) -> Plane {
-    let samples: Vec<Sample> = FIVE_POINTS
+/// True when five sample points (unit-square position, heading in degrees) determine a plane:
+/// the 5 × 5 interpolation system is regular.
+pub fn five_points_are_independent(points: &[[f64; 3]; 5]) -> bool {
+    let mut m = [[0.0; 5]; 5];
+    for (row, &[fx, fy, deg]) in m.iter_mut().zip(points) {
+        let th = f64::to_radians(deg);
+        *row = [fx - 0.5, fy - 0.5, th.cos(), th.sin(), 1.0];
+    }
+    solve5(m, [0.0; 5]).is_some()
+}
+
+/// The five-point interpolation on one cell through `points`, flown at `speed_kms`.
+pub fn five_point(
+    model: &DetectionModel,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    speed_kms: f64,
+    points: &[[f64; 3]; 5],
+) -> Plane {
+    let samples: Vec<Sample> = points
         .iter()
-        .map(|&(fx, fy, deg)| {
+        .map(|&[fx, fy, deg]| {
             let th = f64::to_radians(deg);
             let (x, y) = (lerp(x_km, fx), lerp(y_km, fy));
             let (vx, vy) = (speed_kms * th.cos(), speed_kms * th.sin());
@@ -233,14 +252,42 @@ mod tests {
     fn five_point_interpolates_its_samples() {
         let m = paper_radar();
         let (xs, ys, speed) = ([0.5, 2.0], [-1.0, 0.0], V_MAX_KMS);
-        let p = five_point(&m, xs, ys, speed);
-        for &(fx, fy, deg) in &FIVE_POINTS {
+        let p = five_point(&m, xs, ys, speed, &FIVE_POINTS);
+        for &[fx, fy, deg] in &FIVE_POINTS {
             let th = f64::to_radians(deg);
             let (x, y) = (lerp(xs, fx), lerp(ys, fy));
             let (vx, vy) = (speed * th.cos(), speed * th.sin());
             let exact = m.d(x, y, vx, vy);
             assert!((p.eval(x, y, vx, vy) - exact).abs() < 1e-9 * exact);
         }
+    }
+
+    #[test]
+    fn the_default_five_points_at_three_quarters_of_a_km_per_hour_give_the_papers_plane() {
+        let p = five_point(
+            &paper_radar(),
+            [0.0, 1.0],
+            [0.0, 1.0],
+            0.75 / 3600.0,
+            &FIVE_POINTS,
+        );
+        let per_kmh = 1.0 / 3600.0;
+        for (got, paper) in [
+            (p.a, -2.246831e-6),
+            (p.b, -2.246831e-6),
+            (p.c * per_kmh, -6.910890e-7),
+            (p.d * per_kmh, 6.910890e-7),
+            (p.e, 1.001382e-4),
+        ] {
+            assert!(
+                (got / paper - 1.0).abs() < 0.015,
+                "{got:e} vs the paper's {paper:e}"
+            );
+        }
+        assert!(five_points_are_independent(&FIVE_POINTS));
+        let mut singular = FIVE_POINTS;
+        singular[4] = singular[3];
+        assert!(!five_points_are_independent(&singular));
     }
 
     #[test]

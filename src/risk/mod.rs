@@ -49,9 +49,10 @@ impl RiskTable {
             .risk
             .five_point_speed_kmh
             .map_or(v_max, |kmh| kmh / 3600.0);
+        let points = s.risk.five_points.unwrap_or(fit::FIVE_POINTS);
         let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
             FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
-            FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed),
+            FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed, &points),
         };
         RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit)
     }

@@ -164,6 +164,26 @@ fn one() -> f64 {
     1.0
 }
 
+/// Exactly five `[x, y, heading_deg]` triples, rejecting any other shape.
+fn five_points<'de, D>(deserializer: D) -> Result<Option<[[f64; 3]; 5]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let rows: Vec<Vec<f64>> = Vec::deserialize(deserializer)?;
+    let wrong = |n: usize, what: &str| serde::de::Error::invalid_length(n, &what);
+    let n = rows.len();
+    let triples = rows
+        .into_iter()
+        .map(|r| {
+            let k = r.len();
+            <[f64; 3]>::try_from(r).map_err(|_| wrong(k, "[x, y, heading_deg]"))
+        })
+        .collect::<Result<Vec<_>, D::Error>>()?;
+    <[[f64; 3]; 5]>::try_from(triples)
+        .map(Some)
+        .map_err(|_| wrong(n, "five [x, y, heading_deg] points"))
+}
+
 /// A two-element array such as `[x, y]`, rejecting any other length (serde's fixed-size
 /// arrays would silently drop extra elements in TOML).
 fn pair<'de, D, T>(deserializer: D) -> Result<[T; 2], D::Error>
@@ -208,6 +228,10 @@ pub struct Risk {
     /// Speed of the five-point fit's sample points in km/h (default: v_max).
     #[serde(default)]
     pub five_point_speed_kmh: Option<f64>,
+    /// The five-point fit's sample points as [x, y, heading_deg], x and y in the cell's unit
+    /// square (default: `risk::fit::FIVE_POINTS`).
+    #[serde(default, deserialize_with = "five_points")]
+    pub five_points: Option<[[f64; 3]; 5]>,
 }
 
 fn default_cells() -> [u32; 2] {
@@ -222,6 +246,7 @@ impl Default for Risk {
             y_breaks_km: None,
             fit: FitKind::default(),
             five_point_speed_kmh: None,
+            five_points: None,
         }
     }
 }

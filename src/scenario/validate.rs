@@ -288,6 +288,27 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     if let Some(speed) = risk.five_point_speed_kmh {
         positive("risk.five_point_speed_kmh", speed, MAX_SPEED_KMH)?;
     }
+    if let Some(points) = &risk.five_points {
+        let inside = |p: &[f64; 3]| {
+            p.iter().all(|v| v.is_finite())
+                && (0.0..=1.0).contains(&p[0])
+                && (0.0..=1.0).contains(&p[1])
+        };
+        if !points.iter().all(inside) {
+            return Err(issue(
+                "risk.five_points",
+                points,
+                "five [x, y, heading_deg] with finite values and x, y in [0, 1] (the cell's unit square)",
+            ));
+        }
+        if !crate::risk::fit::five_points_are_independent(points) {
+            return Err(issue(
+                "risk.five_points",
+                points,
+                "five affinely independent points in (x, y, vx, vy): these leave the plane undetermined",
+            ));
+        }
+    }
 
     let o = &s.objective;
     non_negative("objective.mu_time", o.mu_time, 1.0e12)?;
