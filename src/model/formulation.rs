@@ -70,7 +70,7 @@ pub struct BuildOptions {
     /// Leave out velocity copies of cells whose planes have no velocity terms.
     pub drop_zero_velocity_terms: bool,
     /// Encode the cells as the paper's Eqn 11 does (variables scaled to [0, 1], McCormick
-    /// products W = V·δ) instead of disaggregated copies; see [`super::paper`].
+    /// products W = V·δ) instead of disaggregated copies (`model/paper.rs`).
     pub paper_cells: bool,
 }
 

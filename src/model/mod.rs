@@ -1,8 +1,9 @@
 //! The MILP formulation, built without any solver ([`milp::Milp`] is plain data).
 //!
 //! [`build`] turns a validated scenario and its fitted [`RiskTable`] into the canonical model
-//! of MODEL.md ([`canonical`]); [`Layout`] records which column is which so that a solution
-//! can be read back as a trajectory.
+//! of MODEL.md, [`build_paper`] into the same model with the paper's cell encoding, and
+//! [`build_with`] into one with exact strengthenings ([`formulation`]); [`Layout`] records
+//! which column is which so that a solution can be read back as a trajectory.
 
 pub mod bounds;
 pub mod diagnose;
