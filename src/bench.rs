@@ -22,6 +22,7 @@
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
+use std::rc::Rc;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -116,37 +117,6 @@ pub struct BenchRow {
     pub time_limit_s: f64,
 }
 
-/// The solver as the benchmark uses it: HiGHS with presolve figures, remembering the figures
-/// of the last model that produced a point and of the last model solved.
-struct Recorder {
-    /// Size and presolved size of the last model with an incumbent.
-    answer: RefCell<Option<(ModelSize, Option<(usize, usize)>)>>,
-    /// Size and presolved size of the last model solved.
-    last: RefCell<Option<(ModelSize, Option<(usize, usize)>)>>,
-}
-
-impl MilpSolver for Recorder {
-    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
-        let result = Highs.solve_with_presolve_figures(milp, options)?;
-        let size = ModelSize {
-            rows: milp.rows.len(),
-            columns: milp.columns.len(),
-            binaries: milp.num_integers(),
-        };
-        let presolved = result
-            .stats
-            .presolved_rows
-            .zip(result.stats.presolved_columns);
-        *self.last.borrow_mut() = Some((size, presolved));
-        if result.outcome.incumbent().is_some() {
-            // The search passes the incumbent as a cutoff, so a later point is a better one:
-            // the last model with a point is the one that gave the answer.
-            *self.answer.borrow_mut() = Some((size, presolved));
-        }
-        Ok(result)
-    }
-}
-
 /// The scenario files (`*.toml`) of a directory, in natural order (digit runs compare as
 /// numbers, so `cells-4x4` comes before `cells-12x12`): the default suite is
 /// `scenario_files("benches/scenarios")`.
@@ -186,6 +156,43 @@ fn natural_key(name: &str) -> Vec<(String, u64)> {
     key
 }
 
+/// A model solved during a planning run, kept to presolve it once the run is over.
+type Solved = (ModelSize, Rc<(Milp, SolveOptions)>);
+
+/// The solver as the benchmark uses it: HiGHS, remembering the last model that produced a
+/// point and the last model solved, so that their presolved sizes can be found after the
+/// run (presolving during it would take time from the run's time limit).
+struct Recorder {
+    /// The last model with an incumbent.
+    answer: RefCell<Option<Solved>>,
+    /// The last model solved.
+    last: RefCell<Option<Solved>>,
+}
+
+impl MilpSolver for Recorder {
+    fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
+        let result = Highs.solve(milp, options)?;
+        let size = ModelSize {
+            rows: milp.rows.len(),
+            columns: milp.columns.len(),
+            binaries: milp.num_integers(),
+        };
+        let kept = (size, Rc::new((milp.clone(), options.clone())));
+        // The search passes its incumbent's objective as the cutoff and keeps a new point
+        // only below it: the last model with such a point is the one that gave the answer.
+        let kept_by_search = result.outcome.incumbent().is_some_and(|point| {
+            options
+                .objective_cutoff
+                .is_none_or(|cutoff| point.objective < cutoff)
+        });
+        if kept_by_search {
+            *self.answer.borrow_mut() = Some(kept.clone());
+        }
+        *self.last.borrow_mut() = Some(kept);
+        Ok(result)
+    }
+}
+
 /// One planning run and what the benchmark keeps of it.
 struct Measured {
     report: Result<Report, String>,
@@ -208,15 +215,14 @@ fn measure(scenario: &Scenario, formulation: Formulation, time_limit_s: f64) -> 
     let report = plan_with(scenario, &options, &recorder).map_err(|e| e.to_string());
     let wall_time_s = start.elapsed().as_secs_f64();
     let presolved = report.as_ref().ok().and_then(|r| {
-        let figures = if r.objective.is_some() {
-            recorder.answer.borrow().clone()
+        let kept = if r.objective.is_some() {
+            recorder.answer.take()
         } else {
-            recorder.last.borrow().clone()
+            recorder.last.take()
         };
         // Only figures of the very model the report describes.
-        figures
-            .filter(|(size, _)| *size == r.model)
-            .and_then(|(_, p)| p)
+        let (_, model) = kept.filter(|(size, _)| *size == r.model)?;
+        Highs.presolved_size(&model.0, &model.1).ok().flatten()
     });
     Measured {
         report,

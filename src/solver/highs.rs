@@ -232,6 +232,18 @@ impl Highs {
         self.run(milp, options, true)
     }
 
+    /// The size of `milp` after HiGHS's MIP presolve under `options`, without solving it:
+    /// the same figures as [`Highs::solve_with_presolve_figures`], for a model solved
+    /// elsewhere (so that the presolve's time falls outside that solve and its time limit).
+    pub fn presolved_size(
+        &self,
+        milp: &Milp,
+        options: &SolveOptions,
+    ) -> Result<Option<(usize, usize)>, SolverError> {
+        let mut model = Highs::load(milp, options)?;
+        Ok(presolve_again(model.as_mut_ptr()))
+    }
+
     fn run(
         &self,
         milp: &Milp,
@@ -375,6 +387,8 @@ mod tests {
             .solve_with_presolve_figures(&m, &SolveOptions::default())
             .unwrap();
         assert_eq!(r.outcome, plain.outcome);
+        let alone = Highs.presolved_size(&m, &SolveOptions::default()).unwrap();
+        assert_eq!(alone, r.stats.presolved_rows.zip(r.stats.presolved_columns));
         let (rows, columns) = (
             r.stats.presolved_rows.unwrap(),
             r.stats.presolved_columns.unwrap(),
