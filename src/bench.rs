@@ -322,7 +322,7 @@ fn describe(m: &Measured) -> String {
             let objective = r.objective.map_or("-".to_string(), |j| format!("{j:.6}"));
             format!(
                 "{} J = {objective}, solve {:.2} s, build {:.3} s",
-                status_word(r.status),
+                r.status.word(),
                 r.solve_time_s,
                 r.build_time_s
             )
@@ -429,7 +429,7 @@ pub fn check_agreement(rows: &[BenchRow]) -> Vec<String> {
                     out.push(format!(
                         "{name}: {} ({}) found J = {jb}, better than the optimum J = {ja} of {}",
                         formulation_name(b.formulation),
-                        status_word(b.status),
+                        b.status.word(),
                         formulation_name(a.formulation)
                     ));
                 }
@@ -439,7 +439,7 @@ pub fn check_agreement(rows: &[BenchRow]) -> Vec<String> {
                     out.push(format!(
                         "{name}: {} ({}) proved the bound {bound}, above the optimum J = {ja} of {}",
                         formulation_name(b.formulation),
-                        status_word(b.status),
+                        b.status.word(),
                         formulation_name(a.formulation)
                     ));
                 }
@@ -479,17 +479,6 @@ pub fn formulation_name(f: Formulation) -> &'static str {
         Formulation::Decomposed => "decomposed",
         Formulation::Canonical => "canonical",
         Formulation::Paper => "paper",
-    }
-}
-
-fn status_word(s: PlanStatus) -> &'static str {
-    match s {
-        PlanStatus::Optimal => "optimal",
-        PlanStatus::TimeLimit => "time limit",
-        PlanStatus::Interrupted => "interrupted",
-        PlanStatus::Infeasible => "infeasible",
-        PlanStatus::Unbounded => "unbounded",
-        PlanStatus::Error => "error",
     }
 }
 
@@ -726,7 +715,7 @@ pub fn markdown(rows: &[BenchRow], options: &BenchOptions) -> String {
                     let _ = write!(
                         line,
                         " {} | {} | {} |",
-                        status_word(r.status),
+                        r.status.word(),
                         fmt_row_time(r),
                         fmt_binaries(r)
                     );

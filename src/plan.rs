@@ -51,6 +51,20 @@ pub enum PlanStatus {
     Error,
 }
 
+impl PlanStatus {
+    /// The status in words for tables and legends ("time limit", "solver error", …).
+    pub fn word(self) -> &'static str {
+        match self {
+            PlanStatus::Optimal => "optimal",
+            PlanStatus::TimeLimit => "time limit",
+            PlanStatus::Interrupted => "interrupted",
+            PlanStatus::Infeasible => "infeasible",
+            PlanStatus::Unbounded => "unbounded",
+            PlanStatus::Error => "solver error",
+        }
+    }
+}
+
 /// Everything a planning run found.
 #[derive(Debug, Clone)]
 pub struct Report {

@@ -276,7 +276,7 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
         out.push_str(&format!(
             "{:>10}  {:<11} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
             fmt(r.parameter, &|v| format!("{v:.4e}")),
-            format!("{:?}", r.status).to_lowercase(),
+            r.status.word(),
             fmt(r.arrival_time_s, &|v| format!("{v:.0} s")),
             fmt(r.exposure_linear, &|v| format!("{v:.6e}")),
             fmt(r.exposure_true, &|v| format!("{v:.6e}")),

@@ -20,9 +20,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::Report;
 use crate::risk::{DetectionModel, RiskTable};
 use crate::scenario::Scenario;
-use crate::{PlanStatus, Report};
 
 /// One trajectory to draw with its legend label.
 #[derive(Debug, Clone)]
@@ -1017,7 +1017,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
 
 /// Status, arrival time and exposures of a run, for a title or a legend label.
 fn figures(r: &Report) -> String {
-    let status = status_word(r.status);
+    let status = r.status.word();
     match (r.arrival_time_s(), r.exposure.as_ref()) {
         (Some(t), Some(e)) => format!(
             "{status}, arrival {} s, exposure {:.3e} linearised / {:.3e} true",
@@ -1027,17 +1027,6 @@ fn figures(r: &Report) -> String {
         ),
         (Some(t), None) => format!("{status}, arrival {} s", fmt_num(t)),
         _ => format!("{status}, no trajectory"),
-    }
-}
-
-fn status_word(s: PlanStatus) -> &'static str {
-    match s {
-        PlanStatus::Optimal => "optimal",
-        PlanStatus::TimeLimit => "time limit",
-        PlanStatus::Interrupted => "interrupted",
-        PlanStatus::Infeasible => "infeasible",
-        PlanStatus::Unbounded => "unbounded",
-        PlanStatus::Error => "solver error",
     }
 }
 
