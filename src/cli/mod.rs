@@ -330,6 +330,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let options = args.solver.options()?;
+    if let Some(path) = &args.plot {
+        plot::check_picture_path(path).context("--plot")?;
+    }
     let bar = progress_bar(args.mu_risk.len(), "sweep");
     let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -338,12 +341,16 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
         .collect();
     print!("{}", tradeoff::table("μ2", &rows));
+    let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points
             .iter()
             .map(|p| serde_json::json!({"mu_risk": p.parameter, "report": json::JsonReport::of(&p.report)}))
             .collect();
-        output::write_atomic(path, serde_json::to_string_pretty(&entries)?.as_bytes())?;
+        files.push((
+            path.clone(),
+            serde_json::to_string_pretty(&entries)?.into_bytes(),
+        ));
     }
     if let Some(path) = &args.plot {
         let tracks: Vec<Track> = points
@@ -353,8 +360,12 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
                 report: &p.report,
             })
             .collect();
-        plot::plot_trajectories(&scenario, &tracks, path)?;
+        files.push((
+            path.clone(),
+            plot::render_trajectories(&scenario, &tracks, path)?,
+        ));
     }
+    output::write_all_atomic(&files)?;
     let all = points.iter().all(|p| p.report.has_verified_trajectory());
     Ok(if all {
         ExitCode::SUCCESS
@@ -366,6 +377,14 @@ fn sweep(args: SweepArgs) -> anyhow::Result<ExitCode> {
 fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
     let scenario = args.solver.apply(load(args.scenario.as_deref())?);
     let options = args.solver.options()?;
+    for (flag, path) in [
+        ("--plot", &args.plot),
+        ("--plot-trajectories", &args.plot_trajectories),
+    ] {
+        if let Some(path) = path {
+            plot::check_picture_path(path).context(flag)?;
+        }
+    }
     let bar = progress_bar(args.points + 2, "front");
     let points = match tradeoff::front(&scenario, args.points, &options, &|| bar.inc(1)) {
         Ok(points) => points,
@@ -381,6 +400,7 @@ fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))
         .collect();
     print!("{}", tradeoff::table("budget ε", &rows));
+    let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points
             .iter()
@@ -395,7 +415,10 @@ fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
                 })
             })
             .collect();
-        output::write_atomic(path, serde_json::to_string_pretty(&entries)?.as_bytes())?;
+        files.push((
+            path.clone(),
+            serde_json::to_string_pretty(&entries)?.into_bytes(),
+        ));
     }
     if let Some(path) = &args.plot {
         let marks: Vec<plot::FrontMark> = points
@@ -407,11 +430,8 @@ fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
                 supported: p.supported,
             })
             .collect();
-        plot::plot_front(
-            &format!("{}: time vs exposure", scenario.display_name()),
-            &marks,
-            path,
-        )?;
+        let title = format!("{}: time vs exposure", scenario.display_name());
+        files.push((path.clone(), plot::render_front(&title, &marks, path)?));
     }
     if let Some(path) = &args.plot_trajectories {
         let tracks: Vec<Track> = points
@@ -421,8 +441,12 @@ fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
                 report: &p.report,
             })
             .collect();
-        plot::plot_trajectories(&scenario, &tracks, path)?;
+        files.push((
+            path.clone(),
+            plot::render_trajectories(&scenario, &tracks, path)?,
+        ));
     }
+    output::write_all_atomic(&files)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -499,6 +523,9 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         scenario.objective.mu_risk = mu;
     }
     let base = args.solver.options()?;
+    if let Some(path) = &args.plot {
+        plot::check_picture_path(path).context("--plot")?;
+    }
     if let Some(path) = &args.write_lp {
         let detection = risk::DetectionModel::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
@@ -523,23 +550,26 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         ..base
     };
     let report = uavmilp::plan(&scenario, &options)?;
+    // Every output is rendered before any is written, then all are written together.
+    let mut files = Vec::new();
     if let Some(path) = &args.json {
-        output::write_atomic(path, json::to_json(&report).as_bytes())?;
+        files.push((path.clone(), json::to_json(&report).into_bytes()));
     }
     if let Some(path) = &args.csv {
-        output::write_atomic(path, csv::to_csv(&report).as_bytes())?;
+        files.push((path.clone(), csv::to_csv(&report).into_bytes()));
     }
     if let Some(path) = &args.plot {
         let label = format!("μ2 = {}", scenario.objective.mu_risk);
-        plot::plot_trajectories(
-            &scenario,
-            &[Track {
-                label,
-                report: &report,
-            }],
-            path,
-        )?;
+        let track = Track {
+            label,
+            report: &report,
+        };
+        files.push((
+            path.clone(),
+            plot::render_trajectories(&scenario, &[track], path)?,
+        ));
     }
+    output::write_all_atomic(&files)?;
     if !args.quiet {
         print!("{}", summary(&scenario, &report));
     }

@@ -72,6 +72,18 @@ pub fn plot_trajectories(
     tracks: &[Track],
     path: &Path,
 ) -> Result<(), crate::Error> {
+    let bytes = render_trajectories(scenario, tracks, path)?;
+    super::write_atomic(path, &bytes)
+}
+
+/// The figure of [`plot_trajectories`] as the bytes of the file `path` names (its extension
+/// chooses SVG or PNG), without writing it: for runs that write several outputs together
+/// through [`write_all_atomic`](super::write_all_atomic).
+pub fn render_trajectories(
+    scenario: &Scenario,
+    tracks: &[Track],
+    path: &Path,
+) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
     let model = DetectionModel::from_scenario(scenario);
     let region = (scenario.region.x_km, scenario.region.y_km);
@@ -113,7 +125,7 @@ pub fn plot_trajectories(
             .collect(),
         arrow_s,
     };
-    figure.render(path, format)
+    render_bytes(&figure, path, format)
 }
 
 /// Figures 4 and 5 of the paper and the error map, written into `dir` (created if missing)
@@ -213,14 +225,23 @@ pub fn plot_risk_maps(
             ..Figure::map(scenario)
         },
     ];
-    for (figure, path) in figures.iter().zip(&paths) {
-        figure.render(path, format)?;
-    }
+    let files = figures
+        .iter()
+        .zip(&paths)
+        .map(|(figure, path)| Ok((path.clone(), render_bytes(figure, path, format)?)))
+        .collect::<Result<Vec<_>, crate::Error>>()?;
+    super::write_all_atomic(&files)?;
     Ok(paths)
 }
 
 // ---------------------------------------------------------------------------------------
 // Output formats
+
+/// Checks that `path` names a picture format this module draws (`.svg` or `.png`), so that a
+/// run can refuse a bad output name before it spends time solving.
+pub fn check_picture_path(path: &Path) -> Result<(), crate::Error> {
+    Format::of(path).map(|_| ())
+}
 
 /// The file format, from the extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -520,11 +541,6 @@ impl<'a> Figure<'a> {
             arrow_s: 0.0,
         }
     }
-
-    /// Draws the figure with the backend the format asks for and writes the file.
-    fn render(&self, path: &Path, format: Format) -> Result<(), crate::Error> {
-        render(self, path, format)
-    }
 }
 
 /// Something drawn on any backend, so that one piece of code makes both SVG and PNG.
@@ -532,8 +548,12 @@ trait Drawable {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
 }
 
-/// Draws with the backend the format asks for and writes the file atomically.
-fn render(item: &impl Drawable, path: &Path, format: Format) -> Result<(), crate::Error> {
+/// Draws with the backend the format asks for; `path` only names the file in errors.
+fn render_bytes(
+    item: &impl Drawable,
+    path: &Path,
+    format: Format,
+) -> Result<Vec<u8>, crate::Error> {
     {
         fonts().map_err(|m| output_error(path, m))?;
         let (w, h) = FIGURE_SIZE;
@@ -559,7 +579,7 @@ fn render(item: &impl Drawable, path: &Path, format: Format) -> Result<(), crate
                 encode_png(&rgb, w, h).map_err(|m| output_error(path, m))?
             }
         };
-        super::write_atomic(path, &bytes)
+        Ok(bytes)
     }
 }
 
@@ -1179,11 +1199,21 @@ impl Drawable for FrontFigure<'_> {
 /// The trade-off front: linearised and true exposure against arrival time, one mark per
 /// Pareto point (filled where a weighted sum also finds it).
 pub fn plot_front(title: &str, marks: &[FrontMark], path: &Path) -> Result<(), crate::Error> {
+    let bytes = render_front(title, marks, path)?;
+    super::write_atomic(path, &bytes)
+}
+
+/// The figure of [`plot_front`] as the bytes of the file `path` names, without writing it.
+pub fn render_front(
+    title: &str,
+    marks: &[FrontMark],
+    path: &Path,
+) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
     if marks.is_empty() {
         return Err(output_error(path, "no front points to draw".into()));
     }
-    render(
+    render_bytes(
         &FrontFigure {
             title: title.to_string(),
             marks,
