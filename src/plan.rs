@@ -8,6 +8,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::model::bounds::Reach;
+use crate::model::path_cuts::PathBounds;
 use crate::model::{self, BuildOptions, ProvenInfeasible, diagnose};
 use crate::risk::{DetectionModel, RiskTable};
 use crate::scenario::{Formulation, Scenario};
@@ -102,6 +103,9 @@ pub struct Report {
     pub verification: Option<Verification>,
     /// The MILPs solved on the way.
     pub subproblems: Vec<Subproblem>,
+    /// After an infeasible solve: the row names of the solver's irreducible infeasible
+    /// subset of the canonical model's LP relaxation, where it found one.
+    pub conflict_rows: Vec<String>,
 }
 
 impl Report {
@@ -125,6 +129,7 @@ impl Report {
             exposure: None,
             verification: None,
             subproblems: Vec::new(),
+            conflict_rows: Vec::new(),
         }
     }
 
@@ -269,10 +274,13 @@ impl Search {
 
 /// The decomposition by arrival step: for t* = earliest..T, solve the model with the
 /// arrival fixed at t* (no λ, no relaxations, pruned), with the incumbent as cutoff. Exact:
-/// every feasible trajectory arrives at some t*. Two bounds spare solves: a t* whose own
-/// bound μ1·t*·Δt + μ2·(least exposure in the boxes that still reach the target at t*) is no
-/// better than the incumbent is skipped, and the search stops once the bound from the forward
-/// boxes alone, which holds for every later t* too, reaches it.
+/// every feasible trajectory arrives at some t*. Bounds spare solves: a t* whose own bound
+/// μ1·t*·Δt + μ2·(a lower bound on its exposure) is no better than the incumbent is skipped,
+/// and the search stops once the least such bound over t* and every later step reaches it.
+/// The exposure bounds are the least plane values in the reachable boxes, step by step
+/// ([`diagnose::least_exposure`], [`diagnose::exposure_rate_bounds`]), and the cheapest
+/// path over a grid of the free space ([`PathBounds`]), which also gives each model its path
+/// inequalities.
 fn search_decomposed(
     s: &Scenario,
     table: &RiskTable,
@@ -284,23 +292,46 @@ fn search_decomposed(
     let horizon = s.time.horizon_steps as usize;
     let earliest = diagnose::earliest_arrival(s).max(1);
     let rates = diagnose::exposure_rate_bounds(s, table, &Reach::of(s));
+    // Without a risk weight or budget the exposure cannot change the optimum: no paths.
+    let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
+    let bounds_start = Instant::now();
+    let path_bounds = (!idle).then(|| PathBounds::of(s, table));
+    let paths = path_bounds
+        .as_ref()
+        .map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));
+    search.build_time_s += bounds_start.elapsed().as_secs_f64();
     let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
-    let mut exposure_bound: f64 = rates.iter().take(earliest).sum();
+    // Per arrival step, a lower bound on its exposure from the forward boxes and from the
+    // cheapest grid path (None: no arrival then); and from those, per step, the least
+    // objective any arrival at that step or later can have.
+    let mut forward = 0.0;
+    let exposure_floor: Vec<Option<f64>> = (0..=horizon)
+        .map(|t| {
+            forward += rates.get(t).copied().unwrap_or(0.0);
+            paths[t].map(|p| p.max(forward))
+        })
+        .collect();
+    let objective_floor =
+        |t: usize| exposure_floor[t].map(|e| mu_time * dt * t as f64 + mu_risk * e);
+    let mut from_here_on = vec![f64::INFINITY; horizon + 2];
+    for t in (0..=horizon).rev() {
+        from_here_on[t] = from_here_on[t + 1].min(objective_floor(t).unwrap_or(f64::INFINITY));
+    }
     let no_better = |lower: f64, best: &Option<Best>| {
         // Within the gap of the incumbent is as good as it.
         best.as_ref()
             .is_some_and(|b| lower >= b.objective - base.mip_rel_gap * b.objective.abs())
     };
-    for (t, rate) in rates.iter().enumerate().take(horizon + 1).skip(earliest) {
-        exposure_bound += rate;
-        if no_better(
-            mu_time * dt * t as f64 + mu_risk * exposure_bound,
-            &search.best,
-        ) {
+    for t in earliest..=horizon {
+        if !from_here_on[t].is_finite() || no_better(from_here_on[t], &search.best) {
             break;
         }
-        let own_bound = diagnose::least_exposure(s, table, t)
-            .map(|e| (mu_time * dt * t as f64 + mu_risk * e, e));
+        let own_bound = exposure_floor[t].and_then(|floor| {
+            diagnose::least_exposure(s, table, t).map(|e| {
+                let e = e.max(floor);
+                (mu_time * dt * t as f64 + mu_risk * e, e)
+            })
+        });
         let skip = match own_bound {
             None => true,
             Some((lower, e)) => {
@@ -318,7 +349,13 @@ fn search_decomposed(
             continue;
         }
         let build_start = Instant::now();
-        let built = model::build_with(s, table, BuildOptions::strengthened(Some(t)));
+        let built =
+            model::build_with(s, table, BuildOptions::strengthened(Some(t))).map(|mut built| {
+                if let Some(paths) = &path_bounds {
+                    paths.add_cuts(&mut built, t);
+                }
+                built
+            });
         search.build_time_s += build_start.elapsed().as_secs_f64();
         match built {
             Err(ProvenInfeasible(_)) => search.subproblems.push(Subproblem {
@@ -330,9 +367,11 @@ fn search_decomposed(
             }),
             Ok(built) => {
                 if !search.solve(built, Some(t), base, deadline, solver)? {
-                    let unexplored = mu_time * dt * t as f64 + mu_risk * exposure_bound;
-                    search.best_bound =
-                        Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
+                    let unexplored = from_here_on[t + 1];
+                    if unexplored.is_finite() {
+                        search.best_bound =
+                            Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
+                    }
                     return Ok(search);
                 }
             }
@@ -369,6 +408,49 @@ fn search_single(
         search.best_bound = Some(best.objective);
     }
     Ok(search)
+}
+
+/// Longest time spent looking for an irreducible infeasible subset, seconds.
+const CONFLICT_TIME_LIMIT_S: f64 = 10.0;
+
+/// The words for a proven-infeasible plan: the solver's irreducible infeasible subset of the
+/// canonical model's LP relaxation (its row names kept in the report), or, when that
+/// relaxation is feasible, what the quick checks can still say.
+fn explain_infeasible(
+    scenario: &Scenario,
+    table: &RiskTable,
+    base: &SolveOptions,
+    solver: &dyn MilpSolver,
+    report: &mut Report,
+) -> Result<String, crate::Error> {
+    let built = model::build(scenario, table);
+    let options = SolveOptions {
+        time_limit_s: base.time_limit_s.min(CONFLICT_TIME_LIMIT_S),
+        ..base.clone()
+    };
+    let fallback = diagnose::after_infeasible_solve(scenario, table);
+    let Some(subset) = solver.infeasible_subset(&built.milp, &options)? else {
+        return Ok(format!(
+            "{fallback}. The model's LP relaxation is feasible, so the conflict lies in the \
+             integer choices (which side of each obstacle, which cell, which arrival step)"
+        ));
+    };
+    let rows: Vec<&str> = subset
+        .rows
+        .iter()
+        .map(|&r| built.milp.rows[r].name.as_str())
+        .collect();
+    let columns: Vec<&str> = subset
+        .columns
+        .iter()
+        .map(|&c| built.milp.columns[c].name.as_str())
+        .collect();
+    report.conflict_rows = rows.iter().map(|r| r.to_string()).collect();
+    Ok(format!(
+        "the solver proved that no trajectory meets every constraint, and that even the LP \
+         relaxation does not: {}",
+        diagnose::explain_conflict(&rows, &columns)
+    ))
 }
 
 /// Plans a validated scenario with a given solver.
@@ -415,7 +497,7 @@ pub fn plan_with(
     if report.status == PlanStatus::Infeasible {
         let solved_any = report.subproblems.iter().any(|p| p.status != "pruned");
         report.message = Some(if solved_any {
-            diagnose::after_infeasible_solve(scenario, &table)
+            explain_infeasible(scenario, &table, &base, solver, &mut report)?
         } else {
             "no arrival step within the horizon is possible: at every step the states that can still \
              reach the target in time leave the region or cannot be reached from the start (speed and \

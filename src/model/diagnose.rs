@@ -1,8 +1,10 @@
 //! Cheap checks that explain infeasibility before (or after) a solve: the target or a
-//! waypoint out of reach within the horizon, and a budget below the least exposure any
+//! waypoint out of reach within the horizon (in a straight line, or around the obstacles),
+//! the start or the target walled in by obstacles, and a budget below the least exposure any
 //! trajectory can have. Each check is a proof: when it fires, the model is infeasible.
 
 use super::bounds::Reach;
+use super::free_space::{self, Walled};
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
@@ -102,15 +104,57 @@ fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
     (steps, why)
 }
 
-/// A lower bound on the arrival step (reachability from the start, then the waypoint chain).
+/// A lower bound on the arrival step (reachability from the start, then the waypoint chain,
+/// and the detour the obstacles force, [`free_space`]).
 pub fn earliest_arrival(s: &Scenario) -> usize {
-    arrival_lower_bound(s).0
+    let straight = arrival_lower_bound(s).0;
+    match free_space::least_steps_around_obstacles(s) {
+        Ok(around) => straight.max(around),
+        Err(_) => usize::MAX / 2,
+    }
+}
+
+fn walled_in(s: &Scenario, w: &Walled) -> String {
+    let names: Vec<String> = w
+        .obstacles
+        .iter()
+        .map(|k| format!("obstacles[{k}]"))
+        .collect();
+    let by = match names.len() {
+        0 => "the obstacles".to_string(),
+        _ => names.join(", "),
+    };
+    let step = s.time.dt_s * s.vehicle.v_component_bound_kms();
+    let what = if w.start_side_enclosed {
+        "cannot get out of"
+    } else {
+        "cannot get into"
+    };
+    format!(
+        "{} is walled in by {by}: the vehicle {what} the space they enclose, since no chain of \
+         positions outside the obstacles with steps of at most {step:.3} km (one step at full \
+         speed) crosses them; move it, or open a gap in the wall",
+        w.field
+    )
 }
 
 /// A proof of infeasibility found without solving, in words; `None` when none is found.
 pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
     let horizon = s.time.horizon_steps as usize;
     let (steps, why) = arrival_lower_bound(s);
+    let around = match free_space::least_steps_around_obstacles(s) {
+        Ok(around) => around,
+        Err(walled) => return Some(walled_in(s, &walled)),
+    };
+    if around > horizon && around > steps {
+        return Some(format!(
+            "target out of reach within the horizon around the obstacles: going around them, \
+             from the start through the waypoints to the target takes at least {around} steps \
+             of at most {:.3} km, but time.horizon_steps = {horizon}; raise it to at least {around}",
+            s.time.dt_s * s.vehicle.v_component_bound_kms()
+        ));
+    }
+    let steps = steps.max(around);
     if steps > horizon {
         let speed = s.vehicle.v_max_kmh;
         return Some(format!(
@@ -160,6 +204,131 @@ pub fn after_infeasible_solve(s: &Scenario, _table: &RiskTable) -> String {
     )
 }
 
+/// One family of named rows or columns: its name without the step index, and the steps.
+struct Family {
+    key: String,
+    steps: Vec<usize>,
+}
+
+/// Splits `avoid[obstacle=2][t=17][side=3]` into the family `avoid[obstacle=2][side=3]` and
+/// the step 17 (names without a step keep the whole name).
+fn split_step(name: &str) -> (String, Option<usize>) {
+    let Some(at) = name.find("[t=") else {
+        return (name.to_string(), None);
+    };
+    let rest = &name[at + 3..];
+    let end = rest.find(']').unwrap_or(rest.len());
+    let step = rest[..end].parse().ok();
+    let tail = rest.get(end + 1..).unwrap_or("");
+    (format!("{}{}", &name[..at], tail), step)
+}
+
+fn steps_text(steps: &[usize]) -> String {
+    match steps {
+        [] => String::new(),
+        [one] => format!(" at step {one}"),
+        _ => {
+            let (lo, hi) = (steps[0], steps[steps.len() - 1]);
+            if hi - lo + 1 == steps.len() {
+                format!(" at steps {lo}–{hi}")
+            } else {
+                let list: Vec<String> = steps.iter().map(|t| t.to_string()).collect();
+                format!(" at steps {}", list.join(", "))
+            }
+        }
+    }
+}
+
+/// What a family of rows means, in words.
+fn family_words(key: &str) -> String {
+    let field = |what: &str| -> Option<String> {
+        let at = key.find(&format!("[{what}="))?;
+        let rest = &key[at + what.len() + 2..];
+        Some(rest[..rest.find(']')?].to_string())
+    };
+    let head = key.split('[').next().unwrap_or(key);
+    match head {
+        "arrival" | "arrive" | "arrive_once" => {
+            "arriving at the target within the horizon".to_string()
+        }
+        "avoid" | "avoid_one_side" | "avoid_prev" | "side" => match field("obstacle") {
+            Some(k) => format!("staying out of obstacles[{k}]"),
+            None => "staying out of the obstacles".to_string(),
+        },
+        "speed" => "the speed limit v_max".to_string(),
+        "accel" => "the acceleration limit u_max".to_string(),
+        "dynamics_r" | "dynamics_v" => "the vehicle dynamics".to_string(),
+        "region" => "staying inside the region".to_string(),
+        "visit" | "visit_once" | "visit_order" | "visit_before_arrival" | "waypoint" => {
+            match field("waypoint") {
+                Some(w) => format!("visiting mission.waypoints[{w}]"),
+                None => "visiting the waypoints in order".to_string(),
+            }
+        }
+        "exposure_budget" => "objective.exposure_budget".to_string(),
+        "exposure" | "cell" | "cell_once" | "cell_tie" | "cell_select" => {
+            "the linearised risk of the cell flown through".to_string()
+        }
+        "x" | "y" => "the position bounds reachable from the start".to_string(),
+        "vx" | "vy" => "the velocity bounds reachable from the start".to_string(),
+        "ux" | "uy" => "the control bounds".to_string(),
+        _ => key.to_string(),
+    }
+}
+
+/// An irreducible infeasible subset, given by the names of its rows and of the columns whose
+/// bounds take part, in plain words: each family of constraints once with the steps it
+/// holds at, then the row names themselves (the first few of each family).
+pub fn explain_conflict(row_names: &[&str], column_names: &[&str]) -> String {
+    let mut families: Vec<Family> = Vec::new();
+    for name in row_names.iter().chain(column_names) {
+        let (key, step) = split_step(name);
+        let i = match families.iter().position(|f| f.key == key) {
+            Some(i) => i,
+            None => {
+                families.push(Family {
+                    key,
+                    steps: Vec::new(),
+                });
+                families.len() - 1
+            }
+        };
+        if let Some(t) = step {
+            families[i].steps.push(t);
+        }
+    }
+    let mut words: Vec<String> = Vec::new();
+    for f in &mut families {
+        f.steps.sort_unstable();
+        f.steps.dedup();
+        let w = format!("{}{}", family_words(&f.key), steps_text(&f.steps));
+        if !words.contains(&w) {
+            words.push(w);
+        }
+    }
+    const SHOWN: usize = 8;
+    let mut names: Vec<String> = row_names
+        .iter()
+        .take(SHOWN)
+        .map(|n| n.to_string())
+        .collect();
+    if row_names.len() > SHOWN {
+        names.push(format!("… {} more", row_names.len() - SHOWN));
+    }
+    let bounds = if column_names.is_empty() {
+        String::new()
+    } else {
+        format!(" and the bounds of {} column(s)", column_names.len())
+    };
+    format!(
+        "{} constraint(s){bounds} conflict and no one of them can be dropped from the conflict: {} \
+         (rows {})",
+        row_names.len(),
+        words.join("; "),
+        names.join(", ")
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,6 +351,52 @@ mod tests {
     fn feasible_paper_scenario_has_no_obvious_cause() {
         let s = Scenario::paper_fig6();
         assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
+    }
+
+    #[test]
+    fn a_conflict_is_told_by_family_and_steps() {
+        let text = explain_conflict(
+            &[
+                "arrive_once",
+                "avoid[obstacle=2][t=3]",
+                "avoid[obstacle=2][t=4]",
+                "avoid[obstacle=2][t=5]",
+                "speed[t=4][n=1]",
+                "exposure_budget",
+            ],
+            &["x[t=4]"],
+        );
+        assert!(
+            text.starts_with("6 constraint(s) and the bounds of 1 column(s)"),
+            "{text}"
+        );
+        for part in [
+            "arriving at the target within the horizon",
+            "staying out of obstacles[2] at steps 3–5",
+            "the speed limit v_max at step 4",
+            "objective.exposure_budget",
+            "the position bounds reachable from the start at step 4",
+            "rows arrive_once, avoid[obstacle=2][t=3]",
+        ] {
+            assert!(text.contains(part), "{part:?} missing in {text}");
+        }
+    }
+
+    #[test]
+    fn a_wall_of_obstacles_around_the_start_is_named() {
+        let mut s = Scenario::paper_fig6();
+        let step = s.time.dt_s * s.vehicle.v_component_bound_kms();
+        let [x, y] = s.mission.start_km;
+        let (a, b) = (0.5 * step, 3.5 * step);
+        let bar = |x_km: [f64; 2], y_km: [f64; 2]| crate::scenario::Obstacle { x_km, y_km };
+        s.obstacles = vec![
+            bar([x - b, x + b], [y + a, y + b]),
+            bar([x - b, x + b], [y - b, y - a]),
+            bar([x - b, x - a], [y - b, y + b]),
+            bar([x + a, x + b], [y - b, y + b]),
+        ];
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("walled in");
+        assert!(msg.starts_with("mission.start_km is walled in by obstacles[0], obstacles[1], obstacles[2], obstacles[3]"), "{msg}");
     }
 
     #[test]

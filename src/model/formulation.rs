@@ -635,6 +635,7 @@ impl Builder<'_> {
             cell: vec![Vec::new(); h + 1],
             fixed_cell: vec![None; h + 1],
             exposure: vec![None; h + 1],
+            exposure_unit: 1.0,
         };
         for t in 1..=h {
             let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
@@ -819,16 +820,50 @@ impl Builder<'_> {
         self.finish_risk(layout);
     }
 
-    /// The optional budget Σ e_t ≤ B, then the risk layout is stored.
-    pub(super) fn finish_risk(&mut self, layout: RiskLayout) {
+    /// Rescales the exposure, then adds the optional budget Σ e_t ≤ B and stores the layout.
+    ///
+    /// Exposure values are D × seconds: their size follows the radars' σ and range, from
+    /// 1e-12 to 1e6 and beyond, and HiGHS treats matrix entries below 1e-9 as zero. So every
+    /// exposure column is taken in units of S, the largest exposure any step can have
+    /// (e_t = S·e'_t), and every row holding one is divided by S: the rows' coefficients are
+    /// then relative to the step's largest risk, whatever the scenario's scale. The cost
+    /// becomes μ2·S and the budget B/S; the optimum is unchanged.
+    pub(super) fn finish_risk(&mut self, mut layout: RiskLayout) {
+        let columns: Vec<Var> = layout.exposure.iter().flatten().copied().collect();
+        let scale = columns
+            .iter()
+            .map(|e| self.milp.columns[e.0].upper)
+            .fold(0.0, f64::max);
+        if scale > 0.0 && scale.is_finite() {
+            let is_exposure: std::collections::HashSet<Var> = columns.iter().copied().collect();
+            for row in &mut self.milp.rows {
+                if row.terms.iter().any(|(v, _)| is_exposure.contains(v)) {
+                    for (v, c) in &mut row.terms {
+                        if !is_exposure.contains(v) {
+                            *c /= scale;
+                        }
+                    }
+                    row.lower /= scale;
+                    row.upper /= scale;
+                }
+            }
+            for e in &columns {
+                let c = &mut self.milp.columns[e.0];
+                c.lower /= scale;
+                c.upper /= scale;
+                c.cost *= scale;
+            }
+        }
+        let unit = if scale > 0.0 && scale.is_finite() {
+            scale
+        } else {
+            1.0
+        };
+        layout.exposure_unit = unit;
         if let Some(budget) = self.s.objective.exposure_budget {
-            let terms = layout
-                .exposure
-                .iter()
-                .flatten()
-                .map(|&e| (e, 1.0))
-                .collect();
-            self.milp.row("exposure_budget".into(), NEG, terms, budget);
+            let terms = columns.iter().map(|&e| (e, 1.0)).collect();
+            self.milp
+                .row("exposure_budget".into(), NEG, terms, budget / unit);
         }
         self.layout.risk = Some(layout);
     }

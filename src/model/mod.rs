@@ -8,8 +8,10 @@
 pub mod bounds;
 pub mod diagnose;
 pub mod formulation;
+pub mod free_space;
 pub mod milp;
 mod paper;
+pub mod path_cuts;
 
 pub use milp::{Column, Milp, Row, Var};
 
@@ -47,6 +49,9 @@ pub struct RiskLayout {
     pub fixed_cell: Vec<Option<usize>>,
     /// e_t indexed by t (`None` at t = 0).
     pub exposure: Vec<Option<Var>>,
+    /// The exposure columns hold e_t in units of this much D·s (see
+    /// `Builder::finish_risk`: the rows stay well scaled whatever σ is).
+    pub exposure_unit: f64,
 }
 
 /// A model and its layout.

@@ -51,6 +51,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         cell: vec![Vec::new(); h + 1],
         fixed_cell: vec![None; h + 1],
         exposure: vec![None; h + 1],
+        exposure_unit: 1.0,
     };
     for t in 1..=h {
         let state = [b.layout.x[t], b.layout.y[t], b.layout.vx[t], b.layout.vy[t]];

@@ -74,6 +74,9 @@ pub struct JsonReport<'a> {
     pub verification: Option<&'a Verification>,
     /// The trajectory from t = 0 to arrival (empty without one).
     pub trajectory: Vec<TrajectoryRow>,
+    /// After an infeasible solve, the rows of the solver's irreducible infeasible subset of
+    /// the LP relaxation (empty where it found none).
+    pub conflict_rows: &'a [String],
 }
 
 /// The trajectory of a report as rows in the scenario's units.
@@ -126,6 +129,7 @@ impl<'a> JsonReport<'a> {
             subproblems: &report.subproblems,
             verification: report.verification.as_ref(),
             trajectory: trajectory_rows(report),
+            conflict_rows: &report.conflict_rows,
         }
     }
 }

@@ -77,6 +77,26 @@ fn point(field: &str, p: [f64; 2]) -> Check {
     Ok(())
 }
 
+/// Narrowest obstacle the model resolves, km (1 cm): a hundred times the solver's row
+/// tolerance (1e-7 km) and ten times the verifier's position tolerance (1e-6 km), so that
+/// neither can let a sample through a thinner one.
+pub const MIN_FEATURE_KM: f64 = 1.0e-5;
+
+fn wide_enough(field: &str, r: [f64; 2]) -> Check {
+    let width = r[1] - r[0];
+    if width < MIN_FEATURE_KM {
+        return Err(issue(
+            field,
+            r,
+            &format!(
+                "an obstacle at least {MIN_FEATURE_KM:e} km (1 cm) wide, the finest the solver's \
+                 tolerances resolve; this one is {width:e} km wide"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn range(field: &str, r: [f64; 2]) -> Check {
     if r.iter().any(|c| !c.is_finite()) {
         return Err(issue(field, r, "a finite range [min, max] in km"));
@@ -192,6 +212,8 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     for (k, o) in s.obstacles.iter().enumerate() {
         range(&format!("obstacles[{k}].x_km"), o.x_km)?;
         range(&format!("obstacles[{k}].y_km"), o.y_km)?;
+        wide_enough(&format!("obstacles[{k}].x_km"), o.x_km)?;
+        wide_enough(&format!("obstacles[{k}].y_km"), o.y_km)?;
     }
 
     let m = &s.mission;

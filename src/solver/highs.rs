@@ -15,7 +15,10 @@ use std::time::Instant;
 use highs::{ColProblem, Model, Sense};
 use highs_sys as ffi;
 
-use super::{Incumbent, MilpSolver, Outcome, SolveOptions, SolveResult, SolveStats, SolverError};
+use super::{
+    Incumbent, InfeasibleSubset, MilpSolver, Outcome, SolveOptions, SolveResult, SolveStats,
+    SolverError,
+};
 use crate::model::Milp;
 
 /// The values of HiGHS's `kHighsCallback*` constants (highs_c_api.h, HiGHS 1.16).
@@ -23,6 +26,13 @@ const CALLBACK_LOGGING: c_int = 0;
 const CALLBACK_SIMPLEX_INTERRUPT: c_int = 1;
 const CALLBACK_IPM_INTERRUPT: c_int = 2;
 const CALLBACK_MIP_INTERRUPT: c_int = 6;
+
+/// `kHighsIisStrategyFromLpRowPriority` (highs_c_api.h): an IIS from the LP by the
+/// elasticity filter, reduced to an irreducible one, preferring to keep rows over bounds.
+const IIS_STRATEGY_FROM_LP_ROW_PRIORITY: i32 = 6;
+
+/// `kHighsIisStatusInConflict`: the row or column is in the irreducible subset.
+const IIS_STATUS_IN_CONFLICT: ffi::HighsInt = 1;
 
 /// How long past the time limit the guard waits for HiGHS to stop by itself, seconds.
 const GUARD_MARGIN_S: f64 = 0.05;
@@ -168,6 +178,12 @@ impl Highs {
         // Rows are scaled to O(1) (see model::formulation); 1e-7 on them is 0.1 mm and a
         // relative 1e-7 on the limits, ten times inside the verifier's tolerances.
         set_option(&mut model, "mip_feasibility_tolerance", 1e-7)?;
+        // RINS and RENS sub-MIPs took half the time of the fixed-arrival models and found
+        // nothing the tree search did not (paper scenario at μ2 = 2.7e4: 2.3 of 3.9 s in
+        // 39 sub-MIPs); without them it solved 2-4× faster on the benchmark's
+        // scenarios (benches/README.md). The optimum is the same either way.
+        set_option(&mut model, "mip_heuristic_run_rins", false)?;
+        set_option(&mut model, "mip_heuristic_run_rens", false)?;
         set_option(&mut model, "output_flag", options.log)?;
         set_option(&mut model, "log_to_console", false)?;
         if let Some(cutoff) = options.objective_cutoff {
@@ -336,6 +352,71 @@ impl MilpSolver for Highs {
     fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
         self.run(milp, options, false)
     }
+
+    /// HiGHS's `Highs_getIis` on the LP relaxation: the model is loaded with every column
+    /// continuous, so that HiGHS solves an LP (not the MIP) and, if that LP is infeasible,
+    /// runs its elasticity filter and deletion pass. Only rows and columns whose IIS status
+    /// is "in conflict" are returned: a subset HiGHS could not make irreducible (its time ran
+    /// out) is reported as none rather than passed off as one.
+    fn infeasible_subset(
+        &self,
+        milp: &Milp,
+        options: &SolveOptions,
+    ) -> Result<Option<InfeasibleSubset>, SolverError> {
+        let mut relaxed = milp.clone();
+        for c in &mut relaxed.columns {
+            c.integer = false;
+        }
+        let quiet = SolveOptions {
+            initial_solution: None,
+            objective_cutoff: None,
+            ..options.clone()
+        };
+        let mut model = Highs::load(&relaxed, &quiet)?;
+        set_option(
+            &mut model,
+            "iis_strategy",
+            IIS_STRATEGY_FROM_LP_ROW_PRIORITY,
+        )?;
+        set_option(&mut model, "iis_time_limit", options.time_limit_s)?;
+        let (num_col, num_row) = (milp.columns.len(), milp.rows.len());
+        let mut iis_num_col: ffi::HighsInt = 0;
+        let mut iis_num_row: ffi::HighsInt = 0;
+        let mut col_index = vec![0 as ffi::HighsInt; num_col.max(1)];
+        let mut row_index = vec![0 as ffi::HighsInt; num_row.max(1)];
+        let mut col_bound = vec![0 as ffi::HighsInt; num_col.max(1)];
+        let mut row_bound = vec![0 as ffi::HighsInt; num_row.max(1)];
+        let mut col_status = vec![0 as ffi::HighsInt; num_col.max(1)];
+        let mut row_status = vec![0 as ffi::HighsInt; num_row.max(1)];
+        // SAFETY: live instance; every array holds at least as many entries as the model
+        // has columns or rows, the most HiGHS writes.
+        let status = unsafe {
+            ffi::Highs_getIis(
+                model.as_mut_ptr(),
+                &mut iis_num_col,
+                &mut iis_num_row,
+                col_index.as_mut_ptr(),
+                row_index.as_mut_ptr(),
+                col_bound.as_mut_ptr(),
+                row_bound.as_mut_ptr(),
+                col_status.as_mut_ptr(),
+                row_status.as_mut_ptr(),
+            )
+        };
+        if status == ffi::STATUS_ERROR || iis_num_row + iis_num_col == 0 {
+            return Ok(None);
+        }
+        let in_conflict = |status: &[ffi::HighsInt], n: usize| -> Vec<usize> {
+            (0..n)
+                .filter(|&i| status[i] == IIS_STATUS_IN_CONFLICT)
+                .collect()
+        };
+        let subset = InfeasibleSubset {
+            rows: in_conflict(&row_status, num_row),
+            columns: in_conflict(&col_status, num_col),
+        };
+        Ok((!subset.rows.is_empty() || !subset.columns.is_empty()).then_some(subset))
+    }
 }
 
 #[cfg(test)]
@@ -404,6 +485,43 @@ mod tests {
         m.row("r".into(), 2.0, vec![(x, 1.0)], 3.0);
         let r = Highs.solve(&m, &SolveOptions::default()).unwrap();
         assert_eq!(r.outcome, Outcome::Infeasible);
+    }
+
+    /// x + y ≥ 3 with x, y ≤ 1 is infeasible through the row and both upper bounds; the
+    /// unrelated row z ≤ 5 is not in the subset.
+    #[test]
+    fn an_infeasible_relaxation_gives_its_irreducible_subset() {
+        let mut m = Milp::default();
+        let x = m.binary("x".into());
+        let y = m.binary("y".into());
+        let z = m.integer("z".into(), 0.0, 10.0);
+        m.row("free".into(), f64::NEG_INFINITY, vec![(z, 1.0)], 5.0);
+        m.row("cover".into(), 3.0, vec![(x, 1.0), (y, 1.0)], f64::INFINITY);
+        let subset = Highs
+            .infeasible_subset(&m, &SolveOptions::default())
+            .unwrap()
+            .expect("an LP-infeasible model has an IIS");
+        assert_eq!(subset.rows, vec![1]);
+        assert_eq!(subset.columns, vec![0, 1]);
+    }
+
+    /// 2x = 1 with x binary is infeasible only through integrality: the relaxation is
+    /// feasible, so there is no subset to report.
+    #[test]
+    fn an_integer_only_conflict_has_no_relaxation_subset() {
+        let mut m = Milp::default();
+        let x = m.binary("x".into());
+        m.row("half".into(), 1.0, vec![(x, 2.0)], 1.0);
+        assert_eq!(
+            Highs.solve(&m, &SolveOptions::default()).unwrap().outcome,
+            Outcome::Infeasible
+        );
+        assert_eq!(
+            Highs
+                .infeasible_subset(&m, &SolveOptions::default())
+                .unwrap(),
+            None
+        );
     }
 
     #[test]

@@ -137,8 +137,30 @@ pub enum SolverError {
     Rejected(String),
 }
 
+/// An irreducible infeasible subset: rows and column bounds that together admit no point,
+/// while dropping any one of them would (indices into the model's rows and columns).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct InfeasibleSubset {
+    /// The rows in the subset.
+    pub rows: Vec<usize>,
+    /// The columns whose bounds are in the subset.
+    pub columns: Vec<usize>,
+}
+
 /// A MILP backend.
 pub trait MilpSolver {
     /// Solves a minimisation MILP.
     fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError>;
+
+    /// An irreducible infeasible subset of the model's LP relaxation (integrality dropped),
+    /// where the backend can find one within `options.time_limit_s`. `None` when the backend
+    /// has no such facility, when the relaxation is feasible (the conflict then lies in the
+    /// integer choices: which side of an obstacle, which cell), or when it ran out of time.
+    fn infeasible_subset(
+        &self,
+        _milp: &Milp,
+        _options: &SolveOptions,
+    ) -> Result<Option<InfeasibleSubset>, SolverError> {
+        Ok(None)
+    }
 }

@@ -1,0 +1,402 @@
+//! Lower bounds on the exposure from the cheapest paths over a grid of the free space, and
+//! the valid inequalities they give a model with a fixed arrival step.
+//!
+//! On the grid of [`FreeSpace`] (cells blocked where they lie inside an obstacle, hops of at
+//! most one step length L), give each cell the cost Δt·max(0, least plane value on it at any
+//! velocity of the polygon): a trajectory's e_k is at least the cost of the cell it is in at
+//! step k, and consecutive samples are one hop apart. Two dynamic programmes over the grid:
+//!
+//! - F_k(c): the cheapest k-step path from the start's cell to c (costs of steps 1..k);
+//! - H_m(c): the cheapest m-step continuation from c into a cell meeting the target box
+//!   (costs of the m steps after c).
+//!
+//! For arrival at t*, min over target cells of F_{t*} bounds the exposure from below
+//! ([`PathBounds::by_arrival`]), and so does F_k(c) + H_{t*−k}(c) for a trajectory in c at
+//! step k. With the model's cell binaries δ_{k,i} (exactly one is 1 at step k) that gives,
+//! for every step k, the inequality
+//!
+//!   Σ_t e_t ≥ Σ_i LB_{k,i}·δ_{k,i},  LB_{k,i} = min over grid cells c meeting cell i of F_k(c) + H_{t*−k}(c),
+//!
+//! which every feasible point satisfies, so the optimum is unchanged; and a cell with no
+//! such path (LB = ∞) cannot be used at step k, so its δ is fixed to 0. The LP relaxation
+//! of the cell selection mixes cells fractionally and sees little of the exposure a route
+//! must pick up on its way past the radars; these rows put that back. The grid ignores the
+//! acceleration limit, the start velocity and the waypoints, which only makes the bounds
+//! lower.
+
+use super::Built;
+use super::free_space::{FreeSpace, MAX_CELLS_PER_AXIS};
+use crate::risk::RiskTable;
+use crate::scenario::Scenario;
+
+/// Work limit of the dynamic programmes: cells × moves × steps.
+const WORK_LIMIT: f64 = 5.0e7;
+
+/// Memory limit: cells × (steps + 1) values per table (two tables of f64).
+const TABLE_LIMIT: f64 = 3.0e6;
+
+/// The two dynamic programmes of a scenario.
+#[derive(Debug, Clone)]
+pub struct PathBounds {
+    space: FreeSpace,
+    /// F_k(c), k = 0..=T.
+    forward: Vec<Vec<f64>>,
+    /// H_m(c), m = 0..=T.
+    to_go: Vec<Vec<f64>>,
+    /// Per risk cell, the grid cells that meet it.
+    grid_cells_of: Vec<Vec<usize>>,
+}
+
+impl PathBounds {
+    /// The bounds of a validated scenario, on a grid as fine as the work and memory limits
+    /// allow (about 12 cells per step length for short missions, coarser for long ones).
+    pub fn of(s: &Scenario, table: &RiskTable) -> PathBounds {
+        let step_km = s.time.dt_s * s.vehicle.v_component_bound_kms();
+        let extent_steps = |r: [f64; 2]| ((r[1] - r[0]) / step_km).max(1e-9);
+        let area_steps = extent_steps(s.region.x_km) * extent_steps(s.region.y_km);
+        let steps = f64::from(s.time.horizon_steps.max(1));
+        // k cells per step: about k²·area cells, (2k + 3)² moves each.
+        let per_step = [12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5]
+            .into_iter()
+            .find(|k: &f64| {
+                let cells = k * k * area_steps;
+                cells * (2.0 * k + 3.0).powi(2) * steps <= WORK_LIMIT
+                    && cells * (steps + 1.0) <= TABLE_LIMIT
+            })
+            .unwrap_or(0.25);
+        let space = FreeSpace::with_resolution(s, per_step, MAX_CELLS_PER_AXIS);
+        PathBounds::on(space, s, table)
+    }
+
+    fn on(space: FreeSpace, s: &Scenario, table: &RiskTable) -> PathBounds {
+        let horizon = s.time.horizon_steps as usize;
+        let cost = cell_costs(&space, s, table);
+        let mut moves = space.stencil.clone();
+        moves.push((0, 0));
+        let n = space.blocked.len();
+        let goal = space.cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
+        let mut is_goal = vec![false; n];
+        for &c in &goal {
+            is_goal[c] = true;
+        }
+        // F: forward from the start. A blocked cell gets a value (an arrival may end there)
+        // but is not left again.
+        let mut forward = Vec::with_capacity(horizon + 1);
+        let mut here = vec![f64::INFINITY; n];
+        for c in space.cells_meeting(s.mission.start_km, 0.0) {
+            here[c] = 0.0;
+        }
+        forward.push(here.clone());
+        for _ in 1..=horizon {
+            let mut next = vec![f64::INFINITY; n];
+            relax(&space, &moves, &here, |from, to| {
+                let total = from + cost[to];
+                if total < next[to] {
+                    next[to] = total;
+                }
+            });
+            forward.push(next.clone());
+            for (c, v) in next.iter_mut().enumerate() {
+                if space.blocked[c] {
+                    *v = f64::INFINITY;
+                }
+            }
+            here = next;
+        }
+        // H: backward from the target. H_m(c) = min over a move c → c' of cost(c') +
+        // H_{m−1}(c'), where c' is a target cell for m = 1 and a free cell otherwise.
+        let mut to_go = Vec::with_capacity(horizon + 1);
+        let zero: Vec<f64> = (0..n)
+            .map(|c| if is_goal[c] { 0.0 } else { f64::INFINITY })
+            .collect();
+        to_go.push(zero);
+        for m in 1..=horizon {
+            let previous = &to_go[m - 1];
+            // Moves are symmetric: push c' back to its neighbours c.
+            let mut current = vec![f64::INFINITY; n];
+            let mut arriving = vec![f64::INFINITY; n];
+            for c in 0..n {
+                let usable = if m == 1 {
+                    is_goal[c]
+                } else {
+                    !space.blocked[c]
+                };
+                if usable && previous[c].is_finite() {
+                    arriving[c] = cost[c] + previous[c];
+                }
+            }
+            relax(&space, &moves, &arriving, |from, to| {
+                if from < current[to] {
+                    current[to] = from;
+                }
+            });
+            to_go.push(current);
+        }
+        let grid_cells_of = table
+            .cells
+            .iter()
+            .map(|cell| grid_cells_meeting(&space, cell.x_km, cell.y_km))
+            .collect();
+        PathBounds {
+            space,
+            forward,
+            to_go,
+            grid_cells_of,
+        }
+    }
+
+    /// Per step t = 0..=T, a lower bound on the linearised exposure Σ_{k=1..t} e_k of every
+    /// trajectory that arrives at step t, or `None` where no hop path of t steps reaches
+    /// the target box.
+    pub fn by_arrival(&self, s: &Scenario) -> Vec<Option<f64>> {
+        let goal = self
+            .space
+            .cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
+        self.forward
+            .iter()
+            .map(|f| {
+                let best = goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min);
+                best.is_finite().then_some(best)
+            })
+            .collect()
+    }
+
+    /// LB_{k,i}: the least exposure of a trajectory that is in risk cell i at step k and
+    /// arrives at step `arrival` (∞ where none can).
+    pub fn through_cell(&self, cell: usize, step: usize, arrival: usize) -> f64 {
+        if step > arrival || arrival >= self.forward.len() {
+            return f64::INFINITY;
+        }
+        let (f, h) = (&self.forward[step], &self.to_go[arrival - step]);
+        self.grid_cells_of[cell]
+            .iter()
+            .map(|&c| f[c] + h[c])
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Adds the path inequalities to a model built with its arrival fixed at `arrival`
+    /// (`BuildOptions::arrival_step`), and fixes to 0 the cell binaries no path can use.
+    /// Returns the number of rows added.
+    pub fn add_cuts(&self, built: &mut Built, arrival: usize) -> usize {
+        let Some(risk) = built.layout.risk.clone() else {
+            return 0;
+        };
+        let unit = risk.exposure_unit;
+        let exposure: Vec<(super::Var, f64)> =
+            risk.exposure.iter().flatten().map(|&e| (e, 1.0)).collect();
+        if exposure.is_empty() || unit.is_nan() || unit <= 0.0 {
+            return 0;
+        }
+        let mut added = 0;
+        let mut floor = 0.0f64;
+        for k in 1..arrival.min(risk.cell.len()) {
+            if let Some(i) = risk.fixed_cell.get(k).copied().flatten() {
+                let lb = self.through_cell(i, k, arrival);
+                if lb.is_finite() {
+                    floor = floor.max(lb);
+                }
+                continue;
+            }
+            let mut terms = exposure.clone();
+            let mut least = f64::INFINITY;
+            for &(i, delta) in &risk.cell[k] {
+                let lb = self.through_cell(i, k, arrival);
+                if lb.is_finite() {
+                    least = least.min(lb);
+                    terms.push((delta, -lb / unit));
+                } else {
+                    built.milp.columns[delta.0].upper = 0.0;
+                }
+            }
+            if least.is_finite() {
+                floor = floor.max(least);
+            }
+            if terms.len() > exposure.len()
+                && terms[exposure.len()..].iter().any(|(_, c)| *c != 0.0)
+            {
+                built
+                    .milp
+                    .row(format!("path_bound[t={k}]"), 0.0, terms, f64::INFINITY);
+                added += 1;
+            }
+        }
+        if floor > 0.0 {
+            built
+                .milp
+                .row("path_bound".into(), floor / unit, exposure, f64::INFINITY);
+            added += 1;
+        }
+        added
+    }
+}
+
+/// Δt·max(0, least plane value) on every grid cell, over the risk cells it meets.
+fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
+    let dt = s.time.dt_s;
+    let v_bar = s.vehicle.v_component_bound_kms();
+    let (nx, ny) = (space.nx(), space.ny());
+    let x_spans: Vec<_> = (0..nx)
+        .map(|i| span(&table.x_breaks_km, space.x_breaks[i], space.x_breaks[i + 1]))
+        .collect();
+    let y_spans: Vec<_> = (0..ny)
+        .map(|j| span(&table.y_breaks_km, space.y_breaks[j], space.y_breaks[j + 1]))
+        .collect();
+    let mut cost = vec![0.0; nx * ny];
+    for j in 0..ny {
+        for i in 0..nx {
+            let (Some((i0, i1)), Some((j0, j1))) = (x_spans[i], y_spans[j]) else {
+                continue;
+            };
+            let gx = [space.x_breaks[i], space.x_breaks[i + 1]];
+            let gy = [space.y_breaks[j], space.y_breaks[j + 1]];
+            let mut least = f64::INFINITY;
+            for rj in j0..=j1 {
+                for ri in i0..=i1 {
+                    let c = &table.cells[rj * table.nx() + ri];
+                    let x = [c.x_km[0].max(gx[0]), c.x_km[1].min(gx[1])];
+                    let y = [c.y_km[0].max(gy[0]), c.y_km[1].min(gy[1])];
+                    least = least.min(c.plane.min_over(x, y, v_bar));
+                }
+            }
+            if least.is_finite() {
+                cost[j * nx + i] = dt * least.max(0.0);
+            }
+        }
+    }
+    cost
+}
+
+/// The indices [first, last] of the intervals between `breaks` that meet [lo, hi].
+fn span(breaks: &[f64], lo: f64, hi: f64) -> Option<(usize, usize)> {
+    let m = breaks.len() - 1;
+    let first = (0..m).find(|&i| breaks[i + 1] >= lo)?;
+    let last = (0..m).rev().find(|&i| breaks[i] <= hi)?;
+    (first <= last).then_some((first, last))
+}
+
+/// The grid cells whose closed boxes meet the closed box x × y.
+fn grid_cells_meeting(space: &FreeSpace, x: [f64; 2], y: [f64; 2]) -> Vec<usize> {
+    let (Some((i0, i1)), Some((j0, j1))) = (
+        span(&space.x_breaks, x[0], x[1]),
+        span(&space.y_breaks, y[0], y[1]),
+    ) else {
+        return Vec::new();
+    };
+    let nx = space.nx();
+    (j0..=j1)
+        .flat_map(|j| (i0..=i1).map(move |i| j * nx + i))
+        .collect()
+}
+
+/// Calls `visit(value, neighbour)` for every finite value and every cell one move away.
+fn relax(
+    space: &FreeSpace,
+    moves: &[(isize, isize)],
+    values: &[f64],
+    mut visit: impl FnMut(f64, usize),
+) {
+    let (nx, ny) = (space.nx() as isize, space.ny() as isize);
+    for (c, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            continue;
+        }
+        let (i, j) = ((c as isize) % nx, (c as isize) / nx);
+        for &(di, dj) in moves {
+            let (a, b) = (i + di, j + dj);
+            if a >= 0 && b >= 0 && a < nx && b < ny {
+                visit(v, (b * nx + a) as usize);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{BuildOptions, build_with};
+    use crate::risk::DetectionModel;
+    use crate::solver::highs::Highs;
+    use crate::solver::{MilpSolver, Outcome, SolveOptions};
+
+    fn table(s: &Scenario) -> RiskTable {
+        RiskTable::from_scenario(s, &DetectionModel::from_scenario(s))
+    }
+
+    /// The bound by arrival step never exceeds the linearised exposure of a solved optimum,
+    /// and is far above zero where every route passes the radar.
+    #[test]
+    fn the_arrival_bound_lies_below_the_optimum_and_near_it() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let bounds = PathBounds::of(&s, &t).by_arrival(&s);
+        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let bound = bounds[arrival].expect("the optimum's arrival step is reachable");
+        assert!(bound <= exposure * (1.0 + 1e-9), "{bound} > {exposure}");
+        assert!(
+            bound > 0.8 * exposure,
+            "{bound} is a weak bound on {exposure}"
+        );
+        assert!(
+            bounds[..5].iter().all(Option::is_none),
+            "no arrival in 4 steps"
+        );
+    }
+
+    /// The cell bounds at every step are at least the arrival bound, and F + H through the
+    /// cell the optimum actually flies through never exceeds the optimum's exposure.
+    #[test]
+    fn cell_bounds_hold_along_the_optimal_trajectory() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let paths = PathBounds::of(&s, &t);
+        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let arrival = report.arrival_step().unwrap();
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let overall = paths.by_arrival(&s)[arrival].unwrap();
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let lb = paths.through_cell(cell, k, arrival);
+            assert!(lb >= overall - 1e-12, "step {k}: {lb} < {overall}");
+            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
+        }
+    }
+
+    /// With the cuts, the fixed-arrival model keeps its optimum and its root bound rises.
+    #[test]
+    fn the_cuts_keep_the_optimum() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let paths = PathBounds::of(&s, &t);
+        let arrival = 12;
+        let plain = build_with(&s, &t, BuildOptions::strengthened(Some(arrival))).unwrap();
+        let mut cut = plain.clone();
+        let rows = paths.add_cuts(&mut cut, arrival);
+        assert!(rows > 5, "{rows} rows");
+        let optimum = |b: &Built| match Highs
+            .solve(&b.milp, &SolveOptions::default())
+            .unwrap()
+            .outcome
+        {
+            Outcome::Optimal(i) => i.objective,
+            other => panic!("{other:?}"),
+        };
+        let (a, b) = (optimum(&plain), optimum(&cut));
+        assert!((a - b).abs() <= 1e-6 * a.abs(), "{a} vs {b}");
+        let relaxed = |b: &Built| {
+            let mut lp = b.milp.clone();
+            for c in &mut lp.columns {
+                c.integer = false;
+            }
+            optimum(&Built {
+                milp: lp,
+                ..b.clone()
+            })
+        };
+        assert!(
+            relaxed(&cut) > relaxed(&plain) + 1e-6,
+            "the LP bound did not rise"
+        );
+    }
+}
