@@ -19,6 +19,7 @@
 #![deny(clippy::float_cmp)]
 
 pub mod bench;
+pub mod geo;
 pub mod model;
 pub mod output;
 mod plan;
@@ -43,6 +44,15 @@ pub enum Error {
     /// The solver could not start.
     #[error(transparent)]
     Solver(#[from] solver::SolverError),
+    /// An export could not be made from this scenario and report (e.g. no `[geo]` table, or
+    /// no verified trajectory for an autopilot format).
+    #[error("{format} export: {message}")]
+    Export {
+        /// The format, e.g. "QGroundControl plan (.plan)".
+        format: String,
+        /// Why.
+        message: String,
+    },
     /// An output could not be written.
     #[error("{path}: cannot write: {message}")]
     Output {

@@ -154,6 +154,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
             formulation: Formulation::default(),
             interstep_avoidance: u.arbitrary()?,
         },
+        geo: None,
     })
 }
 

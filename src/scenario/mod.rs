@@ -49,6 +49,23 @@ pub struct Scenario {
     /// Formulation options.
     #[serde(default)]
     pub model: ModelOptions,
+    /// Where the local frame sits on the Earth (needed by the map and autopilot exports).
+    #[serde(default)]
+    pub geo: Option<Geo>,
+}
+
+/// The geodetic origin of the local frame: x points east and y north, in km, in the plane
+/// tangent to the WGS-84 ellipsoid at this point (see [`crate::geo`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geo {
+    /// WGS-84 latitude of the point (0, 0) km, degrees north, in [−90, 90].
+    pub origin_lat_deg: f64,
+    /// WGS-84 longitude of the point (0, 0) km, degrees east, in [−180, 180].
+    pub origin_lon_deg: f64,
+    /// Altitude of the scenario's ground level (0 km elevation) above mean sea level, m.
+    /// Flight altitudes are `origin_alt_m + 1000 · vehicle.altitude_km`.
+    pub origin_alt_m: f64,
 }
 
 /// Vehicle limits (Eqn 2) and the ellipsoid's axis ratio (Eqn 9).

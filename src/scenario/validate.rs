@@ -344,5 +344,142 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     if !gap.is_finite() || !(0.0..1.0).contains(&gap) {
         return Err(issue("solver.mip_rel_gap", gap, "a number in [0, 1)"));
     }
+    if let Some(g) = &s.geo {
+        geo(s, g)?;
+    }
     Ok(())
+}
+
+/// Largest |origin_alt_m| accepted, m.
+pub const MAX_GEO_ALTITUDE_M: f64 = 1.0e5;
+
+/// The `[geo]` origin and the extent it must place on the Earth (see [`crate::geo`]).
+fn geo(s: &Scenario, g: &super::Geo) -> Check {
+    if !g.origin_lat_deg.is_finite() {
+        return Err(issue(
+            "geo.origin_lat_deg",
+            g.origin_lat_deg,
+            "a finite latitude in degrees",
+        ));
+    }
+    if !(-90.0..=90.0).contains(&g.origin_lat_deg) {
+        return Err(issue(
+            "geo.origin_lat_deg",
+            g.origin_lat_deg,
+            "a latitude in [-90, 90] degrees north",
+        ));
+    }
+    if !g.origin_lon_deg.is_finite() {
+        return Err(issue(
+            "geo.origin_lon_deg",
+            g.origin_lon_deg,
+            "a finite longitude in degrees",
+        ));
+    }
+    if !(-180.0..=180.0).contains(&g.origin_lon_deg) {
+        return Err(issue(
+            "geo.origin_lon_deg",
+            g.origin_lon_deg,
+            "a longitude in [-180, 180] degrees east",
+        ));
+    }
+    if !g.origin_alt_m.is_finite() {
+        return Err(issue(
+            "geo.origin_alt_m",
+            g.origin_alt_m,
+            "a finite altitude in m above mean sea level",
+        ));
+    }
+    if g.origin_alt_m.abs() > MAX_GEO_ALTITUDE_M {
+        return Err(issue(
+            "geo.origin_alt_m",
+            g.origin_alt_m,
+            &format!("an altitude within ±{MAX_GEO_ALTITUDE_M:e} m"),
+        ));
+    }
+    let max_km = crate::geo::MAX_DISTANCE_KM;
+    let near = |field: String, x: [f64; 2], y: [f64; 2]| -> Check {
+        let far = corners(x, y)
+            .iter()
+            .map(|c| c[0].hypot(c[1]))
+            .fold(0.0, f64::max);
+        if far > max_km {
+            return Err(issue(
+                field,
+                (x, y),
+                &format!(
+                    "everything within {max_km} km of the [geo] origin, where the tangent plane is accurate to metres (the farthest corner is {far:.1} km away)"
+                ),
+            ));
+        }
+        Ok(())
+    };
+    near("region".into(), s.region.x_km, s.region.y_km)?;
+    for (k, o) in s.obstacles.iter().enumerate() {
+        near(format!("obstacles[{k}]"), o.x_km, o.y_km)?;
+    }
+    for (r, radar) in s.radars.iter().enumerate() {
+        let [x, y] = radar.position_km;
+        near(format!("radars[{r}].position_km"), [x, x], [y, y])?;
+    }
+    let (bx, by) = (s.x_breaks_km(), s.y_breaks_km());
+    let breaks_x = [bx[0], bx[bx.len() - 1]];
+    let breaks_y = [by[0], by[by.len() - 1]];
+    near("risk (the cells' breakpoints)".into(), breaks_x, breaks_y)?;
+
+    // Everything the exports draw lies in this box; longitude extremes over a convex set
+    // that misses the pole are at its corners (longitude is the angle round the pole's image).
+    let mut ex = [
+        s.region.x_km[0].min(breaks_x[0]),
+        s.region.x_km[1].max(breaks_x[1]),
+    ];
+    let mut ey = [
+        s.region.y_km[0].min(breaks_y[0]),
+        s.region.y_km[1].max(breaks_y[1]),
+    ];
+    for (x, y) in s
+        .obstacles
+        .iter()
+        .map(|o| (o.x_km, o.y_km))
+        .chain(s.radars.iter().map(|r| {
+            let [x, y] = r.position_km;
+            ([x, x], [y, y])
+        }))
+    {
+        ex = [ex[0].min(x[0]), ex[1].max(x[1])];
+        ey = [ey[0].min(y[0]), ey[1].max(y[1])];
+    }
+    let frame = crate::geo::LocalFrame::new(g);
+    if let Some(p) = frame.pole_km()
+        && (ex[0]..=ex[1]).contains(&p[0])
+        && (ey[0]..=ey[1]).contains(&p[1])
+    {
+        return Err(issue(
+            "geo.origin_lat_deg",
+            g.origin_lat_deg,
+            &format!(
+                "an origin whose map does not contain a pole (the pole is at ({:.3}, {:.3}) km, inside x ∈ [{}, {}], y ∈ [{}, {}] km)",
+                p[0], p[1], ex[0], ex[1], ey[0], ey[1]
+            ),
+        ));
+    }
+    for c in corners(ex, ey) {
+        let lon = g.origin_lon_deg
+            + crate::geo::wrap_lon_deg(frame.to_geodetic(c).lon_deg, g.origin_lon_deg);
+        if !(-180.0..=180.0).contains(&lon) {
+            return Err(issue(
+                "geo.origin_lon_deg",
+                g.origin_lon_deg,
+                &format!(
+                    "an origin whose map does not cross the antimeridian (the corner ({}, {}) km reaches longitude {lon:.6})",
+                    c[0], c[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn corners(x: [f64; 2], y: [f64; 2]) -> [[f64; 2]; 4] {
+    [[x[0], y[0]], [x[1], y[0]], [x[1], y[1]], [x[0], y[1]]]
 }
