@@ -2,8 +2,14 @@
 //! ([`write_atomic`]): to a temporary name beside the target, then renamed over it.
 
 pub mod csv;
+pub mod export;
+pub mod geojson;
 pub mod json;
+pub mod kml;
+pub mod mission;
 pub mod plot;
+pub mod qgc_plan;
+pub mod wpl;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
