@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
+use uavmilp::output::export::Format;
 use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
 use uavmilp::scenario::{FitKind, Formulation};
@@ -173,6 +174,11 @@ struct SolveArgs {
     /// Write the trajectory as CSV here.
     #[arg(long, value_name = "PATH")]
     csv: Option<PathBuf>,
+    /// Write the plan for another tool here, the format chosen by the extension: .geojson,
+    /// .kml, .plan (QGroundControl), .waypoints (QGC WPL 110), .csv. Repeatable. All but
+    /// .csv need the scenario's [geo] table; .plan and .waypoints a verified trajectory.
+    #[arg(long, value_name = "PATH")]
+    export: Vec<PathBuf>,
     /// Write the MILP in CPLEX LP format here (before solving).
     #[arg(long, value_name = "PATH")]
     write_lp: Option<PathBuf>,
@@ -526,6 +532,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.plot {
         plot::check_picture_path(path).context("--plot")?;
     }
+    let exports = export_formats(&args.export, &scenario)?;
     if let Some(path) = &args.write_lp {
         let detection = risk::DetectionModel::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
@@ -550,13 +557,33 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         ..base
     };
     let report = uavmilp::plan(&scenario, &options)?;
-    // Every output is rendered before any is written, then all are written together.
+    // Every output is rendered before any is written, then all are written together, or none.
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         files.push((path.clone(), json::to_json(&report).into_bytes()));
     }
     if let Some(path) = &args.csv {
-        files.push((path.clone(), csv::to_csv(&report).into_bytes()));
+        files.push((
+            path.clone(),
+            csv::to_csv_for(&scenario, &report).into_bytes(),
+        ));
+    }
+    let mut refused = Vec::new();
+    for (path, format) in &exports {
+        match format.render(&scenario, &report) {
+            Ok(text) => files.push((path.clone(), text.into_bytes())),
+            Err(e) => refused.push(format!("{}: {e}", path.display())),
+        }
+    }
+    if !refused.is_empty() {
+        for why in &refused {
+            eprintln!("uavmilp: {why}");
+        }
+        eprintln!("uavmilp: nothing written: a run writes all its outputs or none");
+        if !args.quiet {
+            print!("{}", summary(&scenario, &report));
+        }
+        return Ok(ExitCode::from(EXIT_NO_TRAJECTORY));
     }
     if let Some(path) = &args.plot {
         let label = format!("μ2 = {}", scenario.objective.mu_risk);
@@ -578,6 +605,37 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(EXIT_NO_TRAJECTORY)
     })
+}
+
+/// The format of every `--export` path, checked before solving: a known extension, and a
+/// `[geo]` table for the formats that place the plan on the Earth.
+fn export_formats(
+    paths: &[PathBuf],
+    scenario: &Scenario,
+) -> anyhow::Result<Vec<(PathBuf, Format)>> {
+    paths
+        .iter()
+        .map(|path| {
+            let format = Format::of_path(path).ok_or_else(|| {
+                let ext = path.extension().map_or("no extension".to_string(), |e| {
+                    format!("unknown extension `.{}`", e.to_string_lossy())
+                });
+                anyhow::anyhow!(
+                    "--export {}: {ext}: expected one of {}",
+                    path.display(),
+                    Format::EXTENSIONS.join(", ")
+                )
+            })?;
+            anyhow::ensure!(
+                !format.needs_geo() || scenario.geo.is_some(),
+                "--export {}: {} export: {}",
+                path.display(),
+                format.name(),
+                uavmilp::geo::MISSING_GEO
+            );
+            Ok((path.clone(), format))
+        })
+        .collect()
 }
 
 fn status_line(r: &Report) -> String {
