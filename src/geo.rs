@@ -151,6 +151,11 @@ impl LocalFrame {
     /// a centimetre (a side's image is curved: a 1 km piece bows by L²·tan|φ|/8R ≈ 2 cm at
     /// 45°, a 0.5 km piece by 5 mm).
     pub fn ring(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Vec<LatLon> {
+        self.ring_with(x_km, y_km, RING_SEGMENT_KM)
+    }
+
+    /// [`LocalFrame::ring`] with pieces of at most `max_piece_km`.
+    pub fn ring_with(&self, x_km: [f64; 2], y_km: [f64; 2], max_piece_km: f64) -> Vec<LatLon> {
         let corners = [
             [x_km[0], y_km[0]],
             [x_km[1], y_km[0]],
@@ -161,7 +166,7 @@ impl LocalFrame {
         for k in 0..4 {
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
             let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-            let pieces = (len / RING_SEGMENT_KM).ceil().max(1.0) as usize;
+            let pieces = (len / max_piece_km).ceil().max(1.0) as usize;
             for i in 0..pieces {
                 let s = i as f64 / pieces as f64;
                 ring.push(self.to_geodetic([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]));

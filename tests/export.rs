@@ -530,7 +530,8 @@ fn qgc_plan_passes_the_loader_rules() {
 
 #[test]
 fn qgc_loader_rules_catch_broken_plans() {
-    let broken: [(&str, fn(&mut Value)); 6] = [
+    type Breaks = fn(&mut Value);
+    let broken: [(&str, Breaks); 6] = [
         ("no rally points", |p| {
             p.as_object_mut().unwrap().remove("rallyPoints");
         }),

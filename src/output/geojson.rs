@@ -1,4 +1,5 @@
-//! GeoJSON (RFC 7946) for GIS tools: one FeatureCollection with the scenario and the plan.
+//! GeoJSON (RFC 7946) for GIS tools: one FeatureCollection with the scenario and the plan,
+//! one feature per line.
 //!
 //! - Positions are [longitude, latitude] or [longitude, latitude, height], WGS-84 degrees
 //!   rounded to 1e-9° (0.1 mm), heights in m above mean sea level rounded to 1 mm (see
@@ -189,8 +190,13 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
         }
     }
 
-    let collection = json!({"type": "FeatureCollection", "features": features});
-    let mut text = serde_json::to_string_pretty(&collection).expect("GeoJSON serialises");
-    text.push('\n');
-    Ok(text)
+    // One feature per line: compact, yet readable and diffable.
+    let lines: Vec<String> = features
+        .iter()
+        .map(|f| serde_json::to_string(f).expect("GeoJSON serialises"))
+        .collect();
+    Ok(format!(
+        "{{\"type\": \"FeatureCollection\", \"features\": [\n{}\n]}}\n",
+        lines.join(",\n")
+    ))
 }

@@ -19,7 +19,9 @@
 //! - `geoFence`: `version` 2, `circles` [], and one exclusion polygon per obstacle
 //!   (`inclusion` false, `version` 1, `polygon` [[lat, lon], …], counter-clockwise, not
 //!   closed: QGC closes fences itself). Polygons are the obstacle rectangles with their sides
-//!   cut as in [`crate::geo::LocalFrame::ring`];
+//!   cut into pieces of at most [`FENCE_PIECE_KM`], few vertices for the autopilot's fence
+//!   memory, and a piece bows by at most L²·tan|φ|/8R from the plane's straight side: 8 cm at
+//!   45°, 14 cm at 60° ([`crate::geo::LocalFrame::ring_with`]);
 //! - `rallyPoints`: `version` 2, `points` [].
 //!
 //! Coordinates are rounded to 1e-9° (0.1 mm) and heights to 1 mm.
@@ -33,6 +35,8 @@ use crate::scenario::Scenario;
 
 /// The format's name in messages.
 pub const FORMAT: &str = "QGroundControl plan (.plan)";
+/// Longest piece of an obstacle's side in the fence polygons, km.
+pub const FENCE_PIECE_KM: f64 = 2.0;
 /// MAV_CMD_NAV_WAYPOINT.
 pub const MAV_CMD_NAV_WAYPOINT: u32 = 16;
 /// MAV_FRAME_GLOBAL_RELATIVE_ALT.
@@ -81,7 +85,7 @@ pub fn to_qgc_plan(scenario: &Scenario, report: &Report) -> Result<String, crate
         .obstacles
         .iter()
         .map(|o| {
-            let mut ring = frame.ring(o.x_km, o.y_km);
+            let mut ring = frame.ring_with(o.x_km, o.y_km, FENCE_PIECE_KM);
             ring.pop();
             let points: Vec<Value> = ring
                 .iter()
