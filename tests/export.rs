@@ -1059,3 +1059,129 @@ fn cli_without_a_verified_trajectory_writes_nothing() {
     assert_eq!(entries(&dir), ["short.toml"], "all outputs or none");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+// ---------------------------------------------------------------- points in degrees
+
+fn latlon_of(s: &Scenario, p: [f64; 2]) -> String {
+    let q = frame(s).to_geodetic(p);
+    format!("[{:?}, {:?}]", q.lat_deg, q.lon_deg)
+}
+
+#[test]
+fn points_in_latitude_and_longitude_are_read_as_km() {
+    let text = std::fs::read_to_string(GEO_SCENARIO).unwrap();
+    let km = Scenario::from_toml_str(&text, "km.toml").unwrap();
+    let deg = text
+        .replacen(
+            "start_km = [-4.0, -4.0]",
+            &format!("start_latlon_deg = {}", latlon_of(&km, [-4.0, -4.0])),
+            1,
+        )
+        .replacen(
+            "target_km = [1.1, 1.1]",
+            &format!("target_latlon_deg = {}", latlon_of(&km, [1.1, 1.1])),
+            1,
+        )
+        .replacen(
+            "position_km = [0.0, 0.0]",
+            &format!("position_latlon_deg = {}", latlon_of(&km, [0.5, -0.25])),
+            1,
+        )
+        .replacen(
+            "# [[mission.waypoints]]      # ordered, optional",
+            &format!(
+                "[[mission.waypoints]]\nposition_latlon_deg = {}\ntolerance_km = 0.1",
+                latlon_of(&km, [0.0, 3.0])
+            ),
+            1,
+        );
+    assert!(!deg.contains("start_km") && !deg.contains("target_km"));
+    let s = Scenario::from_toml_str(&deg, "deg.toml").unwrap();
+    let near = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9;
+    assert!(
+        near(s.mission.start_km, [-4.0, -4.0]),
+        "{:?}",
+        s.mission.start_km
+    );
+    assert!(
+        near(s.mission.target_km, [1.1, 1.1]),
+        "{:?}",
+        s.mission.target_km
+    );
+    assert!(
+        near(s.radars[0].position_km, [0.5, -0.25]),
+        "{:?}",
+        s.radars[0].position_km
+    );
+    assert_eq!(s.mission.waypoints.len(), 1);
+    assert!(near(s.mission.waypoints[0].position_km, [0.0, 3.0]));
+    // Everything else is as in km.
+    assert_eq!(s.obstacles, km.obstacles);
+    assert_eq!(s.region, km.region);
+    assert_eq!(s.geo, km.geo);
+}
+
+#[test]
+fn points_in_degrees_need_geo_one_form_and_valid_values() {
+    let geo_text = std::fs::read_to_string(GEO_SCENARIO).unwrap();
+    let plain_text = std::fs::read_to_string("scenarios/paper-fig6.toml").unwrap();
+    let err = |text: &str, replace: &str, with: &str| {
+        assert!(text.contains(replace), "{replace}");
+        let e = Scenario::from_toml_str(&text.replacen(replace, with, 1), "d.toml").unwrap_err();
+        (e.field().unwrap_or("").to_string(), e.to_string())
+    };
+    let start = "start_km = [-4.0, -4.0]";
+    let cases = [
+        (
+            &plain_text,
+            start,
+            "start_latlon_deg = [47.36, 8.49]",
+            "mission.start_latlon_deg",
+            "d.toml: mission.start_latlon_deg = [47.36, 8.49]: expected a [geo] table (origin_lat_deg, origin_lon_deg, origin_alt_m) to place latitude and longitude in the local frame",
+        ),
+        (
+            &geo_text,
+            start,
+            "start_km = [-4.0, -4.0]\nstart_latlon_deg = [47.36, 8.49]",
+            "mission.start_latlon_deg",
+            "d.toml: mission.start_latlon_deg = [47.36, 8.49]: expected either mission.start_km or mission.start_latlon_deg, not both",
+        ),
+        (
+            &geo_text,
+            start,
+            "start_latlon_deg = [95.0, 8.49]",
+            "mission.start_latlon_deg",
+            "d.toml: mission.start_latlon_deg = [95.0, 8.49]: expected [lat, lon] with the latitude in [-90, 90] and the longitude in [-180, 180] degrees",
+        ),
+        (
+            &geo_text,
+            start,
+            "start_latlon_deg = [47.36, 8.49, 500.0]",
+            "mission.start_latlon_deg",
+            "d.toml: mission.start_latlon_deg = [47.36, 8.49, 500.0]: expected [lat, lon]: two numbers, WGS-84 degrees",
+        ),
+        (
+            &geo_text,
+            start,
+            "start_latlon_deg = [nan, 8.49]",
+            "mission.start_latlon_deg",
+            "d.toml: mission.start_latlon_deg = [NaN, 8.49]: expected finite [lat, lon] in degrees",
+        ),
+        (
+            &geo_text,
+            "position_km = [0.0, 0.0]",
+            "position_latlon_deg = \"47.4 N\"",
+            "radars[0].position_latlon_deg",
+            "d.toml: radars[0].position_latlon_deg = \"47.4 N\": expected [lat, lon]: two numbers, WGS-84 degrees",
+        ),
+    ];
+    for (text, replace, with, field, message) in cases {
+        let (f, msg) = err(text, replace, with);
+        assert_eq!(f, field, "{with}");
+        assert_eq!(msg, message);
+    }
+    // A point in degrees far from the origin fails the ordinary checks, in km.
+    let (f, msg) = err(&geo_text, start, "start_latlon_deg = [47.5, 8.55]");
+    assert_eq!(f, "mission.start_km", "{msg}");
+    assert!(msg.contains("a point inside the region"), "{msg}");
+}

@@ -48,10 +48,14 @@ impl ScenarioError {
 impl Scenario {
     /// Parses and validates a scenario. `source_name` names the file in error messages.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Scenario, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        let parse_error = |e: toml::de::Error| ScenarioError::Parse {
             source_name: source_name.to_string(),
             message: describe_toml_error(&e),
-        })?;
+        };
+        let scenario: Scenario = match super::latlon::resolve(text, source_name)? {
+            Some(table) => table.try_into().map_err(parse_error)?,
+            None => toml::from_str(text).map_err(parse_error)?,
+        };
         validate(&scenario).map_err(|issue| ScenarioError::Invalid {
             source_name: source_name.to_string(),
             field: issue.field,

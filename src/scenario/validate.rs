@@ -355,6 +355,12 @@ pub const MAX_GEO_ALTITUDE_M: f64 = 1.0e5;
 
 /// The `[geo]` origin and the extent it must place on the Earth (see [`crate::geo`]).
 fn geo(s: &Scenario, g: &super::Geo) -> Check {
+    geo_origin(g)?;
+    geo_extent(s, g)
+}
+
+/// The `[geo]` origin's own fields.
+pub(crate) fn geo_origin(g: &super::Geo) -> Check {
     if !g.origin_lat_deg.is_finite() {
         return Err(issue(
             "geo.origin_lat_deg",
@@ -397,6 +403,11 @@ fn geo(s: &Scenario, g: &super::Geo) -> Check {
             &format!("an altitude within ±{MAX_GEO_ALTITUDE_M:e} m"),
         ));
     }
+    Ok(())
+}
+
+/// Everything the exports draw lies near the origin, off the poles and the antimeridian.
+fn geo_extent(s: &Scenario, g: &super::Geo) -> Check {
     let max_km = crate::geo::MAX_DISTANCE_KM;
     let near = |field: String, x: [f64; 2], y: [f64; 2]| -> Check {
         let far = corners(x, y)
