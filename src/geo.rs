@@ -21,9 +21,9 @@
 //! the origin to a mapped point leaves at azimuth atan2(x, y) to within 1e-6 rad), and a
 //! point d km from the origin in the plane lies a little less far on the ground, by
 //! d³/(3R²) (R ≈ 6371 km): 8 µm at 1 km, 1.4 cm at 12 km (the paper's region), 8.2 m at
-//! 100 km; the local scale along a radius is 1 − (d/R)², 2.5e-4 at 100 km. Both figures are
-//! tested against geodesics computed independently with `geographiclib-rs` (Karney's
-//! algorithms). A scenario with `[geo]` must therefore keep everything it draws within
+//! 100 km (so the local scale along a radius is about 1 − (d/R)², off by 2.5e-4 at 100 km).
+//! The azimuths and the distances are tested against geodesics computed independently with
+//! `geographiclib-rs` (Karney's algorithms). A scenario with `[geo]` must therefore keep everything it draws within
 //! [`MAX_DISTANCE_KM`] of the origin; validation also rejects a map that contains a pole or
 //! crosses the antimeridian (longitudes would wrap inside the files).
 //!

@@ -772,7 +772,12 @@ fn autopilot_formats_refuse_a_plan_without_a_verified_trajectory() {
     infeasible_scenario.time.horizon_steps = 3;
     let infeasible = plan(&infeasible_scenario, &PlanOptions::default()).unwrap();
     assert!(infeasible.trajectory.is_none());
-    for format in [Format::QgcPlan, Format::Waypoints] {
+    let autopilot: Vec<Format> = Format::ALL
+        .into_iter()
+        .filter(|f| f.needs_verified_trajectory())
+        .collect();
+    assert_eq!(autopilot, [Format::QgcPlan, Format::Waypoints]);
+    for format in autopilot {
         let msg = format.render(s, &rejected).unwrap_err().to_string();
         assert!(msg.contains("did not pass the verifier"), "{msg}");
         let msg = format
@@ -1025,6 +1030,21 @@ fn cli_rejects_an_unknown_extension_or_missing_geo_before_solving() {
         "{err}"
     );
     assert!(out.stdout.is_empty(), "nothing solved");
+    assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+
+    // The same file twice in one run.
+    let csv = dir.join("t.csv");
+    let csv = csv.to_str().unwrap();
+    for args in [
+        vec!["solve", GEO_SCENARIO, "--export", csv, "--export", csv],
+        vec!["solve", GEO_SCENARIO, "--csv", csv, "--export", csv],
+    ] {
+        let out = uavmilp(&args);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("already an output of this run"), "{err}");
+        assert!(out.stdout.is_empty(), "nothing solved");
+    }
     assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
     std::fs::remove_dir_all(&dir).unwrap();
 }

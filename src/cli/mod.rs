@@ -533,6 +533,14 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         plot::check_picture_path(path).context("--plot")?;
     }
     let exports = export_formats(&args.export, &scenario)?;
+    let others = [&args.json, &args.csv, &args.plot];
+    for (k, path) in args.export.iter().enumerate() {
+        anyhow::ensure!(
+            !args.export[..k].contains(path) && !others.iter().any(|o| o.as_ref() == Some(path)),
+            "--export {}: that file is already an output of this run",
+            path.display()
+        );
+    }
     if let Some(path) = &args.write_lp {
         let detection = risk::DetectionModel::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
