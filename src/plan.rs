@@ -499,10 +499,19 @@ pub fn plan_with(
         report.message = Some(if solved_any {
             explain_infeasible(scenario, &table, &base, solver, &mut report)?
         } else {
-            "no arrival step within the horizon is possible: at every step the states that can still \
-             reach the target in time leave the region or cannot be reached from the start (speed and \
-             acceleration limits, start velocity), so no solver run was needed"
-                .to_string()
+            let budget = match scenario.objective.exposure_budget {
+                Some(b) => format!(
+                    ", or every route that arrives then has a linearised exposure above \
+                     objective.exposure_budget = {b:e}"
+                ),
+                None => String::new(),
+            };
+            format!(
+                "no arrival step within the horizon is possible: at every step the states that can \
+                 still reach the target in time leave the region or cannot be reached from the start \
+                 (speed and acceleration limits, start velocity, obstacles){budget}, so no solver \
+                 run was needed"
+            )
         });
     }
     if let Some(best) = search.best {

@@ -221,6 +221,7 @@ corpus! {
     // Inverted and empty ranges.
     inverted_region: "inverted-region.toml" => Field("region.x_km"), "min < max";
     empty_obstacle: "empty-obstacle.toml" => Field("obstacles[0].y_km"), "min < max";
+    thin_obstacle: "thin-obstacle.toml" => Field("obstacles[0].x_km"), "1 cm";
     inverted_obstacle: "inverted-obstacle.toml" => Field("obstacles[0].x_km"), "[5.0, -1.0]";
     // Contradictions.
     start_in_obstacle: "start-in-obstacle.toml" => Field("mission.start_km"), "outside obstacles[0]";

@@ -102,3 +102,28 @@ fn bad_input_exits_2_with_one_message_and_writes_nothing() {
     let out = run_cli(&["solve", "--bogus-flag"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_start_walled_in_by_obstacles_is_named_before_solving() {
+    // Four bars three steps thick around the start (one step is 0.816 km here): no chain of
+    // samples can cross them, whatever the horizon.
+    let mut s = uavmilp::Scenario::paper_fig6();
+    s.time.horizon_steps = 60;
+    let [x, y] = s.mission.start_km;
+    let (a, b) = (0.4, 2.9);
+    let bar = |x_km: [f64; 2], y_km: [f64; 2]| uavmilp::scenario::Obstacle { x_km, y_km };
+    s.obstacles = vec![
+        bar([x - b, x + b], [y + a, y + b]),
+        bar([x - b, x + b], [y - b, y - a]),
+        bar([x - b, x - a], [y - b, y + b]),
+        bar([x + a, x + b], [y - b, y + b]),
+    ];
+    let r = solve(&s);
+    assert_eq!(r.status, PlanStatus::Infeasible);
+    let msg = r.message.unwrap();
+    assert!(
+        msg.starts_with("mission.start_km is walled in by obstacles[0], obstacles[1], obstacles[2], obstacles[3]"),
+        "{msg}"
+    );
+    assert!(r.subproblems.is_empty(), "no solver run was needed");
+}

@@ -5,6 +5,7 @@
 
 use super::bounds::Reach;
 use super::free_space::{self, Walled};
+use super::path_cuts::PathBounds;
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
@@ -165,14 +166,15 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
+        let paths = PathBounds::of(s, table).by_arrival(s);
         let least = (steps.max(1)..=horizon)
-            .filter_map(|t| least_exposure(s, table, t))
+            .filter_map(|t| Some(least_exposure(s, table, t)?.max(paths[t]?)))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
             return Some(format!(
                 "budget too tight: objective.exposure_budget = {budget:e}, but every trajectory that reaches the target \
-                 within the horizon has a linearised exposure of at least {least:e} (least plane value over the cells it \
-                 must cross, step by step)"
+                 within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
+                 the free space, with the least plane value of every cell it passes)"
             ));
         }
     }
@@ -405,5 +407,13 @@ mod tests {
         s.objective.exposure_budget = Some(1e-6);
         let msg = obvious_infeasibility(&s, &table(&s)).expect("the budget is far too small");
         assert!(msg.contains("objective.exposure_budget"), "{msg}");
+        // Between the per-step box bound (1.29e-2 here) and the grid-path bound (1.35e-2):
+        // only the path bound catches it.
+        s.objective.exposure_budget = Some(1.32e-2);
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("below the path bound");
+        assert!(msg.contains("cheapest route"), "{msg}");
+        // The fastest route's exposure (1.78e-2 at μ2 = 2.7e4) is within any budget above it.
+        s.objective.exposure_budget = Some(1.8e-2);
+        assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
     }
 }
