@@ -32,6 +32,9 @@ pub struct PlanOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// The encoding (overrides `model.formulation`).
     pub formulation: Option<Formulation>,
+    /// Leave out the grid-path exposure bounds and their inequalities in the decomposed
+    /// search (an exact strengthening, on by default; off to measure what it brings).
+    pub without_path_bounds: bool,
 }
 
 /// How a planning run ended.
@@ -286,6 +289,7 @@ fn search_decomposed(
     table: &RiskTable,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
+    without_path_bounds: bool,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
@@ -295,7 +299,7 @@ fn search_decomposed(
     // Without a risk weight or budget the exposure cannot change the optimum: no paths.
     let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
     let bounds_start = Instant::now();
-    let path_bounds = (!idle).then(|| PathBounds::of(s, table));
+    let path_bounds = (!idle && !without_path_bounds).then(|| PathBounds::of(s, table));
     let paths = path_bounds
         .as_ref()
         .map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));
@@ -483,7 +487,9 @@ pub fn plan_with(
         objective_cutoff: None,
     };
     let search = match formulation {
-        Formulation::Decomposed => search_decomposed(scenario, &table, &base, solver)?,
+        Formulation::Decomposed => {
+            search_decomposed(scenario, &table, &base, solver, options.without_path_bounds)?
+        }
         Formulation::Canonical => search_single(scenario, &table, false, &base, solver)?,
         Formulation::Paper => search_single(scenario, &table, true, &base, solver)?,
     };

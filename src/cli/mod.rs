@@ -92,6 +92,10 @@ struct SolverArgs {
     /// Plane fit of the risk per cell (overrides risk.fit).
     #[arg(long, value_enum, value_name = "FIT")]
     fit: Option<FitArg>,
+    /// Decomposed search without the grid-path exposure bounds and cuts (exact either way;
+    /// for measuring what they bring).
+    #[arg(long)]
+    no_path_bounds: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -307,6 +311,7 @@ impl SolverArgs {
             time_limit_s: self.time_limit,
             mip_rel_gap: self.gap,
             formulation: self.formulation.map(Formulation::from),
+            without_path_bounds: self.no_path_bounds,
             ..PlanOptions::default()
         })
     }
