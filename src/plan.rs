@@ -356,7 +356,12 @@ fn search_decomposed(
         let built =
             model::build_with(s, table, BuildOptions::strengthened(Some(t))).map(|mut built| {
                 if let Some(paths) = &path_bounds {
-                    paths.add_cuts(&mut built, t);
+                    // Only points better than the incumbent (by more than the gap) matter.
+                    let cutoff = search.best.as_ref().filter(|_| mu_risk > 0.0).map(|b| {
+                        let wanted = b.objective - base.mip_rel_gap * b.objective.abs();
+                        (wanted - mu_time * dt * t as f64) / mu_risk
+                    });
+                    paths.add_cuts(&mut built, t, cutoff);
                 }
                 built
             });

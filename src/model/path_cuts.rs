@@ -176,8 +176,15 @@ impl PathBounds {
 
     /// Adds the path inequalities to a model built with its arrival fixed at `arrival`
     /// (`BuildOptions::arrival_step`), and fixes to 0 the cell binaries no path can use.
-    /// Returns the number of rows added.
-    pub fn add_cuts(&self, built: &mut Built, arrival: usize) -> usize {
+    /// With `exposure_cutoff` (D·s), a search that only wants points whose exposure is
+    /// below it (the incumbent's objective less the time term, over μ2) also fixes to 0 the
+    /// cells whose every route exposes more. Returns the number of rows added.
+    pub fn add_cuts(
+        &self,
+        built: &mut Built,
+        arrival: usize,
+        exposure_cutoff: Option<f64>,
+    ) -> usize {
         let Some(risk) = built.layout.risk.clone() else {
             return 0;
         };
@@ -201,7 +208,8 @@ impl PathBounds {
             let mut least = f64::INFINITY;
             for &(i, delta) in &risk.cell[k] {
                 let lb = self.through_cell(i, k, arrival);
-                if lb.is_finite() {
+                let useless = exposure_cutoff.is_some_and(|cut| lb >= cut);
+                if lb.is_finite() && !useless {
                     least = least.min(lb);
                     terms.push((delta, -lb / unit));
                 } else {
@@ -372,7 +380,7 @@ mod tests {
         let arrival = 12;
         let plain = build_with(&s, &t, BuildOptions::strengthened(Some(arrival))).unwrap();
         let mut cut = plain.clone();
-        let rows = paths.add_cuts(&mut cut, arrival);
+        let rows = paths.add_cuts(&mut cut, arrival, None);
         assert!(rows > 5, "{rows} rows");
         let optimum = |b: &Built| match Highs
             .solve(&b.milp, &SolveOptions::default())
