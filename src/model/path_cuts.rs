@@ -330,6 +330,14 @@ mod tests {
         RiskTable::from_scenario(s, &DetectionModel::from_scenario(s))
     }
 
+    /// The paper scenario's optimum (μ2 = 2.7e4), planned once for all tests here.
+    fn paper_optimum() -> &'static crate::Report {
+        static REPORT: std::sync::OnceLock<crate::Report> = std::sync::OnceLock::new();
+        REPORT.get_or_init(|| {
+            crate::plan(&Scenario::paper_fig6(), &crate::PlanOptions::default()).expect("plans")
+        })
+    }
+
     /// The bound by arrival step never exceeds the linearised exposure of a solved optimum,
     /// and is far above zero where every route passes the radar.
     #[test]
@@ -337,7 +345,7 @@ mod tests {
         let s = Scenario::paper_fig6();
         let t = table(&s);
         let bounds = PathBounds::of(&s, &t).by_arrival(&s);
-        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let report = paper_optimum();
         let arrival = report.arrival_step().expect("a trajectory");
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
         let bound = bounds[arrival].expect("the optimum's arrival step is reachable");
@@ -359,7 +367,7 @@ mod tests {
         let s = Scenario::paper_fig6();
         let t = table(&s);
         let paths = PathBounds::of(&s, &t);
-        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let report = paper_optimum();
         let arrival = report.arrival_step().unwrap();
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
         let overall = paths.by_arrival(&s)[arrival].unwrap();
@@ -377,7 +385,8 @@ mod tests {
         let s = Scenario::paper_fig6();
         let t = table(&s);
         let paths = PathBounds::of(&s, &t);
-        let arrival = 12;
+        // The optimum's own arrival step: its model is solved in about a second.
+        let arrival = paper_optimum().arrival_step().unwrap();
         let plain = build_with(&s, &t, BuildOptions::strengthened(Some(arrival))).unwrap();
         let mut cut = plain.clone();
         let rows = paths.add_cuts(&mut cut, arrival, None);
