@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::model::bounds::Reach;
 use crate::model::path_cuts::PathBounds;
 use crate::model::{self, BuildOptions, ProvenInfeasible, diagnose};
-use crate::risk::{DetectionModel, RiskTable};
+use crate::risk::{RiskFunction, RiskTable, probability};
 use crate::scenario::{Formulation, Scenario};
 use crate::solution::{self, ExposureFigures, ModelSize};
 use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
@@ -468,8 +468,23 @@ pub fn plan_with(
     options: &PlanOptions,
     solver: &dyn MilpSolver,
 ) -> Result<Report, crate::Error> {
+    // `objective.detection_probability_max` is the exposure budget −ln(1 − p) on Σ g_t.
+    let budgeted;
+    let scenario = match probability::effective_exposure_budget(scenario) {
+        Some(b) if scenario.objective.exposure_budget != Some(b) => {
+            budgeted = Scenario {
+                objective: crate::scenario::Objective {
+                    exposure_budget: Some(b),
+                    ..scenario.objective.clone()
+                },
+                ..scenario.clone()
+            };
+            &budgeted
+        }
+        _ => scenario,
+    };
     let fit_start = Instant::now();
-    let detection = DetectionModel::from_scenario(scenario);
+    let detection = RiskFunction::from_scenario(scenario);
     let table = RiskTable::from_scenario(scenario, &detection);
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     let fit_time_s = fit_start.elapsed().as_secs_f64();

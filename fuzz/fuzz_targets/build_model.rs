@@ -128,6 +128,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
         } else {
             None
         },
+        detection_probability_max: None,
     };
     Ok(Scenario {
         name: Some("fuzz".into()),
@@ -140,6 +141,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
         region,
         obstacles,
         radars,
+        detection: Default::default(),
         risk: Risk {
             cells,
             x_breaks_km,

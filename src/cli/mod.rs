@@ -15,7 +15,7 @@ use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
 use uavmilp::scenario::{FitKind, Formulation};
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, model, risk, solution};
-use uavmilp::{bench, tradeoff};
+use uavmilp::{bench, refine, tradeoff};
 
 /// Exit code of bad input or usage.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -104,6 +104,8 @@ enum FitArg {
     LeastSquares,
     /// The paper's five-point interpolation.
     FivePoint,
+    /// Planes shifted up to never under-estimate the risk on their cells (any heading).
+    Conservative,
 }
 
 #[derive(Args)]
@@ -169,6 +171,10 @@ struct SolveArgs {
     mu_risk: Option<f64>,
     #[command(flatten)]
     solver: SolverArgs,
+    /// Re-fit finer cells along the trajectory and re-solve until the largest relative
+    /// error of D_L along it is at most TOL (e.g. 0.1), reporting each round.
+    #[arg(long, value_name = "TOL")]
+    refine: Option<f64>,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     threads: usize,
@@ -289,6 +295,7 @@ impl SolverArgs {
             s.risk.fit = match fit {
                 FitArg::LeastSquares => FitKind::LeastSquares,
                 FitArg::FivePoint => FitKind::FivePoint,
+                FitArg::Conservative => FitKind::Conservative,
             };
         }
         s
@@ -464,7 +471,7 @@ fn front(args: FrontArgs) -> anyhow::Result<ExitCode> {
 fn risk_map(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
     let scenario = load(args.scenario.as_deref())?;
     let written = plot::plot_risk_maps(&scenario, &args.out, &args.format)?;
-    let detection = risk::DetectionModel::from_scenario(&scenario);
+    let detection = risk::RiskFunction::from_scenario(&scenario);
     let table = risk::RiskTable::from_scenario(&scenario, &detection);
     let fit = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     println!("{}", fit_grid(&table, &fit.per_cell));
@@ -502,7 +509,7 @@ fn load(path: Option<&Path>) -> anyhow::Result<Scenario> {
 
 fn check(path: &Path) -> anyhow::Result<ExitCode> {
     let s = load(Some(path))?;
-    let detection = risk::DetectionModel::from_scenario(&s);
+    let detection = risk::RiskFunction::from_scenario(&s);
     let table = risk::RiskTable::from_scenario(&s, &detection);
     let built = model::build(&s, &table);
     let size = solution::ModelSize::of(&built);
@@ -547,7 +554,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(path) = &args.write_lp {
-        let detection = risk::DetectionModel::from_scenario(&scenario);
+        let detection = risk::RiskFunction::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
         let built = model::build(&scenario, &table);
         output::write_atomic(path, built.milp.to_lp_string().as_bytes())
@@ -569,7 +576,13 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         interrupt: Some(interrupt),
         ..base
     };
-    let report = uavmilp::plan(&scenario, &options)?;
+    let (scenario, report) = match args.refine {
+        None => {
+            let report = uavmilp::plan(&scenario, &options)?;
+            (scenario, report)
+        }
+        Some(tol) => refine_rounds(&scenario, &options, tol, args.quiet)?,
+    };
     // Every output is rendered before any is written, then all are written together, or none.
     let mut files = Vec::new();
     if let Some(path) = &args.json {
@@ -651,6 +664,45 @@ fn export_formats(
         .collect()
 }
 
+/// `solve --refine TOL`: plans round after round, printing each, and returns the last.
+fn refine_rounds(
+    scenario: &Scenario,
+    options: &PlanOptions,
+    tol: f64,
+    quiet: bool,
+) -> anyhow::Result<(Scenario, Report)> {
+    anyhow::ensure!(
+        tol.is_finite() && tol > 0.0,
+        "--refine {tol}: expected a positive relative error such as 0.1"
+    );
+    let show = |r: &refine::Round| {
+        if quiet {
+            return;
+        }
+        let pct = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{:.2} %", 100.0 * e));
+        let num = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{e:.4e}"));
+        println!(
+            "round {:<2} {:>3} × {:<3} cells  {:<10}  error on path {:>9}  exposure linear {} / true {}{}  {} binaries  solve {:.2} s",
+            r.round,
+            r.cells[0],
+            r.cells[1],
+            r.status.word(),
+            pct(r.max_rel_error),
+            num(r.exposure_linear),
+            num(r.exposure_true),
+            r.detection_probability
+                .map_or(String::new(), |p| format!("  P_detect {:.4} %", 100.0 * p)),
+            r.binaries,
+            r.solve_time_s
+        );
+    };
+    let result = refine::refine(scenario, options, &refine::RefineOptions::new(tol), &show)?;
+    if !quiet {
+        println!("refinement: {}", result.stop);
+    }
+    Ok((result.scenario, result.report))
+}
+
 fn status_line(r: &Report) -> String {
     let gap = r
         .mip_gap
@@ -703,6 +755,15 @@ fn summary(s: &Scenario, r: &Report) -> String {
                 e.exposure_linear, e.exposure_true
             ),
         );
+        if let Some(p) = e.detection_probability {
+            line(
+                "detection",
+                format!(
+                    "P_detect {:.4} % along the trajectory (exact, 1 − Π(1 − p_t)); exposure above is Σ g_t = −ln(1 − P_detect)",
+                    100.0 * p
+                ),
+            );
+        }
     }
     let solved = r
         .subproblems

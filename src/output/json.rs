@@ -58,6 +58,9 @@ pub struct JsonReport<'a> {
     pub exposure_true: Option<f64>,
     /// Largest |D_L − D| / D along the trajectory.
     pub max_rel_linearization_error: Option<f64>,
+    /// Exact mission probability of detection along the trajectory, 1 − Π (1 − p_t);
+    /// `null` where no radar has a P_D model (or there is no trajectory).
+    pub detection_probability: Option<f64>,
     /// Largest |D_L − D| / D over the whole grid.
     pub fit_max_rel_error: f64,
     /// Solver time in seconds.
@@ -121,6 +124,7 @@ impl<'a> JsonReport<'a> {
             exposure_linear: exposure.map(|e| e.exposure_linear),
             exposure_true: exposure.map(|e| e.exposure_true),
             max_rel_linearization_error: exposure.and_then(|e| e.max_rel_linearization_error),
+            detection_probability: exposure.and_then(|e| e.detection_probability),
             fit_max_rel_error: report.fit_max_rel_error,
             solve_time_s: report.solve_time_s,
             build_time_s: report.build_time_s,

@@ -21,7 +21,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::Report;
-use crate::risk::{DetectionModel, RiskTable};
+use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::Scenario;
 
 /// One trajectory to draw with its legend label.
@@ -85,7 +85,7 @@ pub fn render_trajectories(
     path: &Path,
 ) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
-    let model = DetectionModel::from_scenario(scenario);
+    let model = RiskFunction::from_scenario(scenario);
     let region = (scenario.region.x_km, scenario.region.y_km);
     let heat = HeatGrid::sample(region, format.heat_samples(), |x, y| {
         model.worst_heading(x, y)
@@ -150,14 +150,14 @@ pub fn plot_risk_maps(
     let format = Format::of(&paths[0])?;
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e.to_string()))?;
 
-    let model = DetectionModel::from_scenario(scenario);
+    let model = RiskFunction::from_scenario(scenario);
     let table = RiskTable::from_scenario(scenario, &model);
     let v_max = scenario.vehicle.v_max_kms();
     let region = (scenario.region.x_km, scenario.region.y_km);
     let n = format.heat_samples();
     // At each sample: the heading that makes D largest, then D, D_L and their error there.
     let heading = HeatGrid::sample(region, n, |x, y| worst_heading(&model, x, y).1);
-    let d_at = |x: f64, y: f64, th: f64| model.d(x, y, th.cos(), th.sin());
+    let d_at = |x: f64, y: f64, th: f64| model.value(x, y, th.cos(), th.sin());
     let dl_at = |x: f64, y: f64, th: f64| {
         table
             .eval(x, y, v_max * th.cos(), v_max * th.sin())
@@ -381,11 +381,11 @@ impl HeatGrid {
 }
 
 /// The largest D over 360 one-degree headings and the heading (radians) where it occurs.
-fn worst_heading(model: &DetectionModel, x: f64, y: f64) -> (f64, f64) {
+fn worst_heading(model: &RiskFunction, x: f64, y: f64) -> (f64, f64) {
     (0..360)
         .map(|deg| {
             let th = f64::from(deg).to_radians();
-            (model.d(x, y, th.cos(), th.sin()), th)
+            (model.value(x, y, th.cos(), th.sin()), th)
         })
         .fold((f64::NEG_INFINITY, 0.0), |best, c| {
             if c.0 > best.0 { c } else { best }

@@ -7,7 +7,7 @@
 //! - **five-point** (the paper's "selecting five points over the hyper-surface of D"):
 //!   interpolation through [`FIVE_POINTS`], with the sample speed a parameter.
 
-use super::detection::DetectionModel;
+use super::probability::RiskModel;
 
 /// One hyperplane D_L(x, y, vx, vy).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -67,8 +67,8 @@ pub const FIVE_POINTS: [[f64; 3]; 5] = [
 type Sample = ([f64; 4], f64);
 
 /// The canonical least-squares fit on one cell.
-pub fn least_squares(
-    model: &DetectionModel,
+pub fn least_squares<M: RiskModel + ?Sized>(
+    model: &M,
     x_km: [f64; 2],
     y_km: [f64; 2],
     v_max_kms: f64,
@@ -80,7 +80,7 @@ pub fn least_squares(
                 let th = (45.0 * f64::from(k)).to_radians();
                 let (x, y) = (lerp(x_km, fx), lerp(y_km, fy));
                 let (vx, vy) = (v_max_kms * th.cos(), v_max_kms * th.sin());
-                samples.push(([x, y, vx, vy], model.d(x, y, vx, vy)));
+                samples.push(([x, y, vx, vy], model.value(x, y, vx, vy)));
             }
         }
     }
@@ -109,8 +109,8 @@ pub fn five_points_are_independent(points: &[[f64; 3]; 5]) -> bool {
 }
 
 /// The five-point interpolation on one cell through `points`, flown at `speed_kms`.
-pub fn five_point(
-    model: &DetectionModel,
+pub fn five_point<M: RiskModel + ?Sized>(
+    model: &M,
     x_km: [f64; 2],
     y_km: [f64; 2],
     speed_kms: f64,
@@ -122,7 +122,7 @@ pub fn five_point(
             let th = f64::to_radians(deg);
             let (x, y) = (lerp(x_km, fx), lerp(y_km, fy));
             let (vx, vy) = (speed_kms * th.cos(), speed_kms * th.sin());
-            ([x, y, vx, vy], model.d(x, y, vx, vy))
+            ([x, y, vx, vy], model.value(x, y, vx, vy))
         })
         .collect();
     fit_samples(&samples, x_km, y_km, speed_kms)
@@ -135,7 +135,7 @@ fn lerp(r: [f64; 2], f: f64) -> f64 {
 /// Least squares of D on (x, y, vx, vy, 1); exact interpolation when there are five samples.
 /// The regressors are centred on the cell and scaled to about ±1 so that the normal
 /// equations stay well conditioned whatever the units.
-fn fit_samples(samples: &[Sample], x_km: [f64; 2], y_km: [f64; 2], speed: f64) -> Plane {
+pub(crate) fn fit_samples(samples: &[Sample], x_km: [f64; 2], y_km: [f64; 2], speed: f64) -> Plane {
     let (xc, yc) = ((x_km[0] + x_km[1]) / 2.0, (y_km[0] + y_km[1]) / 2.0);
     let (hx, hy) = ((x_km[1] - x_km[0]) / 2.0, (y_km[1] - y_km[0]) / 2.0);
     let scale_d = samples
@@ -202,7 +202,7 @@ fn solve5(mut m: [[f64; 5]; 5], mut rhs: [f64; 5]) -> Option<[f64; 5]> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::detection::RadarSite;
+    use super::super::detection::{DetectionModel, RadarSite};
     use super::*;
 
     fn paper_radar() -> DetectionModel {

@@ -1,11 +1,18 @@
-//! Detection risk: the exact function D ([`detection`]) and its piecewise-linear
-//! approximation over a grid of cells ([`fit`], [`RiskTable`]).
+//! Detection risk: the exact function D ([`detection`]), probability-of-detection models
+//! ([`radar_equation`], [`table`], combined in [`probability`]), and the piecewise-linear
+//! approximation of any [`RiskModel`] over a grid of cells ([`fit`], [`conservative`],
+//! [`RiskTable`]).
 
+pub mod conservative;
 pub mod detection;
 pub mod fit;
+pub mod probability;
+pub mod radar_equation;
+pub mod table;
 
 pub use detection::{DetectionModel, RadarSite};
 pub use fit::Plane;
+pub use probability::{RiskFunction, RiskModel};
 
 use crate::scenario::{FitKind, Scenario};
 
@@ -43,7 +50,7 @@ pub struct RiskTable {
 
 impl RiskTable {
     /// Fits every cell of a (validated) scenario with the scenario's fit.
-    pub fn from_scenario(s: &Scenario, model: &DetectionModel) -> RiskTable {
+    pub fn from_scenario<M: RiskModel + ?Sized>(s: &Scenario, model: &M) -> RiskTable {
         let v_max = s.vehicle.v_max_kms();
         let five_point_speed = s
             .risk
@@ -53,6 +60,9 @@ impl RiskTable {
         let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
             FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
             FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed, &points),
+            FitKind::Conservative => {
+                conservative::conservative(model, x, y, &conservative::Sampling::default())
+            }
         };
         RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit)
     }
@@ -112,9 +122,9 @@ impl RiskTable {
 
     /// Largest relative error |D_L − D| / D per cell and overall, on `per_axis`² positions
     /// per cell (edges included) × `headings` headings at speed `v_kms`.
-    pub fn fit_error(
+    pub fn fit_error<M: RiskModel + ?Sized>(
         &self,
-        model: &DetectionModel,
+        model: &M,
         v_kms: f64,
         per_axis: usize,
         headings: usize,
@@ -133,7 +143,7 @@ impl RiskTable {
                         for k in 0..headings {
                             let th = std::f64::consts::TAU * k as f64 / headings as f64;
                             let (vx, vy) = (v_kms * th.cos(), v_kms * th.sin());
-                            let d = model.d(x, y, vx, vy);
+                            let d = model.value(x, y, vx, vy);
                             if d > 0.0 {
                                 let dl = cell.plane.eval(x, y, vx, vy);
                                 worst = worst.max((dl - d).abs() / d);

@@ -7,12 +7,14 @@
 //! latitude and longitude (`start_latlon_deg` for `start_km` and so on, see `latlon.rs`);
 //! they are converted to km before the scenario is read.
 
+mod detection;
 mod latlon;
 mod parse;
 mod validate;
 
+pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
-pub use validate::validate;
+pub use validate::{MAX_CELLS_PER_AXIS, validate};
 
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +42,10 @@ pub struct Scenario {
     /// Ground radars; their detection risks add.
     #[serde(default)]
     pub radars: Vec<Radar>,
+    /// The vehicle's radar signature and each radar's detection model (default: the
+    /// paper's ellipsoid D for every radar).
+    #[serde(default)]
+    pub detection: Detection,
     /// How the detection risk is linearised.
     #[serde(default)]
     pub risk: Risk,
@@ -226,6 +232,10 @@ pub enum FitKind {
     LeastSquares,
     /// The paper's five-point interpolation.
     FivePoint,
+    /// Least squares on the worst heading, shifted up by its worst under-estimate over a
+    /// dense sample plus a bound between samples: never below the exact function on the
+    /// cell, at any feasible velocity (`risk::conservative`). Changes the problem on purpose.
+    Conservative,
 }
 
 /// Piecewise-linear approximation of D (Eqn 11).
@@ -284,6 +294,10 @@ pub struct Objective {
     /// Hard cap on the linearised exposure Σ e_t (D × seconds).
     #[serde(default)]
     pub exposure_budget: Option<f64>,
+    /// Largest accepted probability of being detected on the mission, in (0, 1); needs P_D
+    /// models. Becomes the budget Σ_t g_t ≤ −ln(1 − p) on the linearised g = −ln(1 − p_t).
+    #[serde(default)]
+    pub detection_probability_max: Option<f64>,
 }
 
 impl Default for Objective {
@@ -292,6 +306,7 @@ impl Default for Objective {
             mu_time: 1.0,
             mu_risk: 0.0,
             exposure_budget: None,
+            detection_probability_max: None,
         }
     }
 }

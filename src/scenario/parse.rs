@@ -47,21 +47,33 @@ impl ScenarioError {
 
 impl Scenario {
     /// Parses and validates a scenario. `source_name` names the file in error messages.
+    /// Tables the scenario names (`[detection]`) are read relative to the current directory.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str_in(text, source_name, std::path::Path::new(""))
+    }
+
+    /// Parses and validates a scenario whose tables are relative to `base_dir`.
+    pub fn from_toml_str_in(
+        text: &str,
+        source_name: &str,
+        base_dir: &std::path::Path,
+    ) -> Result<Scenario, ScenarioError> {
         let parse_error = |e: toml::de::Error| ScenarioError::Parse {
             source_name: source_name.to_string(),
             message: describe_toml_error(&e),
         };
-        let scenario: Scenario = match super::latlon::resolve(text, source_name)? {
+        let mut scenario: Scenario = match super::latlon::resolve(text, source_name)? {
             Some(table) => table.try_into().map_err(parse_error)?,
             None => toml::from_str(text).map_err(parse_error)?,
         };
-        validate(&scenario).map_err(|issue| ScenarioError::Invalid {
+        let invalid = |issue: super::validate::Issue| ScenarioError::Invalid {
             source_name: source_name.to_string(),
             field: issue.field,
             value: issue.value,
             expected: issue.expected,
-        })?;
+        };
+        validate(&scenario).map_err(invalid)?;
+        super::detection::load_tables(&mut scenario, base_dir).map_err(invalid)?;
         Ok(scenario)
     }
 
@@ -79,7 +91,8 @@ impl Scenario {
                 e.utf8_error().valid_up_to()
             ),
         })?;
-        Scenario::from_toml_str(&text, &source_name)
+        let base_dir = path.parent().unwrap_or(std::path::Path::new(""));
+        Scenario::from_toml_str_in(&text, &source_name, base_dir)
     }
 }
 

@@ -347,7 +347,7 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     if let Some(g) = &s.geo {
         geo(s, g)?;
     }
-    Ok(())
+    super::detection::validate(s)
 }
 
 /// Largest |origin_alt_m| accepted, m.

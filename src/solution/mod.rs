@@ -4,7 +4,8 @@
 use serde::Serialize;
 
 use crate::model::{Built, Layout};
-use crate::risk::{DetectionModel, RiskTable};
+use crate::risk::probability::mission_probability;
+use crate::risk::{RiskModel, RiskTable};
 use crate::scenario::Scenario;
 use crate::trajectory::{State, Trajectory};
 
@@ -92,19 +93,28 @@ pub struct ExposureFigures {
     pub exposure_true: f64,
     /// Largest |D_L − D| / D along the trajectory (`None` where D is zero everywhere on it).
     pub max_rel_linearization_error: Option<f64>,
+    /// Exact probability of being detected on the mission, 1 − Π_{t=1..arrival} (1 − p_t),
+    /// where the radars have P_D models (`None` with the ellipsoid's D).
+    pub detection_probability: Option<f64>,
 }
 
 /// The linearised and true exposure of a trajectory. `cells` gives the chosen cell per step
 /// (where the model chose one); elsewhere the cell holding the point is used.
-pub fn exposure_figures(
+pub fn exposure_figures<M: RiskModel + ?Sized>(
     trajectory: &Trajectory,
     cells: &[Option<usize>],
     table: &RiskTable,
-    model: &DetectionModel,
+    model: &M,
 ) -> ExposureFigures {
     let mut linear = 0.0;
     let mut exact = 0.0;
     let mut worst: Option<f64> = None;
+    let detection_probability = model.has_probability().then(|| {
+        mission_probability(trajectory.states.iter().skip(1).filter_map(|st| {
+            let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+            model.step_probability(x, y, vx, vy)
+        }))
+    });
     for (t, st) in trajectory.states.iter().enumerate().skip(1) {
         let [x, y] = st.position_km;
         let [vx, vy] = st.velocity_kms;
@@ -114,7 +124,7 @@ pub fn exposure_figures(
             .flatten()
             .or_else(|| table.cell_at(x, y));
         let dl = cell.map_or(0.0, |i| table.cells[i].plane.eval(x, y, vx, vy));
-        let d = model.d(x, y, vx, vy);
+        let d = model.value(x, y, vx, vy);
         linear += dl.max(0.0) * trajectory.dt_s;
         exact += d * trajectory.dt_s;
         if d > 0.0 {
@@ -126,6 +136,7 @@ pub fn exposure_figures(
         exposure_linear: linear,
         exposure_true: exact,
         max_rel_linearization_error: worst,
+        detection_probability,
     }
 }
 

@@ -40,7 +40,7 @@
 
 use serde::Serialize;
 
-use crate::risk::DetectionModel;
+use crate::risk::{RiskFunction, RiskModel};
 use crate::scenario::{Obstacle, Scenario};
 use crate::trajectory::Trajectory;
 
@@ -141,8 +141,12 @@ pub struct Verification {
     /// Segments between consecutive samples that pass through an obstacle's interior, whether
     /// or not the scenario forbids them (kind [`ViolationKind::ObstacleSegment`]).
     pub segment_crossings: Vec<Violation>,
-    /// Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact D (D × seconds).
+    /// Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact D (D × seconds); with P_D models,
+    /// Σ g_t = −ln(1 − P_detect).
     pub exposure_true: f64,
+    /// Exact mission probability of detection 1 − Π (1 − p_t), where the radars have P_D
+    /// models (`None` with the ellipsoid's D).
+    pub detection_probability: Option<f64>,
     /// Largest Euclidean speed over t = 1..=arrival, km/h.
     pub max_speed_kmh: f64,
     /// Largest Euclidean acceleration over the controls, m/s².
@@ -188,6 +192,7 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
     Verification {
         passed: c.violations.is_empty(),
         exposure_true: true_exposure(scenario, trajectory),
+        detection_probability: detection_probability(scenario, trajectory),
         max_speed_kmh,
         max_accel_ms2,
         violations: c.violations,
@@ -197,8 +202,10 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
 
 /// True exposure Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact detection function D and the
 /// scenario's Δt (MODEL.md, "What a solution reports"). The start state is not counted.
+/// With P_D models for the radars, D is the detection rate g/Δt and this sum is
+/// Σ g_t = −ln(1 − P_detect) ([`crate::risk::probability`]).
 pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
-    let model = DetectionModel::from_scenario(scenario);
+    let model = RiskFunction::from_scenario(scenario);
     let dt = scenario.time.dt_s;
     trajectory
         .states
@@ -206,9 +213,25 @@ pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
         .skip(1)
         .map(|st| {
             let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
-            model.d(x, y, vx, vy) * dt
+            model.value(x, y, vx, vy) * dt
         })
         .sum()
+}
+
+/// The exact probability of being detected on the mission, 1 − Π_{t=1..arrival} (1 − p_t),
+/// from the radars' P_D models; `None` with the ellipsoid's D. The start state is not counted.
+pub fn detection_probability(scenario: &Scenario, trajectory: &Trajectory) -> Option<f64> {
+    let model = RiskFunction::from_scenario(scenario);
+    let escape = trajectory
+        .states
+        .iter()
+        .skip(1)
+        .map(|st| {
+            let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+            model.step_probability(x, y, vx, vy).map(|p| 1.0 - p)
+        })
+        .product::<Option<f64>>()?;
+    Some(1.0 - escape)
 }
 
 /// Runs the checks and collects what fails.

@@ -1,0 +1,273 @@
+//! Iterative refinement of the risk cells along the planned trajectory (`--refine TOL`).
+//!
+//! Round k plans the scenario with its current breakpoints ([`crate::plan`], unchanged), then
+//! looks at the largest relative error |D_L − D| / D along the trajectory (MODEL.md, "What a
+//! solution reports"). If it is at most TOL the refinement has converged. Otherwise every cell
+//! that holds a step with an error above TOL is halved in x and in y — its midpoints become
+//! explicit breakpoints `risk.x_breaks_km` / `risk.y_breaks_km`, so the grid stays a grid and
+//! the model stays the canonical one (MODEL.md allows any breakpoints) — and the scenario is
+//! planned again. Each round is reported.
+//!
+//! It stops without converging, and says why, when
+//! - a step's error cannot fall below TOL with any cell size: the fit's plane of a tiny cell
+//!   around the step (0.1 % of the step's cell) still misses D at the trajectory's heading by
+//!   more than TOL. This is the heading error: the least-squares fit has no velocity terms (D
+//!   is even in v), so as its cells shrink it tends to the mean of D over its 8 sample headings,
+//!   not to D at the heading flown; the conservative fit tends to the worst heading;
+//! - the next split would exceed the cap on breakpoints per axis or the round cap;
+//! - a round finds no trajectory (infeasible, or a limit without an incumbent).
+
+use serde::Serialize;
+
+use crate::plan::{PlanOptions, PlanStatus, Report, plan};
+use crate::risk::{RiskFunction, RiskModel, RiskTable};
+use crate::scenario::Scenario;
+use crate::scenario::MAX_CELLS_PER_AXIS;
+
+/// Limits of a refinement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineOptions {
+    /// Stop when the largest relative error along the trajectory is at most this.
+    pub tolerance: f64,
+    /// Largest number of planning rounds (the first, unrefined one included).
+    pub max_rounds: usize,
+    /// Largest number of cells per axis.
+    pub max_cells_per_axis: usize,
+}
+
+impl RefineOptions {
+    /// The defaults for a tolerance: 8 rounds, up to 64 cells per axis.
+    pub fn new(tolerance: f64) -> RefineOptions {
+        RefineOptions {
+            tolerance,
+            max_rounds: 8,
+            max_cells_per_axis: 64.min(MAX_CELLS_PER_AXIS as usize),
+        }
+    }
+}
+
+/// One round: the grid it planned with and what came out.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Round {
+    /// 0 for the unrefined grid.
+    pub round: usize,
+    /// Cells [nx, ny].
+    pub cells: [usize; 2],
+    /// How the plan ended.
+    pub status: PlanStatus,
+    /// Largest |D_L − D| / D along the trajectory.
+    pub max_rel_error: Option<f64>,
+    /// Linearised exposure Σ max(0, D_L)·Δt.
+    pub exposure_linear: Option<f64>,
+    /// True exposure Σ D·Δt.
+    pub exposure_true: Option<f64>,
+    /// Exact P_detect where the radars have P_D models.
+    pub detection_probability: Option<f64>,
+    /// Arrival time, s.
+    pub arrival_time_s: Option<f64>,
+    /// Binaries of the model that gave the trajectory.
+    pub binaries: usize,
+    /// Solver time, s.
+    pub solve_time_s: f64,
+}
+
+impl Round {
+    fn of(round: usize, s: &Scenario, r: &Report) -> Round {
+        let e = r.exposure.as_ref();
+        Round {
+            round,
+            cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
+            status: r.status,
+            max_rel_error: e.and_then(|e| e.max_rel_linearization_error),
+            exposure_linear: e.map(|e| e.exposure_linear),
+            exposure_true: e.map(|e| e.exposure_true),
+            detection_probability: e.and_then(|e| e.detection_probability),
+            arrival_time_s: r.arrival_time_s(),
+            binaries: r.model.binaries,
+            solve_time_s: r.solve_time_s,
+        }
+    }
+}
+
+/// What a refinement did.
+#[derive(Debug, Clone)]
+pub struct Refinement {
+    /// Every round, in order.
+    pub rounds: Vec<Round>,
+    /// The last round's report.
+    pub report: Report,
+    /// The scenario of the last round (with its breakpoints).
+    pub scenario: Scenario,
+    /// True when the last round's error is within the tolerance.
+    pub converged: bool,
+    /// Why it stopped, in words.
+    pub stop: String,
+}
+
+/// Refines the cells along the trajectory until the error along it is at most the tolerance
+/// (module docs); `on_round` sees each round as it ends.
+pub fn refine(
+    scenario: &Scenario,
+    plan_options: &PlanOptions,
+    options: &RefineOptions,
+    on_round: &dyn Fn(&Round),
+) -> Result<Refinement, crate::Error> {
+    let mut s = scenario.clone();
+    let mut rounds = Vec::new();
+    loop {
+        let report = plan(&s, plan_options)?;
+        let round = Round::of(rounds.len(), &s, &report);
+        on_round(&round);
+        rounds.push(round);
+        match next_grid(&s, &report, options, rounds.len()) {
+            Ok((xs, ys)) => {
+                s.risk.x_breaks_km = Some(xs);
+                s.risk.y_breaks_km = Some(ys);
+            }
+            Err((converged, stop)) => {
+                return Ok(Refinement {
+                    rounds,
+                    report,
+                    scenario: s,
+                    converged,
+                    stop,
+                });
+            }
+        }
+    }
+}
+
+/// The breakpoints of the next round, or (converged, why) when the refinement stops.
+fn next_grid(
+    s: &Scenario,
+    report: &Report,
+    options: &RefineOptions,
+    rounds_done: usize,
+) -> Result<(Vec<f64>, Vec<f64>), (bool, String)> {
+    let tol = options.tolerance;
+    let Some(trajectory) = report.trajectory.as_ref() else {
+        return Err((
+            false,
+            format!(
+                "round {} found no trajectory ({})",
+                rounds_done - 1,
+                report.status.word()
+            ),
+        ));
+    };
+    match report
+        .exposure
+        .and_then(|e| e.max_rel_linearization_error)
+    {
+        None => {
+            return Err((
+                true,
+                "no radar sees the trajectory: nothing to refine".into(),
+            ));
+        }
+        Some(e) if e <= tol => {
+            return Err((
+                true,
+                format!(
+                    "converged: largest relative error along the trajectory {:.2} % ≤ {:.2} %",
+                    100.0 * e,
+                    100.0 * tol
+                ),
+            ));
+        }
+        Some(_) => {}
+    }
+    let model = RiskFunction::from_scenario(s);
+    let table = RiskTable::from_scenario(s, &model);
+    let (mut xs, mut ys) = (s.x_breaks_km(), s.y_breaks_km());
+    let mut floor_worst: Option<(usize, f64)> = None;
+    let mut split = 0;
+    for (t, st) in trajectory.states.iter().enumerate().skip(1) {
+        let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+        let d = model.value(x, y, vx, vy);
+        let Some(i) = report
+            .cells
+            .get(t)
+            .copied()
+            .flatten()
+            .or_else(|| table.cell_at(x, y))
+        else {
+            continue;
+        };
+        let cell = table.cells[i];
+        if d <= 0.0 || (cell.plane.eval(x, y, vx, vy) - d).abs() / d <= tol {
+            continue;
+        }
+        let floor = limit_error(s, &model, cell.x_km, cell.y_km, st);
+        if floor > tol {
+            if floor_worst.is_none_or(|(_, f)| floor > f) {
+                floor_worst = Some((t, floor));
+            }
+            continue;
+        }
+        for (breaks, range) in [(&mut xs, cell.x_km), (&mut ys, cell.y_km)] {
+            let mid = (range[0] + range[1]) / 2.0;
+            if !breaks
+                .iter()
+                .any(|&b| (b - mid).abs() <= 1e-9 * (1.0 + mid.abs()))
+            {
+                breaks.push(mid);
+                split += 1;
+            }
+        }
+    }
+    if split == 0 {
+        return Err((
+            false,
+            match floor_worst {
+                Some((t, f)) => format!(
+                    "cannot reach {:.2} %: at step {t} even a cell shrunk to a point leaves {:.2} % error with the {:?} fit \
+                     (its plane cannot follow D at the heading flown; a finer grid does not remove this)",
+                    100.0 * tol,
+                    100.0 * f,
+                    s.risk.fit
+                ),
+                None => "no cell along the trajectory can be split further".into(),
+            },
+        ));
+    }
+    xs.sort_by(f64::total_cmp);
+    ys.sort_by(f64::total_cmp);
+    if xs.len() - 1 > options.max_cells_per_axis || ys.len() - 1 > options.max_cells_per_axis {
+        return Err((
+            false,
+            format!(
+                "stopped at the cap of {} cells per axis (the next split needs {} × {})",
+                options.max_cells_per_axis,
+                xs.len() - 1,
+                ys.len() - 1
+            ),
+        ));
+    }
+    if rounds_done >= options.max_rounds {
+        return Err((
+            false,
+            format!("stopped at the cap of {} rounds", options.max_rounds),
+        ));
+    }
+    Ok((xs, ys))
+}
+
+/// The relative error at one state of the scenario's fit on a cell shrunk to 0.1 % of the
+/// given one around the state's position: the error no refinement can remove.
+fn limit_error(
+    s: &Scenario,
+    model: &RiskFunction,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    st: &crate::trajectory::State,
+) -> f64 {
+    let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+    let half = 5e-4 * (x_km[1] - x_km[0]).max(y_km[1] - y_km[0]);
+    let mut tiny = s.clone();
+    tiny.risk.x_breaks_km = Some(vec![x - half, x + half]);
+    tiny.risk.y_breaks_km = Some(vec![y - half, y + half]);
+    let table = RiskTable::from_scenario(&tiny, model);
+    let d = model.value(x, y, vx, vy);
+    (table.cells[0].plane.eval(x, y, vx, vy) - d).abs() / d
+}
