@@ -3,15 +3,16 @@
 //! Round k plans the scenario with its current breakpoints ([`crate::plan`], unchanged), then
 //! looks at the largest relative error |D_L − D| / D along the trajectory (MODEL.md, "What a
 //! solution reports"). If it is at most TOL the refinement has converged. Otherwise every cell
-//! that holds a step with an error above TOL is halved in x and in y — its midpoints become
+//! that holds a step with an error above TOL (and that a smaller cell can still improve, see
+//! below) is halved in x and in y — its midpoints become
 //! explicit breakpoints `risk.x_breaks_km` / `risk.y_breaks_km`, so the grid stays a grid and
 //! the model stays the canonical one (MODEL.md allows any breakpoints) — and the scenario is
 //! planned again. Each round is reported.
 //!
 //! It stops without converging, and says why, when
-//! - a step's error cannot fall below TOL with any cell size: the fit's plane of a tiny cell
-//!   around the step (0.1 % of the step's cell) still misses D at the trajectory's heading by
-//!   more than TOL. This is the heading error: the least-squares fit has no velocity terms (D
+//! - every step whose error is above TOL is already within 5 % of the error its fit leaves with
+//!   any cell size: the fit's plane on a tiny cell around the step (0.1 % of the step's cell)
+//!   still misses D at the trajectory's heading by more than TOL. This is the heading error: the least-squares fit has no velocity terms (D
 //!   is even in v), so as its cells shrink it tends to the mean of D over its 8 sample headings,
 //!   not to D at the heading flown; the conservative fit tends to the worst heading;
 //! - the next split would exceed the cap on breakpoints per axis or the round cap;
@@ -23,6 +24,9 @@ use crate::plan::{PlanOptions, PlanStatus, Report, plan};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::Scenario;
 use crate::scenario::MAX_CELLS_PER_AXIS;
+
+/// A step whose error is within this factor of its limit error counts as at its floor.
+const FLOOR_MARGIN: f64 = 1.05;
 
 /// Limits of a refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -195,11 +199,17 @@ fn next_grid(
             continue;
         };
         let cell = table.cells[i];
-        if d <= 0.0 || (cell.plane.eval(x, y, vx, vy) - d).abs() / d <= tol {
+        if d <= 0.0 {
             continue;
         }
+        let error = (cell.plane.eval(x, y, vx, vy) - d).abs() / d;
+        if error <= tol {
+            continue;
+        }
+        // Split while a smaller cell can still help: the error is above the tolerance and
+        // clearly above what the fit leaves on a cell shrunk to a point.
         let floor = limit_error(s, &model, cell.x_km, cell.y_km, st);
-        if floor > tol {
+        if floor > tol && error <= FLOOR_MARGIN * floor {
             if floor_worst.is_none_or(|(_, f)| floor > f) {
                 floor_worst = Some((t, floor));
             }
