@@ -22,8 +22,8 @@ use serde::Serialize;
 
 use crate::plan::{PlanOptions, PlanStatus, Report, plan};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
-use crate::scenario::Scenario;
 use crate::scenario::MAX_CELLS_PER_AXIS;
+use crate::scenario::Scenario;
 
 /// A step whose error is within this factor of its limit error counts as at its floor.
 const FLOOR_MARGIN: f64 = 1.05;
@@ -159,10 +159,7 @@ fn next_grid(
             ),
         ));
     };
-    match report
-        .exposure
-        .and_then(|e| e.max_rel_linearization_error)
-    {
+    match report.exposure.and_then(|e| e.max_rel_linearization_error) {
         None => {
             return Err((
                 true,

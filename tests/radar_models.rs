@@ -202,7 +202,11 @@ fn a_missing_table_file_is_named() {
 #[test]
 fn bad_csv_rows_and_columns_are_located_by_line() {
     let head = "rcs_m2\\range_km,0.5,10,60\n";
-    let err = with_table("row", &format!("{head}0,0.1,0.1,0.1\n1,0.2,oops,0.1\n"), false);
+    let err = with_table(
+        "row",
+        &format!("{head}0,0.1,0.1,0.1\n1,0.2,oops,0.1\n"),
+        false,
+    );
     assert_says(
         &err,
         "detection.radars[0].pd_table",
@@ -248,7 +252,11 @@ fn probabilities_outside_zero_one_are_rejected() {
         "detection.radars[0].pd_table",
         &["line 2, column 3: 1.2", "a probability in [0, 1]"],
     );
-    let err = with_table("neg", "rcs_m2\\range_km,0.5,60\n0,-0.1,0\n2,0.2,0.2\n", false);
+    let err = with_table(
+        "neg",
+        "rcs_m2\\range_km,0.5,60\n0,-0.1,0\n2,0.2,0.2\n",
+        false,
+    );
     assert_says(&err, "detection.radars[0].pd_table", &["-0.1"]);
 }
 
@@ -263,7 +271,11 @@ fn a_table_that_misses_the_ranges_or_rcs_of_the_mission_is_rejected() {
     assert_says(
         &err,
         "detection.radars[0].pd_table",
-        &["ranges 0.5 to 20 km", "covering the slant ranges", "1.0000 to 43.4281"],
+        &[
+            "ranges 0.5 to 20 km",
+            "covering the slant ranges",
+            "1.0000 to 43.4281",
+        ],
     );
     // The ellipsoid shows 0.5 to 1 m²; this table starts at 0.6 m².
     let err = with_table(
@@ -346,16 +358,24 @@ fn detection_fields_are_checked_with_the_field_named() {
 
 #[test]
 fn a_probability_budget_needs_probability_models() {
-    let text = include_str!("../scenarios/paper-fig6.toml")
-        .replace("mu_risk = 2.7e4", "mu_risk = 2.7e4\ndetection_probability_max = 0.05");
+    let text = include_str!("../scenarios/paper-fig6.toml").replace(
+        "mu_risk = 2.7e4",
+        "mu_risk = 2.7e4\ndetection_probability_max = 0.05",
+    );
     assert_says(
         &bad(&text),
         "objective.detection_probability_max",
         &["P_D models", "not a probability"],
     );
-    let text = include_str!("../scenarios/paper-fig6.toml")
-        .replace("[risk]", "[detection]\nrcs_table = \"tables/rcs-example.csv\"\n[risk]");
-    assert_says(&bad(&text), "detection.rcs_table", &["only together with P_D models"]);
+    let text = include_str!("../scenarios/paper-fig6.toml").replace(
+        "[risk]",
+        "[detection]\nrcs_table = \"tables/rcs-example.csv\"\n[risk]",
+    );
+    assert_says(
+        &bad(&text),
+        "detection.rcs_table",
+        &["only together with P_D models"],
+    );
 }
 
 // --- Detection probability end to end ------------------------------------------------------
@@ -389,6 +409,31 @@ fn the_probability_budget_binds_the_linearised_g_and_p_detect_is_exact() {
     // The budget is on the linearised g: with the least-squares fit the true P_detect can
     // exceed it (the reason for the conservative fit below).
     assert!(p > 0.0);
+}
+
+#[test]
+fn two_radars_with_tables_combine_per_step_and_the_verifier_agrees() {
+    let s = file("scenarios/radar-tables.toml");
+    let r = plan(&s, &options()).unwrap();
+    assert_eq!(r.status, PlanStatus::Optimal);
+    assert!(r.has_verified_trajectory());
+    let e = r.exposure.unwrap();
+    let p = e.detection_probability.unwrap();
+    assert!((e.exposure_true + (1.0 - p).ln()).abs() < 1e-9);
+    let v = r.verification.as_ref().unwrap();
+    assert!((v.detection_probability.unwrap() - p).abs() < 1e-12);
+    // By hand: 1 − Π over steps and radars of (1 − P_D).
+    let f = RiskFunction::from_scenario(&s);
+    let tr = r.trajectory.as_ref().unwrap();
+    let escape: f64 = tr.states[1..]
+        .iter()
+        .map(|st| {
+            let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+            1.0 - f.step_probability(x, y, vx, vy).unwrap()
+        })
+        .product();
+    assert!((1.0 - escape - p).abs() < 1e-12);
+    assert!(e.exposure_linear <= -(0.95f64).ln() * (1.0 + 1e-6));
 }
 
 #[test]
@@ -442,7 +487,11 @@ fn json_carries_detection_probability_or_null() {
     assert!(v["detection_probability"].as_f64().unwrap() <= 0.05);
     let out = dir.join("d.json");
     let v = run(&["solve", "--mu-risk", "0"], &out);
-    assert!(v["detection_probability"].is_null(), "{}", v["detection_probability"]);
+    assert!(
+        v["detection_probability"].is_null(),
+        "{}",
+        v["detection_probability"]
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -233,9 +233,9 @@ impl RiskFunction {
                 h_km: s.vehicle.altitude_km - radar.elevation_km,
                 pd: match m.model {
                     RadarModelKind::Table => PdModel::Table(Arc::new(
-                        loaded
-                            .and_then(|l| l.pd.get(i).cloned().flatten())
-                            .expect("detection.radars[i].pd_table was loaded when the scenario was read"),
+                        loaded.and_then(|l| l.pd.get(i).cloned().flatten()).expect(
+                            "detection.radars[i].pd_table was loaded when the scenario was read",
+                        ),
                     )),
                     _ => PdModel::RadarEquation(RadarEquation::from_db(
                         m.snr_ref_db.unwrap_or(0.0),
@@ -296,10 +296,7 @@ pub fn mission_probability(step_probabilities: impl IntoIterator<Item = f64>) ->
 /// The exposure budget a scenario's `detection_probability_max` p stands for, −ln(1 − p),
 /// combined with `exposure_budget` (the smaller binds).
 pub fn effective_exposure_budget(s: &Scenario) -> Option<f64> {
-    let from_p = s
-        .objective
-        .detection_probability_max
-        .map(|p| -(-p).ln_1p());
+    let from_p = s.objective.detection_probability_max.map(|p| -(-p).ln_1p());
     match (s.objective.exposure_budget, from_p) {
         (Some(a), Some(b)) => Some(a.min(b)),
         (a, b) => a.or(b),
@@ -354,7 +351,11 @@ mod tests {
             axis_ratio: 0.5,
         };
         let eq = RadarEquation::from_db(13.0, 10.0, 1.0, 1e-6);
-        for (x, y, vx, vy) in [(3.0, 1.0, 1.0, 0.2), (-1.0, 0.5, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0)] {
+        for (x, y, vx, vy) in [
+            (3.0, 1.0, 1.0, 0.2),
+            (-1.0, 0.5, 0.0, 1.0),
+            (0.0, 0.0, 1.0, 1.0),
+        ] {
             let r = (x * x + y * y + 4.0_f64).sqrt();
             let snr = eq.snr(sig.rcs_m2(x, y, 2.0, vx, vy), r);
             let ratio = snr / d.d(x, y, vx, vy);

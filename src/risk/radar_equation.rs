@@ -94,7 +94,11 @@ mod tests {
         let mut last = 1.0;
         for k in 1..200 {
             let p = r.pd(1.0, 0.25 * f64::from(k));
-            assert!(p < last && p > 1e-6, "range {} km: {p}", 0.25 * f64::from(k));
+            assert!(
+                p < last && p > 1e-6,
+                "range {} km: {p}",
+                0.25 * f64::from(k)
+            );
             last = p;
         }
         assert!(r.pd(2.0, 12.0) > r.pd(1.0, 12.0));

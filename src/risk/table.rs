@@ -110,7 +110,11 @@ fn parse(text: &str, spec: &Spec) -> Result<Grid, TableError> {
         .collect::<Result<Vec<f64>, _>>()?;
     if cols.len() < 2 {
         return Err(err(
-            format!("line {header_line}: {} {} value(s)", cols.len(), spec.col_name),
+            format!(
+                "line {header_line}: {} {} value(s)",
+                cols.len(),
+                spec.col_name
+            ),
             format!(
                 "a header with a label and at least two {} values",
                 spec.col_name
@@ -362,9 +366,13 @@ mod tests {
     fn pd_table_interpolates_and_clamps() {
         let t = PdTable::parse("rcs_m2\\range_km,1,3\n0,0.5,0.1\n2,1.0,0.3\n").unwrap();
         assert!((t.pd(1.0, 2.0) - (0.75 + 0.2) / 2.0).abs() < 1e-15);
-        assert!((t.pd(5.0, 0.5) - 1.0).abs() < 1e-15, "clamped at the corner");
-        assert_eq!(t.rcs_axis(), [0.0, 2.0]);
-        assert_eq!(t.range_axis(), [1.0, 3.0]);
+        assert!(
+            (t.pd(5.0, 0.5) - 1.0).abs() < 1e-15,
+            "clamped at the corner"
+        );
+        let ([r0, r1], [d0, d1]) = (t.rcs_axis(), t.range_axis());
+        assert!(r0.abs() < 1e-15 && (r1 - 2.0).abs() < 1e-15);
+        assert!((d0 - 1.0).abs() < 1e-15 && (d1 - 3.0).abs() < 1e-15);
     }
 
     fn rcs_err(text: &str) -> TableError {

@@ -222,7 +222,11 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
                 };
                 let snr = need("snr_ref_db", r.snr_ref_db)?;
                 if !snr.is_finite() || snr.abs() > 200.0 {
-                    return Err(issue(f("snr_ref_db"), snr, "a finite SNR in dB within ±200"));
+                    return Err(issue(
+                        f("snr_ref_db"),
+                        snr,
+                        "a finite SNR in dB within ±200",
+                    ));
                 }
                 let range = need("range_ref_km", r.range_ref_km)?;
                 if !range.is_finite() || range <= 0.0 || range > super::validate::MAX_COORDINATE_KM
@@ -350,7 +354,11 @@ pub(crate) fn load_tables(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue
     };
     let mut pd = Vec::with_capacity(d.radars.len());
     for (i, r) in d.radars.iter().enumerate() {
-        let Some(name) = r.pd_table.as_ref().filter(|_| r.model == RadarModelKind::Table) else {
+        let Some(name) = r
+            .pd_table
+            .as_ref()
+            .filter(|_| r.model == RadarModelKind::Table)
+        else {
             pd.push(None);
             continue;
         };
