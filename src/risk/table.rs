@@ -58,7 +58,7 @@ pub struct Grid {
     pub rows: Vec<f64>,
     /// Column axis values.
     pub cols: Vec<f64>,
-    /// values[i·cols.len() + j] at (rows[i], cols[j]).
+    /// The value at row i, column j is `values[i * cols.len() + j]`.
     pub values: Vec<f64>,
     /// Period of the column axis (360 for azimuths), or `None`.
     pub col_period: Option<f64>,

@@ -50,7 +50,7 @@ pub struct Detection {
     /// One model per `[[radars]]` entry in the same order; empty: all the paper's ellipsoid D.
     #[serde(default)]
     pub radars: Vec<RadarModel>,
-    /// The tables read by [`load_tables`].
+    /// The tables, read when the scenario was read ([`Scenario::from_file`]).
     #[serde(skip)]
     pub loaded: Option<Arc<LoadedTables>>,
 }
@@ -132,7 +132,7 @@ pub struct LoadedTables {
 }
 
 impl Detection {
-    /// True when the radars have P_D models (then all have, see [`validate`]).
+    /// True when the radars have P_D models (then all have: validation rejects a mix).
     pub fn has_probability(&self) -> bool {
         self.radars.iter().any(|r| r.model.has_probability())
     }
