@@ -7,7 +7,7 @@ OUT=${OUT:-/tmp/uavmilp-radar-fits}
 mkdir -p "$OUT"
 run() { # name, args...
   name=$1; shift
-  "$B" solve "$@" --time-limit 300 --json "$OUT/$name.json" > "$OUT/$name.txt" || true
+  "$B" solve "$@" --time-limit 120 --json "$OUT/$name.json" > "$OUT/$name.txt" || true
 }
 run fig6-ls
 run fig6-fp --fit five-point
