@@ -1,6 +1,7 @@
 #!/bin/sh
 # The README's "Radar models" table: every fit on the built-in scenario and on the
-# low-altitude radar-probability scenario. Usage: docs/radar-fits.sh [path/to/uavmilp]
+# low-altitude scenarios (the paper's at 2 km; radar-probability at 1 km with P_D models).
+# Usage: docs/radar-fits.sh [path/to/uavmilp]; TABLE_ONLY=1 only re-reads the JSON.
 set -e
 B=${1:-target/release/uavmilp}
 OUT=${OUT:-/tmp/uavmilp-radar-fits}
@@ -9,6 +10,7 @@ run() { # name, args...
   name=$1; shift
   "$B" solve "$@" --time-limit 120 --json "$OUT/$name.json" > "$OUT/$name.txt" || true
 }
+if [ -z "$TABLE_ONLY" ]; then
 run fig6-ls
 run fig6-fp --fit five-point
 run fig6-cons --fit conservative
@@ -18,6 +20,12 @@ run prob-fp scenarios/radar-probability.toml --fit five-point
 run prob-cons scenarios/radar-probability.toml --fit conservative
 run prob-refined scenarios/radar-probability.toml --refine 0.5
 run prob-cons-refined scenarios/radar-probability.toml --fit conservative --refine 0.5
+L=scenarios/paper-low-altitude.toml
+run low-ls $L --mu-risk 25
+run low-fp $L --mu-risk 25 --fit five-point
+run low-cons $L --mu-risk 25 --fit conservative
+run low-refined $L --mu-risk 25 --refine 0.25
+fi
 python3 - "$OUT" <<'PY'
 import json, sys, os
 out = sys.argv[1]
@@ -28,6 +36,10 @@ for name, scen, fit in [
     ("fig6-fp", "", "five-point (at v_max)"),
     ("fig6-cons", "", "conservative"),
     ("fig6-refined", "", "least-squares, `--refine 0.02`"),
+    ("low-ls", "paper-low-altitude (h = 2 km, μ2 = 25)", "least-squares"),
+    ("low-fp", "", "five-point (at v_max)"),
+    ("low-cons", "", "conservative"),
+    ("low-refined", "", "least-squares, `--refine 0.25`"),
     ("prob-ls", "radar-probability (h = 1 km, P_detect ≤ 5 %)", "least-squares"),
     ("prob-fp", "", "five-point (at v_max)"),
     ("prob-cons", "", "conservative"),
@@ -42,6 +54,5 @@ for name, scen, fit in [
     err = f(r["max_rel_linearization_error"], "{:.1%}")
     lin, tru = r["exposure_linear"], r["exposure_true"]
     p = f(r["detection_probability"], "{:.2%}")
-    cells = ""
     print(f"| {scen} | {fit} | {err} | {f(lin,'{:.4e}')} / {f(tru,'{:.4e}')} | {p} | {f(r['arrival_time_s'],'{:.0f} s')} | {r['model']['binaries']} | {r['solve_time_s']:.2f} s ({r['status']}) |")
 PY

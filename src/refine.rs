@@ -16,7 +16,8 @@
 //!   is even in v), so as its cells shrink it tends to the mean of D over its 8 sample headings,
 //!   not to D at the heading flown; the conservative fit tends to the worst heading;
 //! - the next split would exceed the cap on breakpoints per axis or the round cap;
-//! - a round finds no trajectory (infeasible, or a limit without an incumbent).
+//! - a round finds no trajectory (infeasible, or a limit without an incumbent); the result is
+//!   then the last round that had one.
 
 use serde::Serialize;
 
@@ -98,9 +99,10 @@ impl Round {
 pub struct Refinement {
     /// Every round, in order.
     pub rounds: Vec<Round>,
-    /// The last round's report.
+    /// The last round's report, or the last one with a trajectory when the last round found
+    /// none.
     pub report: Report,
-    /// The scenario of the last round (with its breakpoints).
+    /// The scenario of that round (with its breakpoints).
     pub scenario: Scenario,
     /// True when the last round's error is within the tolerance.
     pub converged: bool,
@@ -118,6 +120,8 @@ pub fn refine(
 ) -> Result<Refinement, crate::Error> {
     let mut s = scenario.clone();
     let mut rounds = Vec::new();
+    // The last round that gave a trajectory, kept in case a finer grid gives none.
+    let mut last_good: Option<(Report, Scenario)> = None;
     loop {
         let report = plan(&s, plan_options)?;
         let round = Round::of(rounds.len(), &s, &report);
@@ -125,14 +129,31 @@ pub fn refine(
         rounds.push(round);
         match next_grid(&s, &report, options, rounds.len()) {
             Ok((xs, ys)) => {
-                s.risk.x_breaks_km = Some(xs);
-                s.risk.y_breaks_km = Some(ys);
+                let finer = Scenario {
+                    risk: crate::scenario::Risk {
+                        x_breaks_km: Some(xs),
+                        y_breaks_km: Some(ys),
+                        ..s.risk.clone()
+                    },
+                    ..s.clone()
+                };
+                last_good = Some((report, std::mem::replace(&mut s, finer)));
             }
-            Err((converged, stop)) => {
+            Err((converged, mut stop)) => {
+                let (report, scenario) = match last_good {
+                    Some(good) if report.trajectory.is_none() => {
+                        stop.push_str(&format!(
+                            "; the result is round {}'s, the last with a trajectory",
+                            rounds.len() - 2
+                        ));
+                        good
+                    }
+                    _ => (report, s),
+                };
                 return Ok(Refinement {
                     rounds,
                     report,
-                    scenario: s,
+                    scenario,
                     converged,
                     stop,
                 });

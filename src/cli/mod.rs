@@ -516,6 +516,20 @@ fn check(path: &Path) -> anyhow::Result<ExitCode> {
     let fit = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
     println!("{}: valid", path.display());
     println!("  {}", solution::scenario_line(&s));
+    if s.detection.has_probability() {
+        let cap = s
+            .objective
+            .detection_probability_max
+            .map_or(String::new(), |p| {
+                format!(
+                    "; P_detect ≤ {p} is the budget Σ g_t ≤ {:.6e}",
+                    -(-p).ln_1p()
+                )
+            });
+        println!(
+            "  risk: every radar has a P_D model; the cells fit g/Δt with g = −ln(1 − p) per step{cap}"
+        );
+    }
     print!("{}", fit_grid(&table, &fit.per_cell));
     println!(
         "  model: {} rows, {} columns, {} binaries; fit error up to {:.2} % (cell {})",
