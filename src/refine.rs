@@ -220,7 +220,7 @@ fn next_grid(
         if d <= 0.0 {
             continue;
         }
-        let error = (cell.plane.eval(x, y, vx, vy) - d).abs() / d;
+        let error = (table.value(i, x, y, vx, vy) - d).abs() / d;
         if error <= tol {
             continue;
         }
@@ -297,5 +297,5 @@ fn limit_error(
     tiny.risk.y_breaks_km = Some(vec![y - half, y + half]);
     let table = RiskTable::from_scenario(&tiny, model);
     let d = model.value(x, y, vx, vy);
-    (table.cells[0].plane.eval(x, y, vx, vy) - d).abs() / d
+    (table.value(0, x, y, vx, vy) - d).abs() / d
 }

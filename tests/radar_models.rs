@@ -615,3 +615,113 @@ fn refinement_says_why_it_cannot_reach_a_tolerance_below_the_heading_error() {
     assert_eq!(r.rounds.len(), 1);
     assert!(r.stop.contains("cap of 1 rounds"), "{}", r.stop);
 }
+
+// --- Heading sectors ------------------------------------------------------------------------
+
+fn with_sectors(mut s: Scenario, k: u32) -> Scenario {
+    s.risk.heading_sectors = Some(k);
+    s
+}
+
+#[test]
+fn heading_sectors_are_encoded_alike_by_every_formulation() {
+    use uavmilp::scenario::Formulation;
+    // One radar under a 1 km flight past a waypoint (tests/common's radar-waypoint case).
+    let text = r#"
+name = "radar-waypoint-sectors"
+[vehicle]
+v_max_kmh = 144.0
+u_max_ms2 = 2.0
+polygon_sides = 8
+altitude_km = 1.0
+rcs_axis_ratio = 0.5
+[time]
+dt_s = 10.0
+horizon_steps = 12
+[mission]
+start_km = [0.0, 0.0]
+target_km = [2.0, 0.0]
+[[mission.waypoints]]
+position_km = [1.0, 1.0]
+tolerance_km = 0.05
+[region]
+x_km = [-0.5, 2.5]
+y_km = [-1.5, 1.5]
+[[radars]]
+position_km = [1.0, -0.5]
+[risk]
+cells = [3, 3]
+heading_sectors = 4
+[objective]
+mu_time = 1.0
+mu_risk = 10.0
+"#;
+    let s = Scenario::from_toml_str(text, "sectors").unwrap();
+    let solve = |f: Formulation| {
+        let r = plan(
+            &s,
+            &PlanOptions {
+                formulation: Some(f),
+                ..options()
+            },
+        )
+        .unwrap();
+        assert_eq!(r.status, PlanStatus::Optimal, "{f:?}");
+        assert!(r.has_verified_trajectory());
+        // The reported linearised exposure is the model's Σ e_t: J − μ1·t_arrival.
+        let e = r.exposure.unwrap();
+        let j = r.objective.unwrap();
+        assert!(
+            (j - r.arrival_time_s().unwrap() - 10.0 * e.exposure_linear).abs() < 1e-6 * j,
+            "{f:?}: J {j} vs exposure {}",
+            e.exposure_linear
+        );
+        (j, r.model.binaries)
+    };
+    let (jd, bd) = solve(Formulation::Decomposed);
+    let (jc, bc) = solve(Formulation::Canonical);
+    let (jp, _) = solve(Formulation::Paper);
+    assert!(
+        (jd - jc).abs() < 1e-6 * jd && (jd - jp).abs() < 1e-6 * jd,
+        "{jd} {jc} {jp}"
+    );
+    assert!(bc > bd);
+    // Without sectors the model is the canonical one and its optimum differs.
+    let mut plain = s.clone();
+    plain.risk.heading_sectors = None;
+    let r = plan(&plain, &options()).unwrap();
+    assert!((r.objective.unwrap() - jd).abs() > 1e-9);
+}
+
+#[test]
+fn heading_sectors_let_refinement_past_the_heading_floor() {
+    let s = low_altitude_fig6(0.0);
+    let tol = RefineOptions::new(0.1);
+    let blind = refine(&s, &options(), &tol, &|_| {}).unwrap();
+    assert!(!blind.converged, "{}", blind.stop);
+    assert!(blind.stop.contains("shrunk to a point"), "{}", blind.stop);
+    let aware = refine(&with_sectors(s, 8), &options(), &tol, &|_| {}).unwrap();
+    assert!(aware.converged, "{}", aware.stop);
+    assert!(aware.rounds.last().unwrap().max_rel_error.unwrap() <= 0.1);
+}
+
+#[test]
+fn heading_sector_fields_are_checked() {
+    let b = include_str!("../scenarios/paper-fig6.toml");
+    assert_says(
+        &bad(&b.replace(
+            "fit = \"least-squares\"",
+            "fit = \"least-squares\"\nheading_sectors = 1",
+        )),
+        "risk.heading_sectors",
+        &["1", "from 2 to 36"],
+    );
+    assert_says(
+        &bad(&b.replace(
+            "fit = \"least-squares\"",
+            "fit = \"conservative\"\nheading_sectors = 8",
+        )),
+        "risk.heading_sectors",
+        &["only with risk.fit = \"least-squares\""],
+    );
+}

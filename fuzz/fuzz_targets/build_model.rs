@@ -149,6 +149,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
             fit,
             five_point_speed_kmh,
             five_points: None,
+            heading_sectors: None,
         },
         objective,
         solver: SolverSettings::default(),

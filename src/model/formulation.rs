@@ -807,11 +807,21 @@ impl Builder<'_> {
                     }
                 }
             }
+            let cells_t = layout.cell[t].clone();
+            let sectors_m = super::heading::add_sectors(
+                self,
+                table,
+                t,
+                e,
+                &cells_t,
+                layout.fixed_cell[t],
+                &mut exposure,
+            );
             // After arrival the plane may sit anywhere in its cell: M_e voids the row.
             let m_after = if single && self.fixed() {
                 0.0
             } else {
-                m_exposure
+                m_exposure + sectors_m
             };
             exposure.extend(self.arrived_before(t, m_after));
             self.milp

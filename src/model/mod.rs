@@ -9,6 +9,7 @@ pub mod bounds;
 pub mod diagnose;
 pub mod formulation;
 pub mod free_space;
+mod heading;
 pub mod milp;
 mod paper;
 pub mod path_cuts;

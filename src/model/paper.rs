@@ -149,7 +149,9 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
                 POS,
             );
         }
-        exposure.extend(b.arrived_before(t, m_exposure));
+        let cells_t = layout.cell[t].clone();
+        let sectors_m = super::heading::add_sectors(b, table, t, e, &cells_t, None, &mut exposure);
+        exposure.extend(b.arrived_before(t, m_exposure + sectors_m));
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
     }
     b.finish_risk(layout);

@@ -6,6 +6,7 @@
 pub mod conservative;
 pub mod detection;
 pub mod fit;
+pub mod heading;
 pub mod probability;
 pub mod radar_equation;
 pub mod table;
@@ -46,6 +47,8 @@ pub struct RiskTable {
     pub y_breaks_km: Vec<f64>,
     /// The cells, x index fastest.
     pub cells: Vec<Cell>,
+    /// Heading sectors (`risk.heading_sectors`), where the scenario asks for them.
+    pub heading: Option<heading::HeadingOffsets>,
 }
 
 impl RiskTable {
@@ -64,7 +67,26 @@ impl RiskTable {
                 conservative::conservative(model, x, y, &conservative::Sampling::default())
             }
         };
-        RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit)
+        let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
+        if let Some(k) = s.risk.heading_sectors {
+            table.heading = Some(heading::HeadingOffsets::fit(
+                model,
+                &mut table.cells,
+                k as usize,
+            ));
+        }
+        table
+    }
+
+    /// D_L of cell i at a state: its plane, plus the heading sector's offset where the table
+    /// has sectors (the least offset among the sectors that hold v; all of them at v = 0,
+    /// as the MILP would choose).
+    pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
+        let plane = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms);
+        match &self.heading {
+            Some(h) => plane + h.offset(i, vx_kms, vy_kms),
+            None => plane,
+        }
     }
 
     /// A table from breakpoints and a fit per cell box.
@@ -88,6 +110,7 @@ impl RiskTable {
             x_breaks_km,
             y_breaks_km,
             cells,
+            heading: None,
         }
     }
 
@@ -117,7 +140,7 @@ impl RiskTable {
     /// D_L at a point, with the cell that holds it; `None` outside the grid.
     pub fn eval(&self, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> Option<f64> {
         self.cell_at(x_km, y_km)
-            .map(|i| self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms))
+            .map(|i| self.value(i, x_km, y_km, vx_kms, vy_kms))
     }
 
     /// Largest relative error |D_L − D| / D per cell and overall, on `per_axis`² positions
@@ -132,7 +155,8 @@ impl RiskTable {
         let per_cell: Vec<f64> = self
             .cells
             .iter()
-            .map(|cell| {
+            .enumerate()
+            .map(|(index, cell)| {
                 let mut worst: f64 = 0.0;
                 for i in 0..per_axis {
                     for j in 0..per_axis {
@@ -145,7 +169,7 @@ impl RiskTable {
                             let (vx, vy) = (v_kms * th.cos(), v_kms * th.sin());
                             let d = model.value(x, y, vx, vy);
                             if d > 0.0 {
-                                let dl = cell.plane.eval(x, y, vx, vy);
+                                let dl = self.value(index, x, y, vx, vy);
                                 worst = worst.max((dl - d).abs() / d);
                             }
                         }

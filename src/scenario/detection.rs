@@ -275,6 +275,18 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
             "an RCS table only together with P_D models in [[detection.radars]] (the ellipsoid's D uses rcs_axis_ratio)",
         ));
     }
+    if let Some(k) = s.risk.heading_sectors {
+        if !(2..=36).contains(&k) {
+            return Err(issue("risk.heading_sectors", k, "an integer from 2 to 36"));
+        }
+        if s.risk.fit != super::FitKind::LeastSquares {
+            return Err(issue(
+                "risk.heading_sectors",
+                k,
+                "heading sectors only with risk.fit = \"least-squares\" (their constants are least-squares fits per sector)",
+            ));
+        }
+    }
     if let Some(p) = s.objective.detection_probability_max {
         if !(p > 0.0 && p < 1.0) {
             return Err(issue(

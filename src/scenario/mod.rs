@@ -262,6 +262,11 @@ pub struct Risk {
     /// square (default: `risk::fit::FIVE_POINTS`).
     #[serde(default, deserialize_with = "five_points")]
     pub five_points: Option<[[f64; 3]; 5]>,
+    /// Heading-aware option: K heading sectors chosen by binaries, one plane per (cell,
+    /// sector) (`model/heading.rs`); with the least-squares fit only. Changes the problem on
+    /// purpose: D_L can then follow the aspect angle.
+    #[serde(default)]
+    pub heading_sectors: Option<u32>,
 }
 
 fn default_cells() -> [u32; 2] {
@@ -277,6 +282,7 @@ impl Default for Risk {
             fit: FitKind::default(),
             five_point_speed_kmh: None,
             five_points: None,
+            heading_sectors: None,
         }
     }
 }

@@ -123,7 +123,7 @@ pub fn exposure_figures<M: RiskModel + ?Sized>(
             .copied()
             .flatten()
             .or_else(|| table.cell_at(x, y));
-        let dl = cell.map_or(0.0, |i| table.cells[i].plane.eval(x, y, vx, vy));
+        let dl = cell.map_or(0.0, |i| table.value(i, x, y, vx, vy));
         let d = model.value(x, y, vx, vy);
         linear += dl.max(0.0) * trajectory.dt_s;
         exact += d * trajectory.dt_s;
