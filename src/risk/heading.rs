@@ -25,7 +25,7 @@ use super::probability::RiskModel;
 pub struct HeadingOffsets {
     /// K.
     pub sectors: usize,
-    /// offsets[i][k] = Δ_ik ≥ 0.
+    /// Δ_ik ≥ 0 of cell i and sector k is `offsets[i][k]`.
     pub offsets: Vec<Vec<f64>>,
 }
 
