@@ -1,11 +1,19 @@
-//! Detection risk: the exact function D ([`detection`]) and its piecewise-linear
-//! approximation over a grid of cells ([`fit`], [`RiskTable`]).
+//! Detection risk: the exact function D ([`detection`]), probability-of-detection models
+//! ([`radar_equation`], [`table`], combined in [`probability`]), and the piecewise-linear
+//! approximation of any [`RiskModel`] over a grid of cells ([`fit`], [`conservative`],
+//! [`RiskTable`]).
 
+pub mod conservative;
 pub mod detection;
 pub mod fit;
+pub mod heading;
+pub mod probability;
+pub mod radar_equation;
+pub mod table;
 
 pub use detection::{DetectionModel, RadarSite};
 pub use fit::Plane;
+pub use probability::{RiskFunction, RiskModel};
 
 use crate::scenario::{FitKind, Scenario};
 
@@ -39,11 +47,13 @@ pub struct RiskTable {
     pub y_breaks_km: Vec<f64>,
     /// The cells, x index fastest.
     pub cells: Vec<Cell>,
+    /// Heading sectors (`risk.heading_sectors`), where the scenario asks for them.
+    pub heading: Option<heading::HeadingOffsets>,
 }
 
 impl RiskTable {
     /// Fits every cell of a (validated) scenario with the scenario's fit.
-    pub fn from_scenario(s: &Scenario, model: &DetectionModel) -> RiskTable {
+    pub fn from_scenario<M: RiskModel + ?Sized>(s: &Scenario, model: &M) -> RiskTable {
         let v_max = s.vehicle.v_max_kms();
         let five_point_speed = s
             .risk
@@ -53,8 +63,30 @@ impl RiskTable {
         let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
             FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
             FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed, &points),
+            FitKind::Conservative => {
+                conservative::conservative(model, x, y, &conservative::Sampling::default())
+            }
         };
-        RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit)
+        let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
+        if let Some(k) = s.risk.heading_sectors {
+            table.heading = Some(heading::HeadingOffsets::fit(
+                model,
+                &mut table.cells,
+                k as usize,
+            ));
+        }
+        table
+    }
+
+    /// D_L of cell i at a state: its plane, plus the heading sector's offset where the table
+    /// has sectors (the least offset among the sectors that hold v; all of them at v = 0,
+    /// as the MILP would choose).
+    pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
+        let plane = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms);
+        match &self.heading {
+            Some(h) => plane + h.offset(i, vx_kms, vy_kms),
+            None => plane,
+        }
     }
 
     /// A table from breakpoints and a fit per cell box.
@@ -78,6 +110,7 @@ impl RiskTable {
             x_breaks_km,
             y_breaks_km,
             cells,
+            heading: None,
         }
     }
 
@@ -107,14 +140,14 @@ impl RiskTable {
     /// D_L at a point, with the cell that holds it; `None` outside the grid.
     pub fn eval(&self, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> Option<f64> {
         self.cell_at(x_km, y_km)
-            .map(|i| self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms))
+            .map(|i| self.value(i, x_km, y_km, vx_kms, vy_kms))
     }
 
     /// Largest relative error |D_L − D| / D per cell and overall, on `per_axis`² positions
     /// per cell (edges included) × `headings` headings at speed `v_kms`.
-    pub fn fit_error(
+    pub fn fit_error<M: RiskModel + ?Sized>(
         &self,
-        model: &DetectionModel,
+        model: &M,
         v_kms: f64,
         per_axis: usize,
         headings: usize,
@@ -122,7 +155,8 @@ impl RiskTable {
         let per_cell: Vec<f64> = self
             .cells
             .iter()
-            .map(|cell| {
+            .enumerate()
+            .map(|(index, cell)| {
                 let mut worst: f64 = 0.0;
                 for i in 0..per_axis {
                     for j in 0..per_axis {
@@ -133,9 +167,9 @@ impl RiskTable {
                         for k in 0..headings {
                             let th = std::f64::consts::TAU * k as f64 / headings as f64;
                             let (vx, vy) = (v_kms * th.cos(), v_kms * th.sin());
-                            let d = model.d(x, y, vx, vy);
+                            let d = model.value(x, y, vx, vy);
                             if d > 0.0 {
-                                let dl = cell.plane.eval(x, y, vx, vy);
+                                let dl = self.value(index, x, y, vx, vy);
                                 worst = worst.max((dl - d).abs() / d);
                             }
                         }
