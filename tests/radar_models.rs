@@ -2,6 +2,8 @@
 //! detection probability and its budget, bad tables and bad `[detection]` fields, the
 //! conservative fit's guarantee, and the refinement.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -627,36 +629,8 @@ fn with_sectors(mut s: Scenario, k: u32) -> Scenario {
 fn heading_sectors_are_encoded_alike_by_every_formulation() {
     use uavmilp::scenario::Formulation;
     // One radar under a 1 km flight past a waypoint (tests/common's radar-waypoint case).
-    let text = r#"
-name = "radar-waypoint-sectors"
-[vehicle]
-v_max_kmh = 144.0
-u_max_ms2 = 2.0
-polygon_sides = 8
-altitude_km = 1.0
-rcs_axis_ratio = 0.5
-[time]
-dt_s = 10.0
-horizon_steps = 12
-[mission]
-start_km = [0.0, 0.0]
-target_km = [2.0, 0.0]
-[[mission.waypoints]]
-position_km = [1.0, 1.0]
-tolerance_km = 0.05
-[region]
-x_km = [-0.5, 2.5]
-y_km = [-1.5, 1.5]
-[[radars]]
-position_km = [1.0, -0.5]
-[risk]
-cells = [3, 3]
-heading_sectors = 4
-[objective]
-mu_time = 1.0
-mu_risk = 10.0
-"#;
-    let s = Scenario::from_toml_str(text, "sectors").unwrap();
+    let mut s = common::scenario(&common::radar_with_waypoint(10.0, None));
+    s.risk.heading_sectors = Some(4);
     let solve = |f: Formulation| {
         let r = plan(
             &s,
