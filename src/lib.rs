@@ -23,6 +23,7 @@ pub mod geo;
 pub mod model;
 pub mod output;
 mod plan;
+pub mod receding;
 pub mod refine;
 pub mod risk;
 pub mod scenario;

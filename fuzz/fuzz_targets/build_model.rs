@@ -158,6 +158,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
             interstep_avoidance: u.arbitrary()?,
         },
         geo: None,
+        receding: None,
     })
 }
 

@@ -201,6 +201,15 @@ struct SolveArgs {
     /// Print nothing on stdout.
     #[arg(long)]
     quiet: bool,
+    /// Plan by receding horizon: H steps per MILP, the first E flown before re-planning
+    /// (e.g. 12:4); time.horizon_steps is then the mission's overall step limit. Overrides
+    /// the scenario's [receding] table.
+    #[arg(long, value_name = "H:E")]
+    receding: Option<String>,
+    /// With receding-horizon planning: the terminal cost is the straight-line time to the
+    /// target only, without the visibility-graph cost-to-go.
+    #[arg(long)]
+    no_cost_to_go: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -558,6 +567,7 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.plot {
         plot::check_picture_path(path).context("--plot")?;
     }
+    let receding = receding_options(&args, &scenario)?;
     let exports = export_formats(&args.export, &scenario)?;
     let others = [&args.json, &args.csv, &args.plot];
     for (k, path) in args.export.iter().enumerate() {
@@ -590,17 +600,47 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         interrupt: Some(interrupt),
         ..base
     };
-    let (scenario, report) = match args.refine {
-        None => {
+    let (scenario, report, receding_run) = match (receding, args.refine) {
+        (None, None) => {
             let report = uavmilp::plan(&scenario, &options)?;
-            (scenario, report)
+            (scenario, report, None)
         }
-        Some(tol) => refine_rounds(&scenario, &options, tol, args.quiet)?,
+        (None, Some(tol)) => {
+            let (scenario, report) = refine_rounds(&scenario, &options, tol, args.quiet)?;
+            (scenario, report, None)
+        }
+        (Some(r), _) => {
+            let limit = scenario.time.horizon_steps as usize;
+            let bar = indicatif::ProgressBar::with_draw_target(
+                Some(limit as u64),
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "receding [{bar:30}] {pos}/{len} steps {elapsed} {msg}",
+            ) {
+                bar.set_style(style);
+            }
+            let run = uavmilp::receding::plan_receding(&scenario, &r, &options, &|it, flown| {
+                bar.set_position(flown as u64);
+                bar.set_message(format!(
+                    "re-plan {}: {:.1} km to go, last solve {:.2} s",
+                    it.index + 1,
+                    it.distance_to_go_km,
+                    it.solve_time_s
+                ));
+            })?;
+            bar.finish_and_clear();
+            (scenario, run.report.clone(), Some(run))
+        }
     };
     // Every output is rendered before any is written, then all are written together, or none.
     let mut files = Vec::new();
     if let Some(path) = &args.json {
-        files.push((path.clone(), json::to_json(&report).into_bytes()));
+        let text = match &receding_run {
+            Some(run) => json::to_json_receding(run),
+            None => json::to_json(&report),
+        };
+        files.push((path.clone(), text.into_bytes()));
     }
     if let Some(path) = &args.csv {
         files.push((
@@ -639,12 +679,75 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     output::write_all_atomic(&files)?;
     if !args.quiet {
         print!("{}", summary(&scenario, &report));
+        if let Some(run) = &receding_run {
+            print!("{}", receding_summary(run));
+        }
     }
     Ok(if report.has_verified_trajectory() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_NO_TRAJECTORY)
     })
+}
+
+/// The receding-horizon settings of a solve: `--receding H:E` (cost-to-go unless
+/// `--no-cost-to-go`), else the scenario's `[receding]` table; checked before solving.
+fn receding_options(
+    args: &SolveArgs,
+    scenario: &Scenario,
+) -> anyhow::Result<Option<uavmilp::receding::RecedingOptions>> {
+    let mut options = match &args.receding {
+        Some(text) => Some(
+            uavmilp::receding::RecedingOptions::parse(text).map_err(|e| anyhow::anyhow!(e))?,
+        ),
+        None => scenario.receding.map(Into::into),
+    };
+    match &mut options {
+        Some(o) => {
+            if args.no_cost_to_go {
+                o.cost_to_go = false;
+            }
+            anyhow::ensure!(
+                scenario.mission.waypoints.is_empty(),
+                "receding-horizon planning: the scenario has {} mission.waypoints: \
+                 waypoints are not supported with --receding or [receding] yet",
+                scenario.mission.waypoints.len()
+            );
+        }
+        None => anyhow::ensure!(
+            !args.no_cost_to_go,
+            "--no-cost-to-go: only with --receding H:E or a [receding] table"
+        ),
+    }
+    Ok(options)
+}
+
+/// The receding-horizon lines of the summary: settings, outcome, per-iteration solve times.
+fn receding_summary(run: &uavmilp::receding::RecedingReport) -> String {
+    let (median, max) = run.solve_time_median_max_s();
+    let flown: usize = run.iterations.iter().map(|i| i.steps_flown).sum();
+    let dt = run.report.trajectory.as_ref().map_or(0.0, |t| t.dt_s);
+    let mut out = format!(
+        "{:<11} H = {}, E = {}, {}; {}: {} re-plan(s), {} steps flown; solve per re-plan median {:.3} s, max {:.3} s (Δt = {} s)\n",
+        "receding",
+        run.options.horizon_steps,
+        run.options.execute_steps,
+        if run.options.cost_to_go {
+            "cost-to-go"
+        } else {
+            "no cost-to-go"
+        },
+        run.status.word(),
+        run.iterations.len(),
+        flown,
+        median,
+        max,
+        dt
+    );
+    if let Some(m) = &run.message {
+        out.push_str(&format!("{:<11} {m}\n", ""));
+    }
+    out
 }
 
 /// The format of every `--export` path, checked before solving: a known extension, and a

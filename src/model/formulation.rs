@@ -72,6 +72,13 @@ pub struct BuildOptions {
     /// Encode the cells as the paper's Eqn 11 does (variables scaled to [0, 1], McCormick
     /// products W = V·δ) instead of disaggregated copies (`model/paper.rs`).
     pub paper_cells: bool,
+    /// With `arrival_step: Some(H)`: a free end instead of an arrival. The model has horizon
+    /// H with the dynamics, limits, region, obstacles (and inter-step avoidance if set),
+    /// waypoint rows and exposure, but no target box on r_H and no λ; the time term is the
+    /// constant μ1·H·Δt, and the reachable bounds are [`Reach::of`] truncated to H. This
+    /// changes the problem on purpose: it is the building block of receding-horizon planning
+    /// (`crate::receding`), which adds its own terminal cost and terminal constraint.
+    pub free_end: bool,
 }
 
 impl BuildOptions {
@@ -96,6 +103,7 @@ impl BuildOptions {
             drop_idle_risk: true,
             drop_zero_velocity_terms: true,
             paper_cells: false,
+            free_end: false,
         }
     }
 }
@@ -149,7 +157,7 @@ pub fn build(
         }
     }
     let reach = match (opts.arrival_step, opts.prune) {
-        (Some(t), true) => Reach::toward_arrival(s, t)
+        (Some(t), true) if !opts.free_end => Reach::toward_arrival(s, t)
             .ok_or_else(|| ProvenInfeasible(format!("the target cannot be reached at step {t}")))?,
         _ => {
             let mut r = Reach::of(s);
@@ -254,7 +262,7 @@ impl Builder<'_> {
         let target = self.s.mission.target_km;
         for t in 0..=h {
             let mut r = [self.reach.x[t], self.reach.y[t]];
-            if self.fixed() && t == h {
+            if self.fixed() && !self.opts.free_end && t == h {
                 // Arrival at t*: the target box is the bound (Eqn 5 with λ_{t*} = 1).
                 for (a, ra) in r.iter_mut().enumerate() {
                     *ra = ra.meet(Interval {

@@ -80,6 +80,9 @@ pub struct JsonReport<'a> {
     /// After an infeasible solve, the rows of the solver's irreducible infeasible subset of
     /// the LP relaxation (empty where it found none).
     pub conflict_rows: &'a [String],
+    /// With receding-horizon planning: the settings and every re-plan (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub receding: Option<crate::receding::RecedingJson<'a>>,
 }
 
 /// The trajectory of a report as rows in the scenario's units.
@@ -134,6 +137,7 @@ impl<'a> JsonReport<'a> {
             verification: report.verification.as_ref(),
             trajectory: trajectory_rows(report),
             conflict_rows: &report.conflict_rows,
+            receding: None,
         }
     }
 }
@@ -141,4 +145,12 @@ impl<'a> JsonReport<'a> {
 /// The report as pretty-printed JSON.
 pub fn to_json(report: &Report) -> String {
     serde_json::to_string_pretty(&JsonReport::of(report)).expect("reports serialise")
+}
+
+/// A receding-horizon run as pretty-printed JSON: the stitched trajectory's report with a
+/// `receding` section.
+pub fn to_json_receding(run: &crate::receding::RecedingReport) -> String {
+    let mut json = JsonReport::of(&run.report);
+    json.receding = Some(run.json());
+    serde_json::to_string_pretty(&json).expect("reports serialise")
 }

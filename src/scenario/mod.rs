@@ -14,7 +14,8 @@ mod validate;
 
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
-pub use validate::{MAX_CELLS_PER_AXIS, validate};
+pub(crate) use validate::receding as validate_receding;
+pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS, validate};
 
 use serde::{Deserialize, Serialize};
 
@@ -61,6 +62,28 @@ pub struct Scenario {
     /// Where the local frame sits on the Earth (needed by the map and autopilot exports).
     #[serde(default)]
     pub geo: Option<Geo>,
+    /// Plan by receding horizon instead of one MILP (`crate::receding`); `time.horizon_steps`
+    /// is then the mission's overall step limit.
+    #[serde(default)]
+    pub receding: Option<RecedingSettings>,
+}
+
+/// The `[receding]` table: receding-horizon planning (`crate::receding`, issue #6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecedingSettings {
+    /// Steps H of each MILP.
+    pub horizon_steps: u32,
+    /// Steps E of each plan flown before re-planning (1 ≤ E ≤ H).
+    pub execute_steps: u32,
+    /// Terminal cost from the visibility-graph cost-to-go (true, the default) or the
+    /// straight-line time to the target only (false).
+    #[serde(default = "yes")]
+    pub cost_to_go: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// The geodetic origin of the local frame: x points east and y north, in km, in the plane

@@ -207,6 +207,10 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
         ));
     }
 
+    if let Some(r) = &s.receding {
+        receding(r, s.mission.waypoints.len())?;
+    }
+
     range("region.x_km", s.region.x_km)?;
     range("region.y_km", s.region.y_km)?;
     for (k, o) in s.obstacles.iter().enumerate() {
@@ -493,4 +497,34 @@ fn geo_extent(s: &Scenario, g: &super::Geo) -> Check {
 
 fn corners(x: [f64; 2], y: [f64; 2]) -> [[f64; 2]; 4] {
     [[x[0], y[0]], [x[1], y[0]], [x[1], y[1]], [x[0], y[1]]]
+}
+
+/// The `[receding]` table: 1 ≤ E ≤ H ≤ the horizon limit, and no waypoints (the receding
+/// planner does not carry waypoint progress from one plan to the next).
+pub fn receding(r: &super::RecedingSettings, waypoints: usize) -> Check {
+    if r.horizon_steps < 1 || r.horizon_steps > MAX_HORIZON_STEPS {
+        return Err(issue(
+            "receding.horizon_steps",
+            r.horizon_steps,
+            &format!("an integer from 1 to {MAX_HORIZON_STEPS}"),
+        ));
+    }
+    if r.execute_steps < 1 || r.execute_steps > r.horizon_steps {
+        return Err(issue(
+            "receding.execute_steps",
+            r.execute_steps,
+            &format!(
+                "an integer from 1 to receding.horizon_steps = {}",
+                r.horizon_steps
+            ),
+        ));
+    }
+    if waypoints > 0 {
+        return Err(issue(
+            "receding",
+            r.horizon_steps,
+            "no mission.waypoints: receding-horizon planning does not support waypoints yet",
+        ));
+    }
+    Ok(())
 }

@@ -1,0 +1,1001 @@
+//! Receding-horizon planning for long missions (issue #6), with a cost-to-go after
+//! Bellingham, Richards & How (2002).
+//!
+//! A single MILP over a mission of hundreds of steps is out of reach, so the planner solves
+//! short ones: from the current state, an H-step *free-end* model
+//! ([`BuildOptions::free_end`]: dynamics, limits, region, obstacles, inter-step avoidance if
+//! set, exposure; no arrival) plus a terminal cost that estimates the rest of the mission;
+//! it flies the first E steps and plans again. Once the target can be reached within H steps
+//! ([`diagnose::earliest_arrival`] of the sub-scenario from the current state), the ordinary
+//! exact planner ([`crate::plan_with`]) plans the final leg. The executed pieces are stitched
+//! into one [`Trajectory`] that the same independent verifier checks against the original
+//! scenario, whose `time.horizon_steps` is the mission's overall step limit.
+//!
+//! # Cost-to-go ([`CostToGo`])
+//!
+//! Exit points P_j: every obstacle corner pushed out diagonally by a margin (kept when it
+//! lies in the region and outside every obstacle), and the target. Their cost-to-go c_j is a
+//! shortest path to the target over the visibility graph (segments that do not pass through
+//! any obstacle's open interior), each edge costing μ1·length/v_max + μ2·exposure, the
+//! exposure sampled along the edge at the step length with the exact D flown at v_max along
+//! the edge. The terminal cost of a plan ending at r_H is
+//!
+//!   c_j + μ1·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
+//!
+//! with |·| bounded below by a 16-sided polygon (d ≥ n_k·(r_H − P_j) − M_j(1 − β_j), M_j the
+//! largest distance from P_j to the reachable box of r_H; the polygon underestimates the
+//! distance by at most 2 %). The risk of the last leg r_H → P_j is not counted.
+//!
+//! **Visibility** (what makes the cost-to-go work: without it the cheapest choice is
+//! always the target itself, by the triangle inequality, and the terminal cost collapses to
+//! the straight-line time): when β_j = 1, the test points q_m = r_H + m/(n+1)·(P_j − r_H),
+//! m = 1..n, must lie outside every obstacle's open interior (four side binaries per test
+//! point and obstacle, Σ δ + β_j ≤ 4, only for obstacles the test point's box can meet).
+//! n is chosen so that the test points are no further apart than the thinnest obstacle,
+//! capped at [`MAX_TEST_POINTS`]. What is *not* enforced: a line that cuts an obstacle's
+//! corner between two test points counts as visible. To keep the MILP small only the
+//! [`MAX_EXIT_POINTS`] exit points with the smallest lower bound c_j + μ1·dist(box, P_j)/v_max
+//! are offered, plus a fallback choice (no exit point, cost: the largest c_j plus the
+//! region's diagonal at v_max) that keeps the model feasible when none is visible.
+//!
+//! Without cost-to-go (`cost_to_go = false`, `--no-cost-to-go`) the terminal cost is
+//! μ1·|r_H − r_f| / v_max only: the comparison the issue asks for.
+//!
+//! # Safety
+//!
+//! Every free-end plan ends at rest, v_H = 0 (the speed polygon holds 0, so the vehicle can
+//! hold r_H with u = 0 indefinitely in this model; r_H obeys the region and obstacle rows).
+//! So after flying E ≤ H steps the vehicle always has a known safe continuation (the rest of
+//! the plan, then holding), and the next free-end model is feasible (that continuation,
+//! padded with holding steps, satisfies it; with inter-step avoidance as well). What is
+//! guaranteed is therefore: every executed step satisfies the scenario's constraints (the
+//! verifier checks them) and each iteration starts from a state with a feasible plan. What
+//! is not: arrival within the step limit (the cost-to-go is an estimate; the planner stops
+//! with [`RecedingStatus::StepLimit`]), and a plan within the time limit when the solver
+//! finds none (the planner stops with [`RecedingStatus::TimeLimit`]; the vehicle would
+//! then fly the rest of the previous plan to rest). A real vehicle cannot hover if it is a
+//! fixed-wing aircraft: the model's hold-at-rest is the terminal set this model offers, a
+//! loiter circle is not modelled.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::model::bounds::Interval;
+use crate::model::{self, BuildOptions, Built, Var, diagnose};
+use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
+use crate::risk::{DetectionModel, RiskTable};
+use crate::scenario::{Formulation, RecedingSettings, Scenario};
+use crate::solution::{self, ModelSize};
+use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
+use crate::trajectory::{State, Trajectory};
+use crate::verify;
+
+/// Most exit points offered to one MILP (those with the smallest lower bounds).
+pub const MAX_EXIT_POINTS: usize = 8;
+/// Most visibility test points on the line from r_H to an exit point.
+pub const MAX_TEST_POINTS: usize = 4;
+/// Sides of the polygon that bounds the Euclidean distance from below.
+const DISTANCE_SIDES: usize = 16;
+
+/// Receding-horizon settings (the `[receding]` table or `--receding H:E`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecedingOptions {
+    /// Steps H of each MILP.
+    pub horizon_steps: usize,
+    /// Steps E flown from each plan (1 ≤ E ≤ H).
+    pub execute_steps: usize,
+    /// Visibility-graph cost-to-go (true) or straight-line time to the target (false).
+    pub cost_to_go: bool,
+}
+
+impl From<RecedingSettings> for RecedingOptions {
+    fn from(r: RecedingSettings) -> RecedingOptions {
+        RecedingOptions {
+            horizon_steps: r.horizon_steps as usize,
+            execute_steps: r.execute_steps as usize,
+            cost_to_go: r.cost_to_go,
+        }
+    }
+}
+
+impl RecedingOptions {
+    /// Parses `H:E` (two integers, 1 ≤ E ≤ H ≤ 2000), with cost-to-go on.
+    pub fn parse(text: &str) -> Result<RecedingOptions, String> {
+        let bad = || {
+            format!(
+                "--receding {text}: expected H:E, two integers with 1 ≤ E ≤ H ≤ {} \
+                 (H steps per plan, E of them flown before re-planning), e.g. 12:4",
+                crate::scenario::MAX_HORIZON_STEPS
+            )
+        };
+        let (h, e) = text.split_once(':').ok_or_else(bad)?;
+        let h: u32 = h.trim().parse().map_err(|_| bad())?;
+        let e: u32 = e.trim().parse().map_err(|_| bad())?;
+        let settings = RecedingSettings {
+            horizon_steps: h,
+            execute_steps: e,
+            cost_to_go: true,
+        };
+        crate::scenario::validate_receding(&settings, 0).map_err(|_| bad())?;
+        Ok(settings.into())
+    }
+}
+
+/// How a receding-horizon run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecedingStatus {
+    /// The final leg reached the target.
+    Arrived,
+    /// The mission's step limit (`time.horizon_steps`) was used up before arrival.
+    StepLimit,
+    /// An iteration's MILP was proven infeasible.
+    Infeasible,
+    /// An iteration hit its time limit without any plan.
+    TimeLimit,
+    /// Interrupted (Ctrl-C).
+    Interrupted,
+    /// The solver failed or reported an unbounded objective.
+    Error,
+}
+
+impl RecedingStatus {
+    /// The status in words.
+    pub fn word(self) -> &'static str {
+        match self {
+            RecedingStatus::Arrived => "arrived",
+            RecedingStatus::StepLimit => "step limit reached before arrival",
+            RecedingStatus::Infeasible => "an iteration was infeasible",
+            RecedingStatus::TimeLimit => "an iteration hit its time limit without a plan",
+            RecedingStatus::Interrupted => "interrupted",
+            RecedingStatus::Error => "solver error",
+        }
+    }
+}
+
+/// One re-plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Iteration {
+    /// 0, 1, …
+    pub index: usize,
+    /// "free_end" (an H-step plan with terminal cost) or "final_leg" (the exact planner to
+    /// the target).
+    pub kind: &'static str,
+    /// The mission step the plan starts at.
+    pub start_step: usize,
+    /// Steps of the plan (H, or fewer near the step limit; the arrival step of a final leg).
+    pub plan_steps: usize,
+    /// Steps of it flown.
+    pub steps_flown: usize,
+    /// "optimal", "time_limit", "infeasible", … (the solver's word).
+    pub status: String,
+    /// Solver time, seconds (all MILPs of a final leg).
+    pub solve_time_s: f64,
+    /// Model building time, seconds.
+    pub build_time_s: f64,
+    /// Relative MIP gap of the plan, where known.
+    pub mip_gap: Option<f64>,
+    /// The plan's objective (with its terminal cost), where there is a plan.
+    pub objective: Option<f64>,
+    /// The terminal cost of a free-end plan.
+    pub terminal_cost: Option<f64>,
+    /// The exit point chosen, km (`None`: the target without cost-to-go, or the fallback).
+    pub exit_point_km: Option<[f64; 2]>,
+    /// Euclidean distance from the position reached to the target, km.
+    pub distance_to_go_km: f64,
+    /// Model size.
+    pub model: ModelSize,
+}
+
+/// What a receding-horizon run found.
+#[derive(Debug, Clone)]
+pub struct RecedingReport {
+    /// How it ended.
+    pub status: RecedingStatus,
+    /// Why, in words, where the status needs it.
+    pub message: Option<String>,
+    /// The settings.
+    pub options: RecedingOptions,
+    /// Every re-plan.
+    pub iterations: Vec<Iteration>,
+    /// The stitched trajectory as an ordinary report against the original scenario: its
+    /// verification is the independent verifier's verdict on the whole mission.
+    pub report: Report,
+}
+
+impl RecedingReport {
+    /// Median and largest solve time over the iterations, seconds.
+    pub fn solve_time_median_max_s(&self) -> (f64, f64) {
+        let mut t: Vec<f64> = self.iterations.iter().map(|i| i.solve_time_s).collect();
+        t.sort_by(f64::total_cmp);
+        if t.is_empty() {
+            return (0.0, 0.0);
+        }
+        let n = t.len();
+        let median = if n % 2 == 1 {
+            t[n / 2]
+        } else {
+            (t[n / 2 - 1] + t[n / 2]) / 2.0
+        };
+        (median, t[n - 1])
+    }
+}
+
+/// The `receding` section of the JSON report.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecedingJson<'a> {
+    /// H.
+    pub horizon_steps: usize,
+    /// E.
+    pub execute_steps: usize,
+    /// Visibility-graph cost-to-go (true) or straight-line time to the target (false).
+    pub cost_to_go: bool,
+    /// "arrived", "step_limit", "infeasible", "time_limit", "interrupted" or "error".
+    pub status: RecedingStatus,
+    /// Why, where the status needs it.
+    pub message: Option<&'a str>,
+    /// Step length Δt, seconds (to compare the solve times with).
+    pub dt_s: f64,
+    /// Median solve time over the iterations, seconds.
+    pub solve_time_median_s: f64,
+    /// Largest solve time over the iterations, seconds.
+    pub solve_time_max_s: f64,
+    /// Every re-plan.
+    pub iterations: &'a [Iteration],
+}
+
+impl RecedingReport {
+    /// The JSON section of this run.
+    pub fn json(&self) -> RecedingJson<'_> {
+        let (median, max) = self.solve_time_median_max_s();
+        RecedingJson {
+            horizon_steps: self.options.horizon_steps,
+            execute_steps: self.options.execute_steps,
+            cost_to_go: self.options.cost_to_go,
+            status: self.status,
+            message: self.message.as_deref(),
+            dt_s: self.report.trajectory.as_ref().map_or(0.0, |t| t.dt_s),
+            solve_time_median_s: median,
+            solve_time_max_s: max,
+            iterations: &self.iterations,
+        }
+    }
+}
+
+/// An exit point and its cost-to-go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExitPoint {
+    /// Position, km.
+    pub position_km: [f64; 2],
+    /// μ1·time + μ2·exposure of the cheapest visibility-graph path to the target.
+    pub cost: f64,
+}
+
+/// The exit points of a scenario with their cost-to-go (Bellingham et al. 2002).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostToGo {
+    /// Exit points connected to the target; the target itself (cost 0) is the last one.
+    pub points: Vec<ExitPoint>,
+}
+
+/// The cost per second of the last leg r_H → P_j: μ1 + μ2·D_floor, with D_floor a lower bound
+/// on the exact D anywhere in the region, Σ_radars σ·min(1, b/a) / R_max⁴ (R_max the largest
+/// slant range from the region to the radar). Without the risk part a plan with μ2 > 0 would
+/// see every step towards the target cost exposure now and save none later, and hold back.
+pub fn leg_rate(s: &Scenario) -> f64 {
+    let ratio = s.vehicle.rcs_axis_ratio.min(1.0);
+    let floor: f64 = s
+        .radars
+        .iter()
+        .map(|r| {
+            let h = s.vehicle.altitude_km - r.elevation_km;
+            let dx = (s.region.x_km[0] - r.position_km[0])
+                .abs()
+                .max((s.region.x_km[1] - r.position_km[0]).abs());
+            let dy = (s.region.y_km[0] - r.position_km[1])
+                .abs()
+                .max((s.region.y_km[1] - r.position_km[1]).abs());
+            let range_sq = dx * dx + dy * dy + h * h;
+            r.sigma * ratio / (range_sq * range_sq)
+        })
+        .sum();
+    s.objective.mu_time + s.objective.mu_risk * floor
+}
+
+/// True when the segment a → b passes through the open interior of the rectangle.
+pub fn segment_crosses(a: [f64; 2], b: [f64; 2], o: &crate::scenario::Obstacle) -> bool {
+    // Liang–Barsky clipping against the rectangle shrunk by a hair, so that a segment along
+    // an edge or through a corner (allowed: the obstacle is open) does not count.
+    let eps = 1e-9;
+    let (lo, hi) = (
+        [o.x_km[0] + eps, o.y_km[0] + eps],
+        [o.x_km[1] - eps, o.y_km[1] - eps],
+    );
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for axis in 0..2 {
+        let d = b[axis] - a[axis];
+        if d.abs() < 1e-15 {
+            if a[axis] <= lo[axis] || a[axis] >= hi[axis] {
+                return false;
+            }
+            continue;
+        }
+        let (mut ta, mut tb) = ((lo[axis] - a[axis]) / d, (hi[axis] - a[axis]) / d);
+        if ta > tb {
+            std::mem::swap(&mut ta, &mut tb);
+        }
+        t0 = t0.max(ta);
+        t1 = t1.min(tb);
+        if t0 >= t1 {
+            return false;
+        }
+    }
+    t1 - t0 > 1e-12
+}
+
+impl CostToGo {
+    /// The exit points of a validated scenario and their cost-to-go by Dijkstra from the
+    /// target over the visibility graph.
+    pub fn of(s: &Scenario) -> CostToGo {
+        let v = s.vehicle.v_max_kms();
+        let step_km = v * s.time.dt_s;
+        let margin = (0.02 * step_km).max(0.01);
+        let inside_region = |p: [f64; 2]| {
+            p[0] >= s.region.x_km[0]
+                && p[0] <= s.region.x_km[1]
+                && p[1] >= s.region.y_km[0]
+                && p[1] <= s.region.y_km[1]
+        };
+        let mut nodes: Vec<[f64; 2]> = Vec::new();
+        for o in &s.obstacles {
+            for (x, dx) in [(o.x_km[0], -margin), (o.x_km[1], margin)] {
+                for (y, dy) in [(o.y_km[0], -margin), (o.y_km[1], margin)] {
+                    let p = [x + dx, y + dy];
+                    let free = s.obstacles.iter().all(|k| {
+                        !(p[0] >= k.x_km[0]
+                            && p[0] <= k.x_km[1]
+                            && p[1] >= k.y_km[0]
+                            && p[1] <= k.y_km[1])
+                    });
+                    if inside_region(p) && free {
+                        nodes.push(p);
+                    }
+                }
+            }
+        }
+        nodes.push(s.mission.target_km);
+        let detection = DetectionModel::from_scenario(s);
+        let (mu_time, mu_risk) = (s.objective.mu_time, s.objective.mu_risk);
+        let edge = |a: [f64; 2], b: [f64; 2]| -> Option<f64> {
+            if s.obstacles.iter().any(|o| segment_crosses(a, b, o)) {
+                return None;
+            }
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let time = len / v;
+            let mut cost = mu_time * time;
+            if mu_risk > 0.0 && len > 0.0 {
+                let n = (len / step_km).ceil().max(1.0) as usize;
+                let dt = time / n as f64;
+                let vel = [v * (b[0] - a[0]) / len, v * (b[1] - a[1]) / len];
+                let exposure: f64 = (0..n)
+                    .map(|i| {
+                        let f = (i as f64 + 0.5) / n as f64;
+                        let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+                        detection.d(p[0], p[1], vel[0], vel[1]) * dt
+                    })
+                    .sum();
+                cost += mu_risk * exposure;
+            }
+            Some(cost)
+        };
+        let n = nodes.len();
+        let target = n - 1;
+        let mut dist = vec![f64::INFINITY; n];
+        let mut done = vec![false; n];
+        dist[target] = 0.0;
+        for _ in 0..n {
+            let Some(u) = (0..n)
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+            else {
+                break;
+            };
+            done[u] = true;
+            for w in 0..n {
+                if !done[w]
+                    && let Some(c) = edge(nodes[u], nodes[w])
+                    && dist[u] + c < dist[w]
+                {
+                    dist[w] = dist[u] + c;
+                }
+            }
+        }
+        let mut points: Vec<ExitPoint> = (0..target)
+            .filter(|&i| dist[i].is_finite())
+            .map(|i| ExitPoint {
+                position_km: nodes[i],
+                cost: dist[i],
+            })
+            .collect();
+        points.push(ExitPoint {
+            position_km: s.mission.target_km,
+            cost: 0.0,
+        });
+        CostToGo { points }
+    }
+}
+
+/// Where the terminal cost lives in a free-end model.
+#[derive(Debug, Clone)]
+struct Terminal {
+    /// The distance column (km) and, per offered exit point, its index and β.
+    choices: Vec<(Option<usize>, Var)>,
+}
+
+/// The sub-scenario from a state with a horizon of `steps`.
+fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
+    let mut sub = s.clone();
+    sub.mission.start_km = state.position_km;
+    sub.mission.start_velocity_kmh = [state.velocity_kms[0] * 3600.0, state.velocity_kms[1] * 3600.0];
+    sub.time.horizon_steps = steps as u32;
+    sub.receding = None;
+    sub
+}
+
+/// Adds d ≥ n_k·(r_H − p) − m·(1 − β) for the polygon's directions (no β: m = 0).
+fn distance_rows(
+    milp: &mut model::Milp,
+    name: &str,
+    xy: (Var, Var),
+    d: Var,
+    p: [f64; 2],
+    beta: Option<(Var, f64)>,
+) {
+    for k in 0..DISTANCE_SIDES {
+        let phi = std::f64::consts::TAU * k as f64 / DISTANCE_SIDES as f64;
+        let (c, sn) = (phi.cos(), phi.sin());
+        // d − c·x − s·y (+ m·β ≥ … ) ≥ −c·p_x − s·p_y − m
+        let mut terms = vec![(d, 1.0), (xy.0, -c), (xy.1, -sn)];
+        let mut rhs = -c * p[0] - sn * p[1];
+        if let Some((b, m)) = beta {
+            terms.push((b, -m));
+            rhs -= m;
+        }
+        milp.row(
+            format!("{name}[n={k}]"),
+            rhs,
+            terms,
+            f64::INFINITY,
+        );
+    }
+}
+
+/// Adds the terminal cost (and its exit-point choice and visibility rows) to a free-end
+/// model of horizon h, and pins v_h = 0.
+fn add_terminal(
+    built: &mut Built,
+    sub: &Scenario,
+    ctg: Option<&CostToGo>,
+    h: usize,
+) -> Terminal {
+    let milp = &mut built.milp;
+    let layout = &built.layout;
+    for v in [layout.vx[h], layout.vy[h]] {
+        milp.columns[v.0].lower = 0.0;
+        milp.columns[v.0].upper = 0.0;
+    }
+    let (xh, yh) = (layout.x[h], layout.y[h]);
+    let bx = Interval {
+        lo: milp.columns[xh.0].lower,
+        hi: milp.columns[xh.0].upper,
+    };
+    let by = Interval {
+        lo: milp.columns[yh.0].lower,
+        hi: milp.columns[yh.0].upper,
+    };
+    let v = sub.vehicle.v_max_kms();
+    let mu_time = leg_rate(sub);
+    let far = |p: [f64; 2]| {
+        let dx = bx.max_distance_from(p[0]);
+        let dy = by.max_distance_from(p[1]);
+        (dx * dx + dy * dy).sqrt()
+    };
+    let near = |p: [f64; 2]| {
+        let dx = (bx.lo - p[0]).max(p[0] - bx.hi).max(0.0);
+        let dy = (by.lo - p[1]).max(p[1] - by.hi).max(0.0);
+        (dx * dx + dy * dy).sqrt()
+    };
+    let target = sub.mission.target_km;
+    let Some(ctg) = ctg else {
+        let d = milp.continuous("terminal_distance".into(), 0.0, far(target));
+        milp.add_cost(d, mu_time / v);
+        distance_rows(milp, "terminal_distance", (xh, yh), d, target, None);
+        return Terminal {
+            choices: Vec::new(),
+        };
+    };
+    let mut order: Vec<(f64, usize)> = ctg
+        .points
+        .iter()
+        .enumerate()
+        .map(|(j, p)| (p.cost + mu_time * near(p.position_km) / v, j))
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    order.truncate(MAX_EXIT_POINTS);
+    let width = |r: [f64; 2]| r[1] - r[0];
+    let thinnest = sub
+        .obstacles
+        .iter()
+        .map(|o| width(o.x_km).min(width(o.y_km)))
+        .fold(f64::INFINITY, f64::min);
+    let region_diagonal = width(sub.region.x_km).hypot(width(sub.region.y_km));
+    let worst = ctg.points.iter().map(|p| p.cost).fold(0.0, f64::max);
+    let d_max = ctg
+        .points
+        .iter()
+        .map(|p| far(p.position_km))
+        .fold(0.0, f64::max);
+    let d = milp.continuous("terminal_distance".into(), 0.0, d_max);
+    milp.add_cost(d, mu_time / v);
+    let mut choices = Vec::new();
+    let mut once = Vec::new();
+    for &(_, j) in &order {
+        let p = ctg.points[j];
+        let beta = milp.binary(format!("exit[point={j}]"));
+        milp.add_cost(beta, p.cost);
+        once.push((beta, 1.0));
+        choices.push((Some(j), beta));
+        let m = far(p.position_km);
+        distance_rows(
+            milp,
+            &format!("terminal_distance[point={j}]"),
+            (xh, yh),
+            d,
+            p.position_km,
+            Some((beta, m)),
+        );
+        // Visibility at test points q = (1 − α)·r_H + α·P_j.
+        let tests = if thinnest.is_finite() && thinnest > 0.0 {
+            ((far(p.position_km) / thinnest).ceil() as usize).clamp(1, MAX_TEST_POINTS)
+        } else {
+            0
+        };
+        for m_idx in 1..=tests {
+            let a = m_idx as f64 / (tests + 1) as f64;
+            let qb = |b: Interval, pc: f64| Interval {
+                lo: (1.0 - a) * b.lo + a * pc,
+                hi: (1.0 - a) * b.hi + a * pc,
+            };
+            let (qx, qy) = (qb(bx, p.position_km[0]), qb(by, p.position_km[1]));
+            for (k, o) in sub.obstacles.iter().enumerate() {
+                // (possible, row) per side: left x ≤ min, right x ≥ max, below, above.
+                let sides = [
+                    (qx.lo < o.x_km[1] && qx.lo <= o.x_km[0], qx.hi <= o.x_km[0]),
+                    (qx.hi > o.x_km[0] && qx.hi >= o.x_km[1], qx.lo >= o.x_km[1]),
+                    (qy.lo < o.y_km[1] && qy.lo <= o.y_km[0], qy.hi <= o.y_km[0]),
+                    (qy.hi > o.y_km[0] && qy.hi >= o.y_km[1], qy.lo >= o.y_km[1]),
+                ];
+                if sides.iter().any(|&(_, certain)| certain) {
+                    continue;
+                }
+                let name = format!("visible[point={j}][test={m_idx}][obstacle={k}]");
+                let possible: Vec<usize> = (0..4).filter(|&i| sides[i].0).collect();
+                if possible.is_empty() {
+                    // Every point of the test box is inside the obstacle: P_j is never visible.
+                    milp.columns[beta.0].upper = 0.0;
+                    continue;
+                }
+                let mut sum = vec![(beta, 1.0)];
+                for &side in &possible {
+                    let delta = milp.binary(format!("{name}[side={side}]"));
+                    sum.push((delta, 1.0));
+                    let (axis, below) = (side / 2, side % 2 == 0);
+                    let (col, pc, qbox, range) = if axis == 0 {
+                        (xh, p.position_km[0], qx, o.x_km)
+                    } else {
+                        (yh, p.position_km[1], qy, o.y_km)
+                    };
+                    // q = (1 − a)·r + a·pc.
+                    if below {
+                        // q ≤ min + M·δ, M = qbox.hi − min.
+                        let big = (qbox.hi - range[0]).max(0.0);
+                        milp.row(
+                            format!("{name}[side={side}]"),
+                            f64::NEG_INFINITY,
+                            vec![(col, 1.0 - a), (delta, -big)],
+                            range[0] - a * pc,
+                        );
+                    } else {
+                        let big = (range[1] - qbox.lo).max(0.0);
+                        milp.row(
+                            format!("{name}[side={side}]"),
+                            range[1] - a * pc,
+                            vec![(col, 1.0 - a), (delta, big)],
+                            f64::INFINITY,
+                        );
+                    }
+                }
+                milp.row(
+                    format!("{name}[one_side]"),
+                    f64::NEG_INFINITY,
+                    sum,
+                    possible.len() as f64,
+                );
+            }
+        }
+    }
+    // The fallback keeps the model feasible when no offered exit point is visible.
+    let fallback = milp.binary("exit[none]".into());
+    milp.add_cost(fallback, worst + mu_time * region_diagonal / v);
+    once.push((fallback, 1.0));
+    choices.push((None, fallback));
+    milp.row("exit_once".into(), 1.0, once, 1.0);
+    Terminal { choices }
+}
+
+/// Plans a validated scenario by receding horizon with the default solver.
+pub fn plan_receding(
+    scenario: &Scenario,
+    receding: &RecedingOptions,
+    options: &PlanOptions,
+    progress: &dyn Fn(&Iteration, usize),
+) -> Result<RecedingReport, crate::Error> {
+    plan_receding_with(scenario, receding, options, &Highs, progress)
+}
+
+/// Plans a validated scenario by receding horizon with a given solver. `progress` is called
+/// after every iteration with it and the steps flown so far.
+pub fn plan_receding_with(
+    scenario: &Scenario,
+    receding: &RecedingOptions,
+    options: &PlanOptions,
+    solver: &dyn MilpSolver,
+    progress: &dyn Fn(&Iteration, usize),
+) -> Result<RecedingReport, crate::Error> {
+    let s = scenario;
+    let settings = RecedingSettings {
+        horizon_steps: receding.horizon_steps as u32,
+        execute_steps: receding.execute_steps as u32,
+        cost_to_go: receding.cost_to_go,
+    };
+    crate::scenario::validate_receding(&settings, s.mission.waypoints.len()).map_err(|issue| {
+        crate::scenario::ScenarioError::Invalid {
+            source_name: s.display_name().to_string(),
+            field: issue.field,
+            value: issue.value,
+            expected: issue.expected,
+        }
+    })?;
+    let limit = s.time.horizon_steps as usize;
+    let (h_max, e_max) = (receding.horizon_steps, receding.execute_steps);
+    let detection = DetectionModel::from_scenario(s);
+    let table = RiskTable::from_scenario(s, &detection);
+    let fit_error = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
+    let ctg_start = Instant::now();
+    let ctg = receding.cost_to_go.then(|| CostToGo::of(s));
+    let ctg_time = ctg_start.elapsed().as_secs_f64();
+    let base = SolveOptions {
+        time_limit_s: options.time_limit_s.unwrap_or(s.solver.time_limit_s),
+        mip_rel_gap: options.mip_rel_gap.unwrap_or(s.solver.mip_rel_gap),
+        threads: options.threads.max(1),
+        log: options.log,
+        initial_solution: None,
+        interrupt: options.interrupt.clone(),
+        random_seed: 0,
+        objective_cutoff: None,
+    };
+    let final_options = PlanOptions {
+        formulation: Some(Formulation::Decomposed),
+        ..options.clone()
+    };
+    let dist_to_go = |st: &State| {
+        let t = s.mission.target_km;
+        (st.position_km[0] - t[0]).hypot(st.position_km[1] - t[1])
+    };
+    let mut states = vec![State {
+        position_km: s.mission.start_km,
+        velocity_kms: s.mission.start_velocity_kms(),
+    }];
+    let mut controls: Vec<[f64; 2]> = Vec::new();
+    let mut iterations: Vec<Iteration> = Vec::new();
+    let mut status = RecedingStatus::StepLimit;
+    let mut message = None;
+    let mut all_optimal = true;
+    loop {
+        let flown = states.len() - 1;
+        let left = limit - flown;
+        if left == 0 {
+            message = Some(format!(
+                "the mission's step limit time.horizon_steps = {limit} was used up {:.3} km \
+                 from the target",
+                dist_to_go(&states[flown])
+            ));
+            break;
+        }
+        let h = h_max.min(left);
+        let here = states[flown];
+        let sub = from_state(s, &here, h);
+        // Final leg: the exact planner, once the target may be reachable within h steps.
+        if diagnose::earliest_arrival(&sub) <= h {
+            let r = crate::plan::plan_with(&sub, &final_options, solver)?;
+            let arrived = r.trajectory.as_ref();
+            let it = Iteration {
+                index: iterations.len(),
+                kind: "final_leg",
+                start_step: flown,
+                plan_steps: arrived.map_or(h, Trajectory::arrival_step),
+                steps_flown: arrived.map_or(0, Trajectory::arrival_step),
+                status: match r.status {
+                    PlanStatus::Optimal => "optimal".into(),
+                    other => serde_json::to_value(other)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default(),
+                },
+                solve_time_s: r.solve_time_s,
+                build_time_s: r.build_time_s,
+                mip_gap: r.mip_gap,
+                objective: r.objective,
+                terminal_cost: None,
+                exit_point_km: None,
+                distance_to_go_km: arrived
+                    .and_then(|t| t.states.last())
+                    .map_or(dist_to_go(&here), dist_to_go),
+                model: r.model,
+            };
+            if let Some(tr) = arrived {
+                all_optimal &= r.status == PlanStatus::Optimal;
+                states.extend_from_slice(&tr.states[1..]);
+                controls.extend_from_slice(&tr.controls_kms2);
+                progress(&it, states.len() - 1);
+                iterations.push(it);
+                status = RecedingStatus::Arrived;
+                break;
+            }
+            progress(&it, flown);
+            iterations.push(it);
+            match r.status {
+                PlanStatus::Interrupted => {
+                    status = RecedingStatus::Interrupted;
+                    break;
+                }
+                PlanStatus::Error | PlanStatus::Unbounded => {
+                    status = RecedingStatus::Error;
+                    message = r.message;
+                    break;
+                }
+                // Not reachable after all (the test is a lower bound): plan a free end.
+                _ => {}
+            }
+        }
+        let build_start = Instant::now();
+        let opts = BuildOptions {
+            free_end: true,
+            ..BuildOptions::strengthened(Some(h))
+        };
+        let mut built = match model::build_with(&sub, &table, opts) {
+            Ok(b) => b,
+            Err(model::ProvenInfeasible(why)) => {
+                status = RecedingStatus::Infeasible;
+                message = Some(format!(
+                    "iteration {} (from step {flown}): {why}",
+                    iterations.len()
+                ));
+                break;
+            }
+        };
+        let terminal = add_terminal(&mut built, &sub, ctg.as_ref(), h);
+        let build_time_s = build_start.elapsed().as_secs_f64();
+        let result = solver.solve(&built.milp, &base)?;
+        let incumbent = result.outcome.incumbent().cloned();
+        let mut it = Iteration {
+            index: iterations.len(),
+            kind: "free_end",
+            start_step: flown,
+            plan_steps: h,
+            steps_flown: 0,
+            status: result.outcome.status_word().to_string(),
+            solve_time_s: result.stats.time_s,
+            build_time_s,
+            mip_gap: result.stats.mip_gap,
+            objective: incumbent
+                .as_ref()
+                .map(|i| i.objective + built.objective_offset),
+            terminal_cost: None,
+            exit_point_km: None,
+            distance_to_go_km: dist_to_go(&here),
+            model: ModelSize::of(&built),
+        };
+        let Some(inc) = incumbent else {
+            status = match result.outcome {
+                Outcome::Infeasible => RecedingStatus::Infeasible,
+                Outcome::TimeLimit(_) => RecedingStatus::TimeLimit,
+                Outcome::Interrupted(_) => RecedingStatus::Interrupted,
+                _ => RecedingStatus::Error,
+            };
+            message = Some(match &result.outcome {
+                Outcome::Failed(why) => why.clone(),
+                _ => format!(
+                    "iteration {} (from step {flown}): {}; the vehicle would fly the rest of the \
+                     previous plan, which ends at rest",
+                    iterations.len(),
+                    status.word()
+                ),
+            });
+            progress(&it, flown);
+            iterations.push(it);
+            break;
+        };
+        all_optimal &= matches!(result.outcome, Outcome::Optimal(_));
+        let plan = solution::extract(&built.layout, &inc.values, s.time.dt_s).trajectory;
+        let e = e_max.min(h);
+        states.extend_from_slice(&plan.states[1..=e]);
+        controls.extend_from_slice(&plan.controls_kms2[..e]);
+        it.steps_flown = e;
+        it.distance_to_go_km = dist_to_go(&plan.states[e]);
+        let term_vars = |values: &[f64]| {
+            built
+                .milp
+                .columns
+                .iter()
+                .zip(values)
+                .filter(|(c, _)| c.name.starts_with("exit[") || c.name == "terminal_distance")
+                .map(|(c, v)| c.cost * v)
+                .sum::<f64>()
+        };
+        it.terminal_cost = Some(term_vars(&inc.values));
+        it.exit_point_km = terminal
+            .choices
+            .iter()
+            .find(|(_, b)| inc.values[b.0] > 0.5)
+            .and_then(|(j, _)| j.map(|j| ctg.as_ref().map_or([0.0; 2], |c| c.points[j].position_km)));
+        progress(&it, states.len() - 1);
+        iterations.push(it);
+    }
+    let trajectory = Trajectory {
+        dt_s: s.time.dt_s,
+        states,
+        controls_kms2: controls,
+    };
+    let mut report = Report::unsolved(s, Formulation::Decomposed);
+    report.fit_max_rel_error = fit_error.max_rel_error;
+    report.build_time_s = ctg_time + iterations.iter().map(|i| i.build_time_s).sum::<f64>();
+    report.solve_time_s = iterations.iter().map(|i| i.solve_time_s).sum();
+    report.model = iterations
+        .iter()
+        .map(|i| i.model)
+        .max_by_key(|m| m.binaries)
+        .unwrap_or_default();
+    report.subproblems = iterations
+        .iter()
+        .map(|i| Subproblem {
+            arrival_step: None,
+            status: i.status.clone(),
+            model: i.model,
+            solve_time_s: i.solve_time_s,
+            nodes: 0,
+        })
+        .collect();
+    let cells: Vec<Option<usize>> = trajectory
+        .states
+        .iter()
+        .enumerate()
+        .map(|(t, st)| {
+            (t > 0)
+                .then(|| table.cell_at(st.position_km[0], st.position_km[1]))
+                .flatten()
+        })
+        .collect();
+    let exposure = solution::exposure_figures(&trajectory, &cells, &table, &detection);
+    report.status = match status {
+        RecedingStatus::Arrived if all_optimal => PlanStatus::Optimal,
+        RecedingStatus::Arrived | RecedingStatus::TimeLimit | RecedingStatus::StepLimit => {
+            PlanStatus::TimeLimit
+        }
+        RecedingStatus::Infeasible => PlanStatus::Infeasible,
+        RecedingStatus::Interrupted => PlanStatus::Interrupted,
+        RecedingStatus::Error => PlanStatus::Error,
+    };
+    report.message = Some(match (&message, status) {
+        (Some(m), _) => m.clone(),
+        (None, RecedingStatus::Arrived) => format!(
+            "receding horizon H = {h_max}, E = {e_max} ({}): {} MILP plan(s){}; the stitched \
+             trajectory is not a proven optimum of the whole mission",
+            if receding.cost_to_go {
+                "visibility-graph cost-to-go"
+            } else {
+                "no cost-to-go: straight-line time to the target"
+            },
+            iterations.len(),
+            if all_optimal {
+                ", each optimal"
+            } else {
+                ", some stopped at a limit"
+            }
+        ),
+        (None, st) => st.word().to_string(),
+    });
+    if trajectory.states.len() > 1 {
+        report.objective = Some(
+            s.objective.mu_time * trajectory.arrival_time_s()
+                + s.objective.mu_risk * exposure.exposure_linear,
+        );
+        report.exposure = Some(exposure);
+        report.verification = Some(verify::verify(s, &trajectory));
+        report.cells = cells;
+        report.trajectory = Some(trajectory);
+    }
+    Ok(RecedingReport {
+        status,
+        message,
+        options: *receding,
+        iterations,
+        report,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Obstacle;
+
+    fn square() -> Obstacle {
+        Obstacle {
+            x_km: [0.0, 1.0],
+            y_km: [0.0, 1.0],
+        }
+    }
+
+    #[test]
+    fn segments_through_the_interior_cross_and_edges_do_not() {
+        let o = square();
+        assert!(segment_crosses([-1.0, 0.5], [2.0, 0.5], &o));
+        assert!(segment_crosses([-1.0, -1.0], [2.0, 2.0], &o));
+        // Along an edge, through a corner only, or outside: no crossing.
+        assert!(!segment_crosses([-1.0, 0.0], [2.0, 0.0], &o));
+        assert!(!segment_crosses([-1.0, 1.0], [1.0, -1.0], &o));
+        assert!(!segment_crosses([-1.0, 2.0], [2.0, 2.0], &o));
+        assert!(!segment_crosses([1.0, 0.0], [1.0, 1.0], &o));
+    }
+
+    #[test]
+    fn the_cost_to_go_goes_round_a_wall_between_a_corner_and_the_target() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.mu_risk = 0.0;
+        s.mission.target_km = [2.0, -5.5];
+        let ctg = CostToGo::of(&s);
+        let v = s.vehicle.v_max_kms();
+        // The target is the last point, at cost 0; the corner north-west of the obstacle
+        // (−1, −2) sees the target only round the obstacle's west side.
+        assert_eq!(ctg.points.last().map(|p| p.cost), Some(0.0));
+        let nw = ctg
+            .points
+            .iter()
+            .find(|p| p.position_km[0] < -1.0 && p.position_km[1] > -2.0)
+            .expect("the north-west corner is an exit point");
+        let straight = (nw.position_km[0] - 2.0).hypot(nw.position_km[1] + 5.5) / v;
+        assert!(nw.cost > straight * 1.05, "{} vs {straight}", nw.cost);
+        // Every cost is at least the straight-line time (triangle inequality).
+        for p in &ctg.points {
+            let d = (p.position_km[0] - 2.0).hypot(p.position_km[1] + 5.5) / v;
+            assert!(p.cost >= d - 1e-9);
+        }
+    }
+
+    #[test]
+    fn bad_receding_arguments_say_what_is_expected() {
+        assert_eq!(
+            RecedingOptions::parse("12:4"),
+            Ok(RecedingOptions {
+                horizon_steps: 12,
+                execute_steps: 4,
+                cost_to_go: true
+            })
+        );
+        for bad in ["12", "4:12", "0:0", "a:b", "12:0", "3000:1", "-1:1"] {
+            let e = RecedingOptions::parse(bad).unwrap_err();
+            assert!(e.contains("expected H:E"), "{bad}: {e}");
+        }
+    }
+}
