@@ -74,7 +74,9 @@ use crate::verify;
 /// Most exit points offered to one MILP (those with the smallest lower bounds).
 pub const MAX_EXIT_POINTS: usize = 8;
 /// Most visibility test points on the line from r_H to an exit point.
-pub const MAX_TEST_POINTS: usize = 4;
+pub const MAX_TEST_POINTS: usize = 10;
+/// Distance within which a re-planning start is snapped onto an obstacle edge, km.
+const SNAP_KM: f64 = 1e-7;
 /// Sides of the polygon that bounds the Euclidean distance from below.
 const DISTANCE_SIDES: usize = 16;
 
@@ -436,7 +438,20 @@ struct Terminal {
 /// The sub-scenario from a state with a horizon of `steps`.
 fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
     let mut sub = s.clone();
-    sub.mission.start_km = state.position_km;
+    // A plan's end point may touch an obstacle's edge only up to the solver's tolerance
+    // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
+    // read it as a hair inside. Edges within 0.1 mm are snapped onto (the verifier allows 1 mm).
+    let mut p = state.position_km;
+    for o in &s.obstacles {
+        for (axis, range) in [(0, o.x_km), (1, o.y_km)] {
+            for edge in range {
+                if (p[axis] - edge).abs() <= SNAP_KM {
+                    p[axis] = edge;
+                }
+            }
+        }
+    }
+    sub.mission.start_km = p;
     sub.mission.start_velocity_kmh = [state.velocity_kms[0] * 3600.0, state.velocity_kms[1] * 3600.0];
     sub.time.horizon_steps = steps as u32;
     sub.receding = None;
