@@ -28,14 +28,14 @@
 //!
 //! **Visibility** (what makes the cost-to-go work: without it the cheapest choice is
 //! always the target itself, by the triangle inequality, and the terminal cost collapses to
-//! the straight-line time): when β_j = 1, the test points q_m = r_H + m/(n+1)·(P_j − r_H),
-//! m = 1..n, must lie outside every obstacle's open interior (four side binaries per test
-//! point and obstacle, Σ δ + β_j ≤ 4, only for obstacles the test point's box can meet).
-//! n is chosen so that the test points are no further apart than the thinnest obstacle,
-//! capped at [`MAX_TEST_POINTS`]. What is *not* enforced: a line that cuts an obstacle's
-//! corner between two test points counts as visible. To keep the MILP small only the
-//! [`MAX_EXIT_POINTS`] exit points with the smallest lower bound c_j + μ1·dist(box, P_j)/v_max
-//! are offered, plus a fallback choice (no exit point, cost: the largest c_j plus the
+//! the straight-line time): when β_j = 1, the whole segment r_H → P_j must miss every
+//! obstacle's open interior. This is enforced exactly, by the separating axis theorem (see
+//! [`visibility_rows`]): per exit point and obstacle near the segment, up to four binaries
+//! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
+//! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
+//! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
+//! c_j + rate·dist(box, P_j)/v_max are offered (the best visible one may be left out: a
+//! heuristic), plus a fallback choice (no exit point, cost: the largest c_j plus the
 //! region's diagonal at v_max) that keeps the model feasible when none is visible.
 //!
 //! Without cost-to-go (`cost_to_go = false`, `--no-cost-to-go`) the terminal cost is
@@ -73,8 +73,6 @@ use crate::verify;
 
 /// Most exit points offered to one MILP (those with the smallest lower bounds).
 pub const MAX_EXIT_POINTS: usize = 8;
-/// Most visibility test points on the line from r_H to an exit point.
-pub const MAX_TEST_POINTS: usize = 10;
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
 /// Sides of the polygon that bounds the Euclidean distance from below.
@@ -539,11 +537,6 @@ fn add_terminal(
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
     order.truncate(MAX_EXIT_POINTS);
     let width = |r: [f64; 2]| r[1] - r[0];
-    let thinnest = sub
-        .obstacles
-        .iter()
-        .map(|o| width(o.x_km).min(width(o.y_km)))
-        .fold(f64::INFINITY, f64::min);
     let region_diagonal = width(sub.region.x_km).hypot(width(sub.region.y_km));
     let worst = ctg.points.iter().map(|p| p.cost).fold(0.0, f64::max);
     let d_max = ctg
@@ -570,75 +563,7 @@ fn add_terminal(
             p.position_km,
             Some((beta, m)),
         );
-        // Visibility at test points q = (1 − α)·r_H + α·P_j.
-        let tests = if thinnest.is_finite() && thinnest > 0.0 {
-            ((far(p.position_km) / thinnest).ceil() as usize).clamp(1, MAX_TEST_POINTS)
-        } else {
-            0
-        };
-        for m_idx in 1..=tests {
-            let a = m_idx as f64 / (tests + 1) as f64;
-            let qb = |b: Interval, pc: f64| Interval {
-                lo: (1.0 - a) * b.lo + a * pc,
-                hi: (1.0 - a) * b.hi + a * pc,
-            };
-            let (qx, qy) = (qb(bx, p.position_km[0]), qb(by, p.position_km[1]));
-            for (k, o) in sub.obstacles.iter().enumerate() {
-                // (possible, row) per side: left x ≤ min, right x ≥ max, below, above.
-                let sides = [
-                    (qx.lo < o.x_km[1] && qx.lo <= o.x_km[0], qx.hi <= o.x_km[0]),
-                    (qx.hi > o.x_km[0] && qx.hi >= o.x_km[1], qx.lo >= o.x_km[1]),
-                    (qy.lo < o.y_km[1] && qy.lo <= o.y_km[0], qy.hi <= o.y_km[0]),
-                    (qy.hi > o.y_km[0] && qy.hi >= o.y_km[1], qy.lo >= o.y_km[1]),
-                ];
-                if sides.iter().any(|&(_, certain)| certain) {
-                    continue;
-                }
-                let name = format!("visible[point={j}][test={m_idx}][obstacle={k}]");
-                let possible: Vec<usize> = (0..4).filter(|&i| sides[i].0).collect();
-                if possible.is_empty() {
-                    // Every point of the test box is inside the obstacle: P_j is never visible.
-                    milp.columns[beta.0].upper = 0.0;
-                    continue;
-                }
-                let mut sum = vec![(beta, 1.0)];
-                for &side in &possible {
-                    let delta = milp.binary(format!("{name}[side={side}]"));
-                    sum.push((delta, 1.0));
-                    let (axis, below) = (side / 2, side % 2 == 0);
-                    let (col, pc, qbox, range) = if axis == 0 {
-                        (xh, p.position_km[0], qx, o.x_km)
-                    } else {
-                        (yh, p.position_km[1], qy, o.y_km)
-                    };
-                    // q = (1 − a)·r + a·pc.
-                    if below {
-                        // q ≤ min + M·δ, M = qbox.hi − min.
-                        let big = (qbox.hi - range[0]).max(0.0);
-                        milp.row(
-                            format!("{name}[side={side}]"),
-                            f64::NEG_INFINITY,
-                            vec![(col, 1.0 - a), (delta, -big)],
-                            range[0] - a * pc,
-                        );
-                    } else {
-                        let big = (range[1] - qbox.lo).max(0.0);
-                        milp.row(
-                            format!("{name}[side={side}]"),
-                            range[1] - a * pc,
-                            vec![(col, 1.0 - a), (delta, big)],
-                            f64::INFINITY,
-                        );
-                    }
-                }
-                milp.row(
-                    format!("{name}[one_side]"),
-                    f64::NEG_INFINITY,
-                    sum,
-                    possible.len() as f64,
-                );
-            }
-        }
+        visibility_rows(milp, j, beta, p.position_km, (bx, by), (xh, yh), &sub.obstacles);
     }
     // The fallback keeps the model feasible when no offered exit point is visible.
     let fallback = milp.binary("exit[none]".into());
@@ -647,6 +572,116 @@ fn add_terminal(
     choices.push((None, fallback));
     milp.row("exit_once".into(), 1.0, once, 1.0);
     Terminal { choices }
+}
+
+/// When β = 1, the segment r_H → P misses every obstacle's open interior. By the separating
+/// axis theorem a segment and an open rectangle are disjoint exactly when one of these
+/// holds: both ends left of it (r_x ≤ x_min, possible only when P_x ≤ x_min), right, below,
+/// above, or all four corners c on one side of the line through r_H and P, i.e.
+/// f_c(r) = (P − r) × (c − r) ≥ 0 for every c, or ≤ 0 for every c. The product's r_x·r_y terms
+/// cancel, so f_c is linear in r: f_c(r) = P_x c_y − P_y c_x + r_x (P_y − c_y) + r_y (c_x − P_x).
+/// One binary γ per condition, Σ γ ≥ β, big-M from the box of r_H; obstacles outside the
+/// bounding box of (box ∪ {P}), or certainly separated over the box, need no rows.
+fn visibility_rows(
+    milp: &mut model::Milp,
+    j: usize,
+    beta: Var,
+    p: [f64; 2],
+    (bx, by): (Interval, Interval),
+    (xh, yh): (Var, Var),
+    obstacles: &[crate::scenario::Obstacle],
+) {
+    let (neg, pos) = (f64::NEG_INFINITY, f64::INFINITY);
+    let hull_x = Interval { lo: bx.lo.min(p[0]), hi: bx.hi.max(p[0]) };
+    let hull_y = Interval { lo: by.lo.min(p[1]), hi: by.hi.max(p[1]) };
+    for (k, o) in obstacles.iter().enumerate() {
+        if o.x_km[1] <= hull_x.lo
+            || o.x_km[0] >= hull_x.hi
+            || o.y_km[1] <= hull_y.lo
+            || o.y_km[0] >= hull_y.hi
+        {
+            continue;
+        }
+        let corners = [
+            [o.x_km[0], o.y_km[0]],
+            [o.x_km[1], o.y_km[0]],
+            [o.x_km[0], o.y_km[1]],
+            [o.x_km[1], o.y_km[1]],
+        ];
+        // f_c(r) = a·r_x + b·r_y + k0, and its range over the box.
+        let planes: Vec<(f64, f64, f64, f64, f64)> = corners
+            .iter()
+            .map(|c| {
+                let (a, b, k0) = (p[1] - c[1], c[0] - p[0], p[0] * c[1] - p[1] * c[0]);
+                let ends = |i: Interval, w: f64| {
+                    let (u, v) = (w * i.lo, w * i.hi);
+                    (u.min(v), u.max(v))
+                };
+                let (ax0, ax1) = ends(bx, a);
+                let (by0, by1) = ends(by, b);
+                (a, b, k0, ax0 + by0 + k0, ax1 + by1 + k0)
+            })
+            .collect();
+        // Axis conditions that P allows: (axis, below, certain over the box).
+        let mut axis = Vec::new();
+        if p[0] <= o.x_km[0] {
+            axis.push((0, true, bx.hi <= o.x_km[0]));
+        }
+        if p[0] >= o.x_km[1] {
+            axis.push((0, false, bx.lo >= o.x_km[1]));
+        }
+        if p[1] <= o.y_km[0] {
+            axis.push((1, true, by.hi <= o.y_km[0]));
+        }
+        if p[1] >= o.y_km[1] {
+            axis.push((1, false, by.lo >= o.y_km[1]));
+        }
+        let left_certain = planes.iter().all(|f| f.3 >= 0.0);
+        let right_certain = planes.iter().all(|f| f.4 <= 0.0);
+        if left_certain || right_certain || axis.iter().any(|a| a.2) {
+            continue;
+        }
+        let name = format!("visible[point={j}][obstacle={k}]");
+        let mut any = vec![(beta, -1.0)];
+        for &(ax, below, _) in &axis {
+            let gamma = milp.binary(format!("{name}[axis={ax}][below={below}]"));
+            any.push((gamma, 1.0));
+            let (col, box_, range) = if ax == 0 { (xh, bx, o.x_km) } else { (yh, by, o.y_km) };
+            if below {
+                let m = (box_.hi - range[0]).max(0.0);
+                milp.row(format!("{name}[axis={ax}][below=true]"), neg, vec![(col, 1.0), (gamma, m)], range[0] + m);
+            } else {
+                let m = (range[1] - box_.lo).max(0.0);
+                milp.row(format!("{name}[axis={ax}][below=false]"), range[1] - m, vec![(col, 1.0), (gamma, -m)], pos);
+            }
+        }
+        // The two sides of the line: every f_c ≥ 0, or every f_c ≤ 0.
+        for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+            let possible = planes.iter().all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
+            if !possible {
+                continue;
+            }
+            let gamma = milp.binary(format!("{name}[line={side}]"));
+            any.push((gamma, 1.0));
+            for (c, f) in planes.iter().enumerate() {
+                // sign·f_c(r) ≥ −M(1 − γ), M = max(0, −min over the box of sign·f_c).
+                let least = if sign > 0.0 { f.3 } else { -f.4 };
+                let m = (-least).max(0.0);
+                milp.row(
+                    format!("{name}[line={side}][corner={c}]"),
+                    -sign * f.2 - m,
+                    vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
+                    pos,
+                );
+            }
+        }
+        if any.len() == 1 {
+            // No condition can hold: P is never visible from the box past this obstacle.
+            milp.columns[beta.0].upper = 0.0;
+        } else {
+            milp.row(format!("{name}[some_axis]"), 0.0, any, pos);
+        }
+    }
 }
 
 /// Plans a validated scenario by receding horizon with the default solver.
