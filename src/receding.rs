@@ -34,8 +34,8 @@
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
 //! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
 //! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
-//! c_j + rate·dist(box, P_j)/v_max are offered (the best visible one may be left out: a
-//! heuristic), plus a fallback choice (no exit point, cost: the largest c_j plus the
+//! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
+//! of the end box are offered (the best visible one may be left out: a heuristic), plus a fallback choice (no exit point, cost: the largest c_j plus the
 //! region's diagonal at v_max) that keeps the model feasible when none is visible.
 //!
 //! Without cost-to-go (`cost_to_go = false`, `--no-cost-to-go`) the terminal cost is
@@ -75,6 +75,8 @@ use crate::verify;
 pub const MAX_EXIT_POINTS: usize = 8;
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
+/// Sample points per axis of the end box used to choose which exit points to offer.
+const VISIBILITY_SAMPLES: usize = 7;
 /// Sides of the polygon that bounds the Euclidean distance from below.
 const DISTANCE_SIDES: usize = 16;
 
@@ -528,10 +530,31 @@ fn add_terminal(
             choices: Vec::new(),
         };
     };
+    // Sample points of the end box (cut by the region, outside the obstacles): an exit point
+    // none of them sees is not offered.
+    let cut = |b: Interval, r: [f64; 2]| Interval {
+        lo: b.lo.max(r[0]),
+        hi: b.hi.min(r[1]),
+    };
+    let (sx, sy) = (cut(bx, sub.region.x_km), cut(by, sub.region.y_km));
+    let samples: Vec<[f64; 2]> = (0..VISIBILITY_SAMPLES)
+        .flat_map(|i| (0..VISIBILITY_SAMPLES).map(move |k| (i, k)))
+        .map(|(i, k)| {
+            let f = |n: usize| n as f64 / (VISIBILITY_SAMPLES - 1) as f64;
+            [sx.lo + f(i) * (sx.hi - sx.lo), sy.lo + f(k) * (sy.hi - sy.lo)]
+        })
+        .filter(|q| sub.obstacles.iter().all(|o| !o.contains_strictly(q[0], q[1], 0.0)))
+        .collect();
+    let seen = |p: [f64; 2]| {
+        samples
+            .iter()
+            .any(|&q| sub.obstacles.iter().all(|o| !segment_crosses(q, p, o)))
+    };
     let mut order: Vec<(f64, usize)> = ctg
         .points
         .iter()
         .enumerate()
+        .filter(|(_, p)| seen(p.position_km))
         .map(|(j, p)| (p.cost + mu_time * near(p.position_km) / v, j))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
