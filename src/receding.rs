@@ -430,13 +430,33 @@ impl CostToGo {
 
 /// Where the terminal cost lives in a free-end model.
 #[derive(Debug, Clone)]
-struct Terminal {
-    /// The distance column (km) and, per offered exit point, its index and β.
-    choices: Vec<(Option<usize>, Var)>,
+pub struct Terminal {
+    /// Per offered exit point, its index in [`CostToGo::points`] (`None`: the fallback)
+    /// and its binary β (empty without cost-to-go).
+    pub choices: Vec<(Option<usize>, Var)>,
 }
 
-/// The sub-scenario from a state with a horizon of `steps`.
-fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
+/// The free-end model of one re-plan: `s` is the sub-scenario from the current state with
+/// `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends at rest
+/// (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice and its
+/// visibility rows; without, the straight-line time to the target).
+pub fn build_free_end(
+    s: &Scenario,
+    table: &RiskTable,
+    cost_to_go: Option<&CostToGo>,
+    horizon: usize,
+) -> Result<(Built, Terminal), model::ProvenInfeasible> {
+    let opts = BuildOptions {
+        free_end: true,
+        ..BuildOptions::strengthened(Some(horizon))
+    };
+    let mut built = model::build_with(s, table, opts)?;
+    let terminal = add_terminal(&mut built, s, cost_to_go, horizon);
+    Ok((built, terminal))
+}
+
+/// The sub-scenario from a state with a horizon of `steps` (no `[receding]` table).
+pub fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
     let mut sub = s.clone();
     // A plan's end point may touch an obstacle's edge only up to the solver's tolerance
     // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
@@ -843,11 +863,7 @@ pub fn plan_receding_with(
             }
         }
         let build_start = Instant::now();
-        let opts = BuildOptions {
-            free_end: true,
-            ..BuildOptions::strengthened(Some(h))
-        };
-        let mut built = match model::build_with(&sub, &table, opts) {
+        let (built, terminal) = match build_free_end(&sub, &table, ctg.as_ref(), h) {
             Ok(b) => b,
             Err(model::ProvenInfeasible(why)) => {
                 status = RecedingStatus::Infeasible;
@@ -858,7 +874,6 @@ pub fn plan_receding_with(
                 break;
             }
         };
-        let terminal = add_terminal(&mut built, &sub, ctg.as_ref(), h);
         let build_time_s = build_start.elapsed().as_secs_f64();
         let result = solver.solve(&built.milp, &base)?;
         let incumbent = result.outcome.incumbent().cloned();

@@ -1,0 +1,219 @@
+//! Receding-horizon planning (issue #6): the stitched trajectory passes the verifier, the
+//! planner reaches the target, its cost is close to the full optimum with the cost-to-go and
+//! stalls without it, free-end plans end at rest, bad settings exit 2.
+
+use std::process::Command;
+
+use uavmilp::model::Var;
+use uavmilp::receding::{self, CostToGo, RecedingOptions, RecedingStatus};
+use uavmilp::risk::{DetectionModel, RiskTable};
+use uavmilp::solver::{MilpSolver, SolveOptions, highs::Highs};
+use uavmilp::verify::{self, ViolationKind};
+use uavmilp::{PlanOptions, PlanStatus, Scenario, State, plan};
+
+fn richards_how() -> Scenario {
+    Scenario::from_file(std::path::Path::new("benches/scenarios/richards-how-3.toml")).unwrap()
+}
+
+fn options(h: usize, e: usize, cost_to_go: bool) -> RecedingOptions {
+    RecedingOptions {
+        horizon_steps: h,
+        execute_steps: e,
+        cost_to_go,
+    }
+}
+
+/// Largest ratio of the receding-horizon cost to the full optimum accepted on the
+/// Richards & How mission (measured: 1.000 at H:E = 8:2, 10:3 and 12:4).
+const RICHARDS_HOW_FACTOR: f64 = 1.05;
+
+#[test]
+fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_verifier() {
+    let s = richards_how();
+    let full = plan(&s, &PlanOptions::default()).unwrap();
+    assert_eq!(full.status, PlanStatus::Optimal);
+    let optimum = full.objective.unwrap();
+    let run = receding::plan_receding(&s, &options(8, 2, true), &PlanOptions::default(), &|_, _| {})
+        .unwrap();
+    assert_eq!(run.status, RecedingStatus::Arrived, "{:?}", run.message);
+    let tr = run.report.trajectory.as_ref().unwrap();
+    // The verifier, run again here on the stitched trajectory against the original scenario.
+    let v = verify::verify(&s, tr);
+    assert!(v.passed, "{:?}", v.violations);
+    assert!(v.segment_crossings.is_empty());
+    assert!(run.report.has_verified_trajectory());
+    let cost = run.report.objective.unwrap();
+    assert!(
+        cost <= RICHARDS_HOW_FACTOR * optimum + 1e-9 && cost >= optimum - 1e-6,
+        "receding {cost} vs optimum {optimum}"
+    );
+    // More than one plan, the last one the exact final leg; the steps add up.
+    assert!(run.iterations.len() > 2);
+    assert_eq!(run.iterations.last().unwrap().kind, "final_leg");
+    let flown: usize = run.iterations.iter().map(|i| i.steps_flown).sum();
+    assert_eq!(flown, tr.arrival_step());
+    for it in &run.iterations[..run.iterations.len() - 1] {
+        assert_eq!(it.kind, "free_end");
+        assert_eq!(it.steps_flown, 2);
+        assert_eq!(it.status, "optimal");
+    }
+}
+
+#[test]
+fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
+    let s = richards_how();
+    let run = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &|_, _| {})
+        .unwrap();
+    assert_eq!(run.status, RecedingStatus::StepLimit);
+    assert!(!run.report.has_verified_trajectory());
+    // Every executed step still obeys the scenario: only the arrival is missing.
+    let v = run.report.verification.as_ref().unwrap();
+    assert!(v.violations.iter().all(|x| x.kind == ViolationKind::Arrival), "{:?}", v.violations);
+}
+
+#[test]
+fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
+    let s = richards_how();
+    let detection = DetectionModel::from_scenario(&s);
+    let table = RiskTable::from_scenario(&s, &detection);
+    let ctg = CostToGo::of(&s);
+    let h = 8;
+    let start = State {
+        position_km: s.mission.start_km,
+        velocity_kms: s.mission.start_velocity_kms(),
+    };
+    let sub = receding::from_state(&s, &start, h);
+    let (built, terminal) = receding::build_free_end(&sub, &table, Some(&ctg), h).unwrap();
+    // No arrival binaries; one exit choice per offered point plus the fallback.
+    assert!(built.layout.arrival.iter().all(Option::is_none));
+    assert!(terminal.choices.len() >= 2);
+    let result = Highs.solve(&built.milp, &SolveOptions::default()).unwrap();
+    let values = &result.outcome.incumbent().expect("a plan").values;
+    let tr = uavmilp::solution::extract(&built.layout, values, s.time.dt_s).trajectory;
+    assert_eq!(tr.arrival_step(), h);
+    let last = tr.states[h];
+    assert!(last.velocity_kms[0].abs() < 1e-12 && last.velocity_kms[1].abs() < 1e-12);
+    // Against the sub-scenario: everything holds but the arrival (the end is far from it).
+    let v = verify::verify(&sub, &tr);
+    let kinds: Vec<ViolationKind> = v.violations.iter().map(|x| x.kind).collect();
+    assert_eq!(kinds, vec![ViolationKind::Arrival], "{:?}", v.violations);
+    // Exactly one exit choice, and it is not the fallback: some corner is visible.
+    let chosen: Vec<&(Option<usize>, Var)> = terminal
+        .choices
+        .iter()
+        .filter(|(_, b)| values[b.0] > 0.5)
+        .collect();
+    assert_eq!(chosen.len(), 1);
+    let j = chosen[0].0.expect("a visible exit point");
+    let p = ctg.points[j].position_km;
+    assert!(
+        s.obstacles
+            .iter()
+            .all(|o| !receding::segment_crosses(last.position_km, p, o)),
+        "the chosen exit point {p:?} must be visible from {:?}",
+        last.position_km
+    );
+}
+
+fn uavmilp(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn bad_receding_settings_are_exit_2_with_what_was_expected() {
+    for bad in ["8", "2:8", "0:0", "x:y", "8:0"] {
+        let out = uavmilp(&["solve", "benches/scenarios/richards-how-3.toml", "--receding", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("--receding {bad}: expected H:E")),
+            "{bad}: {err}"
+        );
+    }
+    let out = uavmilp(&["solve", "benches/scenarios/richards-how-3.toml", "--no-cost-to-go"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--no-cost-to-go: only with"));
+    let text = std::fs::read_to_string("benches/scenarios/richards-how-3.toml").unwrap();
+    let err = Scenario::from_toml_str(
+        &format!("{text}\n[receding]\nhorizon_steps = 8\nexecute_steps = 9\n"),
+        "bad.toml",
+    )
+    .unwrap_err();
+    assert_eq!(err.field(), Some("receding.execute_steps"));
+    assert!(err.to_string().contains("expected an integer from 1 to receding.horizon_steps = 8"));
+}
+
+#[test]
+fn the_json_report_has_per_iteration_solve_times_and_gaps() {
+    let dir = std::env::temp_dir().join(format!("uavmilp-receding-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("r.json");
+    let out = uavmilp(&[
+        "solve",
+        "benches/scenarios/richards-how-3.toml",
+        "--receding",
+        "8:2",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(json["verification"]["passed"], true);
+    let r = &json["receding"];
+    assert_eq!(r["horizon_steps"], 8);
+    assert_eq!(r["execute_steps"], 2);
+    assert_eq!(r["status"], "arrived");
+    let its = r["iterations"].as_array().unwrap();
+    assert!(its.len() > 2);
+    for it in its {
+        assert!(it["solve_time_s"].as_f64().unwrap() >= 0.0);
+        assert!(it.get("mip_gap").is_some());
+    }
+    assert!(r["solve_time_max_s"].as_f64().unwrap() >= r["solve_time_median_s"].as_f64().unwrap());
+    // The ordinary report has no receding section.
+    let out = uavmilp(&[
+        "solve",
+        "benches/scenarios/richards-how-3.toml",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert!(json.get("receding").is_none());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The paper's scenario at μ2 = 2.7e4: within 5 % of the full optimum (measured: 2.75 % at
+/// 6:2). About 8 s in release.
+#[test]
+#[ignore]
+fn paper_fig6_receding_cost_is_within_five_percent_of_the_full_optimum() {
+    let s = Scenario::paper_fig6();
+    let optimum = plan(&s, &PlanOptions::default()).unwrap().objective.unwrap();
+    let run = receding::plan_receding(&s, &options(6, 2, true), &PlanOptions::default(), &|_, _| {})
+        .unwrap();
+    assert!(run.report.has_verified_trajectory());
+    let cost = run.report.objective.unwrap();
+    assert!(cost <= 1.05 * optimum, "{cost} vs {optimum}");
+}
+
+/// The long missions arrive, pass the verifier, and every re-plan's solve takes less than
+/// the step length. About 15 s each in release.
+#[test]
+#[ignore]
+fn long_missions_arrive_and_replan_faster_than_real_time() {
+    for file in ["scenarios/long-corridor.toml", "scenarios/long-diagonal.toml"] {
+        let s = Scenario::from_file(std::path::Path::new(file)).unwrap();
+        let opts = RecedingOptions::from(s.receding.unwrap());
+        let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &|_, _| {}).unwrap();
+        assert_eq!(run.status, RecedingStatus::Arrived, "{file}");
+        assert!(run.report.has_verified_trajectory(), "{file}");
+        let (_, max) = run.solve_time_median_max_s();
+        assert!(max < s.time.dt_s, "{file}: {max} s");
+    }
+}
