@@ -514,7 +514,7 @@ fn counted_time(row: &BenchRow) -> Option<(f64, Known)> {
         PlanStatus::TimeLimit | PlanStatus::Interrupted => {
             Some((row.time_limit_s.max(0.0), Known::AtLeast))
         }
-        PlanStatus::Unbounded | PlanStatus::Error => None,
+        PlanStatus::Unbounded | PlanStatus::Error | PlanStatus::Receding => None,
     }
 }
 

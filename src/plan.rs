@@ -53,6 +53,10 @@ pub enum PlanStatus {
     Unbounded,
     /// The solver failed.
     Error,
+    /// Receding-horizon planning (`crate::receding`): the trajectory is stitched from several
+    /// plans, each solved on its own; the whole is not proven optimal. Whether it arrived is
+    /// the verifier's verdict.
+    Receding,
 }
 
 impl PlanStatus {
@@ -65,6 +69,7 @@ impl PlanStatus {
             PlanStatus::Infeasible => "infeasible",
             PlanStatus::Unbounded => "unbounded",
             PlanStatus::Error => "solver error",
+            PlanStatus::Receding => "receding horizon",
         }
     }
 }

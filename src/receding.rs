@@ -977,10 +977,8 @@ pub fn plan_receding_with(
         .collect();
     let exposure = solution::exposure_figures(&trajectory, &cells, &table, &detection);
     report.status = match status {
-        RecedingStatus::Arrived if all_optimal => PlanStatus::Optimal,
-        RecedingStatus::Arrived | RecedingStatus::TimeLimit | RecedingStatus::StepLimit => {
-            PlanStatus::TimeLimit
-        }
+        RecedingStatus::Arrived | RecedingStatus::StepLimit => PlanStatus::Receding,
+        RecedingStatus::TimeLimit => PlanStatus::TimeLimit,
         RecedingStatus::Infeasible => PlanStatus::Infeasible,
         RecedingStatus::Interrupted => PlanStatus::Interrupted,
         RecedingStatus::Error => PlanStatus::Error,

@@ -666,7 +666,20 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(EXIT_NO_TRAJECTORY));
     }
     if let Some(path) = &args.plot {
-        let label = format!("μ2 = {}", scenario.objective.mu_risk);
+        let label = match &receding_run {
+            Some(run) => format!(
+                "receding {}:{}{}, μ2 = {}",
+                run.options.horizon_steps,
+                run.options.execute_steps,
+                if run.options.cost_to_go {
+                    ""
+                } else {
+                    " without cost-to-go"
+                },
+                scenario.objective.mu_risk
+            ),
+            None => format!("μ2 = {}", scenario.objective.mu_risk),
+        };
         let track = Track {
             label,
             report: &report,
@@ -840,6 +853,11 @@ fn status_line(r: &Report) -> String {
         PlanStatus::Infeasible => "infeasible".into(),
         PlanStatus::Unbounded => "unbounded".into(),
         PlanStatus::Error => "solver error".into(),
+        PlanStatus::Receding if r.has_verified_trajectory() => format!(
+            "receding horizon — arrived; stitched from {} plan(s), NOT proven optimal for the whole mission",
+            r.subproblems.len()
+        ),
+        PlanStatus::Receding => "receding horizon — did not arrive".into(),
     }
 }
 
