@@ -472,7 +472,10 @@ pub fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
         }
     }
     sub.mission.start_km = p;
-    sub.mission.start_velocity_kmh = [state.velocity_kms[0] * 3600.0, state.velocity_kms[1] * 3600.0];
+    sub.mission.start_velocity_kmh = [
+        state.velocity_kms[0] * 3600.0,
+        state.velocity_kms[1] * 3600.0,
+    ];
     sub.time.horizon_steps = steps as u32;
     sub.receding = None;
     sub
@@ -497,23 +500,13 @@ fn distance_rows(
             terms.push((b, -m));
             rhs -= m;
         }
-        milp.row(
-            format!("{name}[n={k}]"),
-            rhs,
-            terms,
-            f64::INFINITY,
-        );
+        milp.row(format!("{name}[n={k}]"), rhs, terms, f64::INFINITY);
     }
 }
 
 /// Adds the terminal cost (and its exit-point choice and visibility rows) to a free-end
 /// model of horizon h, and pins v_h = 0.
-fn add_terminal(
-    built: &mut Built,
-    sub: &Scenario,
-    ctg: Option<&CostToGo>,
-    h: usize,
-) -> Terminal {
+fn add_terminal(built: &mut Built, sub: &Scenario, ctg: Option<&CostToGo>, h: usize) -> Terminal {
     let milp = &mut built.milp;
     let layout = &built.layout;
     for v in [layout.vx[h], layout.vy[h]] {
@@ -561,9 +554,16 @@ fn add_terminal(
         .flat_map(|i| (0..VISIBILITY_SAMPLES).map(move |k| (i, k)))
         .map(|(i, k)| {
             let f = |n: usize| n as f64 / (VISIBILITY_SAMPLES - 1) as f64;
-            [sx.lo + f(i) * (sx.hi - sx.lo), sy.lo + f(k) * (sy.hi - sy.lo)]
+            [
+                sx.lo + f(i) * (sx.hi - sx.lo),
+                sy.lo + f(k) * (sy.hi - sy.lo),
+            ]
         })
-        .filter(|q| sub.obstacles.iter().all(|o| !o.contains_strictly(q[0], q[1], 0.0)))
+        .filter(|q| {
+            sub.obstacles
+                .iter()
+                .all(|o| !o.contains_strictly(q[0], q[1], 0.0))
+        })
         .collect();
     let seen = |p: [f64; 2]| {
         samples
@@ -606,7 +606,15 @@ fn add_terminal(
             p.position_km,
             Some((beta, m)),
         );
-        visibility_rows(milp, j, beta, p.position_km, (bx, by), (xh, yh), &sub.obstacles);
+        visibility_rows(
+            milp,
+            j,
+            beta,
+            p.position_km,
+            (bx, by),
+            (xh, yh),
+            &sub.obstacles,
+        );
     }
     // The fallback keeps the model feasible when no offered exit point is visible.
     let fallback = milp.binary("exit[none]".into());
@@ -635,8 +643,14 @@ fn visibility_rows(
     obstacles: &[crate::scenario::Obstacle],
 ) {
     let (neg, pos) = (f64::NEG_INFINITY, f64::INFINITY);
-    let hull_x = Interval { lo: bx.lo.min(p[0]), hi: bx.hi.max(p[0]) };
-    let hull_y = Interval { lo: by.lo.min(p[1]), hi: by.hi.max(p[1]) };
+    let hull_x = Interval {
+        lo: bx.lo.min(p[0]),
+        hi: bx.hi.max(p[0]),
+    };
+    let hull_y = Interval {
+        lo: by.lo.min(p[1]),
+        hi: by.hi.max(p[1]),
+    };
     for (k, o) in obstacles.iter().enumerate() {
         if o.x_km[1] <= hull_x.lo
             || o.x_km[0] >= hull_x.hi
@@ -689,18 +703,34 @@ fn visibility_rows(
         for &(ax, below, _) in &axis {
             let gamma = milp.binary(format!("{name}[axis={ax}][below={below}]"));
             any.push((gamma, 1.0));
-            let (col, box_, range) = if ax == 0 { (xh, bx, o.x_km) } else { (yh, by, o.y_km) };
+            let (col, box_, range) = if ax == 0 {
+                (xh, bx, o.x_km)
+            } else {
+                (yh, by, o.y_km)
+            };
             if below {
                 let m = (box_.hi - range[0]).max(0.0);
-                milp.row(format!("{name}[axis={ax}][below=true]"), neg, vec![(col, 1.0), (gamma, m)], range[0] + m);
+                milp.row(
+                    format!("{name}[axis={ax}][below=true]"),
+                    neg,
+                    vec![(col, 1.0), (gamma, m)],
+                    range[0] + m,
+                );
             } else {
                 let m = (range[1] - box_.lo).max(0.0);
-                milp.row(format!("{name}[axis={ax}][below=false]"), range[1] - m, vec![(col, 1.0), (gamma, -m)], pos);
+                milp.row(
+                    format!("{name}[axis={ax}][below=false]"),
+                    range[1] - m,
+                    vec![(col, 1.0), (gamma, -m)],
+                    pos,
+                );
             }
         }
         // The two sides of the line: every f_c ≥ 0, or every f_c ≤ 0.
         for (side, sign) in [("left", 1.0), ("right", -1.0)] {
-            let possible = planes.iter().all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
+            let possible = planes
+                .iter()
+                .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
             if !possible {
                 continue;
             }
@@ -937,7 +967,9 @@ pub fn plan_receding_with(
             .choices
             .iter()
             .find(|(_, b)| inc.values[b.0] > 0.5)
-            .and_then(|(j, _)| j.map(|j| ctg.as_ref().map_or([0.0; 2], |c| c.points[j].position_km)));
+            .and_then(|(j, _)| {
+                j.map(|j| ctg.as_ref().map_or([0.0; 2], |c| c.points[j].position_km))
+            });
         progress(&it, states.len() - 1);
         iterations.push(it);
     }

@@ -12,7 +12,10 @@ use uavmilp::verify::{self, ViolationKind};
 use uavmilp::{PlanOptions, PlanStatus, Scenario, State, plan};
 
 fn richards_how() -> Scenario {
-    Scenario::from_file(std::path::Path::new("benches/scenarios/richards-how-3.toml")).unwrap()
+    Scenario::from_file(std::path::Path::new(
+        "benches/scenarios/richards-how-3.toml",
+    ))
+    .unwrap()
 }
 
 fn options(h: usize, e: usize, cost_to_go: bool) -> RecedingOptions {
@@ -33,8 +36,13 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
     let full = plan(&s, &PlanOptions::default()).unwrap();
     assert_eq!(full.status, PlanStatus::Optimal);
     let optimum = full.objective.unwrap();
-    let run = receding::plan_receding(&s, &options(8, 2, true), &PlanOptions::default(), &|_, _| {})
-        .unwrap();
+    let run = receding::plan_receding(
+        &s,
+        &options(8, 2, true),
+        &PlanOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
     assert_eq!(run.status, RecedingStatus::Arrived, "{:?}", run.message);
     let tr = run.report.trajectory.as_ref().unwrap();
     // The verifier, run again here on the stitched trajectory against the original scenario.
@@ -62,13 +70,24 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
 #[test]
 fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
     let s = richards_how();
-    let run = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &|_, _| {})
-        .unwrap();
+    let run = receding::plan_receding(
+        &s,
+        &options(8, 2, false),
+        &PlanOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
     assert_eq!(run.status, RecedingStatus::StepLimit);
     assert!(!run.report.has_verified_trajectory());
     // Every executed step still obeys the scenario: only the arrival is missing.
     let v = run.report.verification.as_ref().unwrap();
-    assert!(v.violations.iter().all(|x| x.kind == ViolationKind::Arrival), "{:?}", v.violations);
+    assert!(
+        v.violations
+            .iter()
+            .all(|x| x.kind == ViolationKind::Arrival),
+        "{:?}",
+        v.violations
+    );
 }
 
 #[test]
@@ -125,7 +144,12 @@ fn uavmilp(args: &[&str]) -> std::process::Output {
 #[test]
 fn bad_receding_settings_are_exit_2_with_what_was_expected() {
     for bad in ["8", "2:8", "0:0", "x:y", "8:0"] {
-        let out = uavmilp(&["solve", "benches/scenarios/richards-how-3.toml", "--receding", bad]);
+        let out = uavmilp(&[
+            "solve",
+            "benches/scenarios/richards-how-3.toml",
+            "--receding",
+            bad,
+        ]);
         assert_eq!(out.status.code(), Some(2), "{bad}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -133,7 +157,11 @@ fn bad_receding_settings_are_exit_2_with_what_was_expected() {
             "{bad}: {err}"
         );
     }
-    let out = uavmilp(&["solve", "benches/scenarios/richards-how-3.toml", "--no-cost-to-go"]);
+    let out = uavmilp(&[
+        "solve",
+        "benches/scenarios/richards-how-3.toml",
+        "--no-cost-to-go",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--no-cost-to-go: only with"));
     let text = std::fs::read_to_string("benches/scenarios/richards-how-3.toml").unwrap();
@@ -143,7 +171,10 @@ fn bad_receding_settings_are_exit_2_with_what_was_expected() {
     )
     .unwrap_err();
     assert_eq!(err.field(), Some("receding.execute_steps"));
-    assert!(err.to_string().contains("expected an integer from 1 to receding.horizon_steps = 8"));
+    assert!(
+        err.to_string()
+            .contains("expected an integer from 1 to receding.horizon_steps = 8")
+    );
 }
 
 #[test]
@@ -159,7 +190,12 @@ fn the_json_report_has_per_iteration_solve_times_and_gaps() {
         "--json",
         path.to_str().unwrap(),
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(json["verification"]["passed"], true);
@@ -194,9 +230,17 @@ fn the_json_report_has_per_iteration_solve_times_and_gaps() {
 #[ignore]
 fn paper_fig6_receding_cost_is_within_five_percent_of_the_full_optimum() {
     let s = Scenario::paper_fig6();
-    let optimum = plan(&s, &PlanOptions::default()).unwrap().objective.unwrap();
-    let run = receding::plan_receding(&s, &options(6, 2, true), &PlanOptions::default(), &|_, _| {})
+    let optimum = plan(&s, &PlanOptions::default())
+        .unwrap()
+        .objective
         .unwrap();
+    let run = receding::plan_receding(
+        &s,
+        &options(6, 2, true),
+        &PlanOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
     assert!(run.report.has_verified_trajectory());
     let cost = run.report.objective.unwrap();
     assert!(cost <= 1.05 * optimum, "{cost} vs {optimum}");
@@ -207,7 +251,10 @@ fn paper_fig6_receding_cost_is_within_five_percent_of_the_full_optimum() {
 #[test]
 #[ignore]
 fn long_missions_arrive_and_replan_faster_than_real_time() {
-    for file in ["scenarios/long-corridor.toml", "scenarios/long-diagonal.toml"] {
+    for file in [
+        "scenarios/long-corridor.toml",
+        "scenarios/long-diagonal.toml",
+    ] {
         let s = Scenario::from_file(std::path::Path::new(file)).unwrap();
         let opts = RecedingOptions::from(s.receding.unwrap());
         let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &|_, _| {}).unwrap();

@@ -710,9 +710,9 @@ fn receding_options(
     scenario: &Scenario,
 ) -> anyhow::Result<Option<uavmilp::receding::RecedingOptions>> {
     let mut options = match &args.receding {
-        Some(text) => Some(
-            uavmilp::receding::RecedingOptions::parse(text).map_err(|e| anyhow::anyhow!(e))?,
-        ),
+        Some(text) => {
+            Some(uavmilp::receding::RecedingOptions::parse(text).map_err(|e| anyhow::anyhow!(e))?)
+        }
         None => scenario.receding.map(Into::into),
     };
     match &mut options {
