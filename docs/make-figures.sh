@@ -9,3 +9,9 @@ run risk-map --out docs/risk-map --format png
 run sweep scenarios/paper-low-altitude.toml --mu-risk 0,25,50 --time-limit 120 --plot docs/low-altitude-sweep.png
 run front tests/data/low-altitude-small.toml --points 3 --plot docs/front.png --plot-trajectories docs/front-trajectories.png
 run sweep scenarios/paper-five-point.toml --mu-risk 0,2.7e4,2.8e4 --time-limit 100 --plot docs/paper-five-point.png
+# Long missions (README "Long missions"): receding horizon from the scenarios' [receding] tables.
+run solve scenarios/long-corridor.toml --plot docs/long-corridor.png
+run solve scenarios/long-diagonal.toml --plot docs/long-diagonal.png
+run solve scenarios/long-corridor.toml --no-cost-to-go
+run solve scenarios/long-diagonal.toml --no-cost-to-go
+python3 benches/receding/compare.py

@@ -30,7 +30,7 @@
 //! always the target itself, by the triangle inequality, and the terminal cost collapses to
 //! the straight-line time): when β_j = 1, the whole segment r_H → P_j must miss every
 //! obstacle's open interior. This is enforced exactly, by the separating axis theorem (see
-//! [`visibility_rows`]): per exit point and obstacle near the segment, up to four binaries
+//! `visibility_rows`): per exit point and obstacle near the segment, up to four binaries
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
 //! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
 //! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
@@ -945,6 +945,13 @@ pub fn plan_receding_with(
             iterations.push(it);
             break;
         };
+        if matches!(result.outcome, Outcome::Interrupted(_)) {
+            // Ctrl-C: stop here rather than fly a plan cut short.
+            status = RecedingStatus::Interrupted;
+            progress(&it, flown);
+            iterations.push(it);
+            break;
+        }
         all_optimal &= matches!(result.outcome, Outcome::Optimal(_));
         let plan = solution::extract(&built.layout, &inc.values, s.time.dt_s).trajectory;
         let e = e_max.min(h);
