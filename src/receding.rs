@@ -850,12 +850,15 @@ pub fn plan_receding_with(
                 plan_steps: arrived.map_or(h, Trajectory::arrival_step),
                 steps_flown: arrived.map_or(0, Trajectory::arrival_step),
                 status: match r.status {
-                    PlanStatus::Optimal => "optimal".into(),
-                    other => serde_json::to_value(other)
-                        .ok()
-                        .and_then(|v| v.as_str().map(str::to_string))
-                        .unwrap_or_default(),
-                },
+                    PlanStatus::Optimal => "optimal",
+                    PlanStatus::TimeLimit => "time_limit",
+                    PlanStatus::Interrupted => "interrupted",
+                    PlanStatus::Infeasible => "infeasible",
+                    PlanStatus::Unbounded => "unbounded",
+                    PlanStatus::Error => "error",
+                    PlanStatus::Receding => "receding",
+                }
+                .to_string(),
                 solve_time_s: r.solve_time_s,
                 build_time_s: r.build_time_s,
                 mip_gap: r.mip_gap,
