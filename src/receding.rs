@@ -1066,6 +1066,7 @@ pub fn plan_receding_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Milp;
     use crate::scenario::Obstacle;
 
     fn square() -> Obstacle {
@@ -1109,6 +1110,64 @@ mod tests {
             let d = (p.position_km[0] - 2.0).hypot(p.position_km[1] + 5.5) / v;
             assert!(p.cost >= d - 1e-9);
         }
+    }
+
+    /// The visibility rows admit r exactly when the segment r → P misses the obstacles: a
+    /// fixed r and β = 1 in a MILP of only those rows, against [`segment_crosses`].
+    #[test]
+    fn visibility_rows_are_exact_on_random_segments() {
+        use crate::solver::{MilpSolver, highs::Highs};
+        let obstacles = vec![
+            Obstacle {
+                x_km: [1.0, 2.0],
+                y_km: [0.0, 3.0],
+            },
+            Obstacle {
+                x_km: [3.0, 5.0],
+                y_km: [1.0, 1.5],
+            },
+        ];
+        // A small deterministic generator (no extra dependency).
+        let mut seed = 12345u64;
+        let mut next = |lo: f64, hi: f64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let (mut seen, mut hidden) = (0, 0);
+        for case in 0..120 {
+            let free = |q: [f64; 2]| {
+                obstacles
+                    .iter()
+                    .all(|o| !o.contains_strictly(q[0], q[1], 0.0))
+            };
+            let (r, p) = loop {
+                let r = [next(-1.0, 6.0), next(-1.0, 4.0)];
+                let p = [next(-1.0, 6.0), next(-1.0, 4.0)];
+                if free(r) && free(p) {
+                    break (r, p);
+                }
+            };
+            let mut milp = Milp::default();
+            let box_x = Interval { lo: -1.0, hi: 6.0 };
+            let box_y = Interval { lo: -1.0, hi: 4.0 };
+            let x = milp.continuous("x".into(), r[0], r[0]);
+            let y = milp.continuous("y".into(), r[1], r[1]);
+            let beta = milp.binary("beta".into());
+            milp.columns[beta.0].lower = 1.0;
+            visibility_rows(&mut milp, 0, beta, p, (box_x, box_y), (x, y), &obstacles);
+            let result = Highs.solve(&milp, &SolveOptions::default()).unwrap();
+            let feasible = result.outcome.incumbent().is_some();
+            let visible = obstacles.iter().all(|o| !segment_crosses(r, p, o));
+            assert_eq!(feasible, visible, "case {case}: r = {r:?}, P = {p:?}");
+            if visible {
+                seen += 1;
+            } else {
+                hidden += 1;
+            }
+        }
+        assert!(seen > 20 && hidden > 20, "{seen} visible, {hidden} hidden");
     }
 
     #[test]
