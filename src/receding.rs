@@ -64,7 +64,7 @@ use serde::Serialize;
 use crate::model::bounds::Interval;
 use crate::model::{self, BuildOptions, Built, Var, diagnose};
 use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
-use crate::risk::{DetectionModel, RiskTable};
+use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
 use crate::solution::{self, ModelSize};
 use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
@@ -283,9 +283,13 @@ pub struct CostToGo {
 
 /// The cost per second of the last leg r_H → P_j: μ1 + μ2·D_floor, with D_floor a lower bound
 /// on the exact D anywhere in the region, Σ_radars σ·min(1, b/a) / R_max⁴ (R_max the largest
-/// slant range from the region to the radar). Without the risk part a plan with μ2 > 0 would
+/// slant range from the region to the radar; 0 with the radars' P_D models). Without the risk part a plan with μ2 > 0 would
 /// see every step towards the target cost exposure now and save none later, and hold back.
 pub fn leg_rate(s: &Scenario) -> f64 {
+    if !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
+        // P_D models: no closed-form floor here; 0 is a valid one.
+        return s.objective.mu_time;
+    }
     let ratio = s.vehicle.rcs_axis_ratio.min(1.0);
     let floor: f64 = s
         .radars
@@ -367,7 +371,7 @@ impl CostToGo {
             }
         }
         nodes.push(s.mission.target_km);
-        let detection = DetectionModel::from_scenario(s);
+        let detection = RiskFunction::from_scenario(s);
         let (mu_time, mu_risk) = (s.objective.mu_time, s.objective.mu_risk);
         let edge = |a: [f64; 2], b: [f64; 2]| -> Option<f64> {
             if s.obstacles.iter().any(|o| segment_crosses(a, b, o)) {
@@ -384,7 +388,7 @@ impl CostToGo {
                     .map(|i| {
                         let f = (i as f64 + 0.5) / n as f64;
                         let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-                        detection.d(p[0], p[1], vel[0], vel[1]) * dt
+                        detection.value(p[0], p[1], vel[0], vel[1]) * dt
                     })
                     .sum();
                 cost += mu_risk * exposure;
@@ -790,9 +794,21 @@ pub fn plan_receding_with(
             expected: issue.expected,
         }
     })?;
+    if crate::risk::probability::effective_exposure_budget(s).is_some() {
+        // Each H-step model would get the whole mission's budget: not the same problem.
+        return Err(crate::scenario::ScenarioError::Invalid {
+            source_name: s.display_name().to_string(),
+            field: "objective.exposure_budget".into(),
+            value: format!("{:?}", s.objective.exposure_budget),
+            expected: "no exposure budget or detection_probability_max: receding-horizon \
+                       planning cannot split a mission budget over its plans yet"
+                .into(),
+        }
+        .into());
+    }
     let limit = s.time.horizon_steps as usize;
     let (h_max, e_max) = (receding.horizon_steps, receding.execute_steps);
-    let detection = DetectionModel::from_scenario(s);
+    let detection = RiskFunction::from_scenario(s);
     let table = RiskTable::from_scenario(s, &detection);
     let fit_error = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
     let ctg_start = Instant::now();

@@ -6,7 +6,7 @@ use std::process::Command;
 
 use uavmilp::model::Var;
 use uavmilp::receding::{self, CostToGo, RecedingOptions, RecedingStatus};
-use uavmilp::risk::{DetectionModel, RiskTable};
+use uavmilp::risk::{RiskFunction, RiskTable};
 use uavmilp::solver::{MilpSolver, SolveOptions, highs::Highs};
 use uavmilp::verify::{self, ViolationKind};
 use uavmilp::{PlanOptions, PlanStatus, Scenario, State, plan};
@@ -93,7 +93,7 @@ fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
 #[test]
 fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
     let s = richards_how();
-    let detection = DetectionModel::from_scenario(&s);
+    let detection = RiskFunction::from_scenario(&s);
     let table = RiskTable::from_scenario(&s, &detection);
     let ctg = CostToGo::of(&s);
     let h = 8;
@@ -175,6 +175,18 @@ fn bad_receding_settings_are_exit_2_with_what_was_expected() {
         err.to_string()
             .contains("expected an integer from 1 to receding.horizon_steps = 8")
     );
+    // A mission budget cannot be split over the plans: refused, naming the field.
+    let mut budgeted = richards_how();
+    budgeted.objective.exposure_budget = Some(1.0);
+    let err = receding::plan_receding(
+        &budgeted,
+        &options(8, 2, true),
+        &PlanOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("objective.exposure_budget"), "{err}");
 }
 
 #[test]

@@ -721,6 +721,10 @@ fn receding_options(
                 o.cost_to_go = false;
             }
             anyhow::ensure!(
+                args.refine.is_none(),
+                "--refine: not with receding-horizon planning (--receding or [receding]) yet"
+            );
+            anyhow::ensure!(
                 scenario.mission.waypoints.is_empty(),
                 "receding-horizon planning: the scenario has {} mission.waypoints: \
                  waypoints are not supported with --receding or [receding] yet",
