@@ -20,11 +20,12 @@
 //! exposure sampled along the edge at the step length with the exact D flown at v_max along
 //! the edge. The terminal cost of a plan ending at r_H is
 //!
-//!   c_j + μ1·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
+//!   c_j + rate·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
 //!
-//! with |·| bounded below by a 16-sided polygon (d ≥ n_k·(r_H − P_j) − M_j(1 − β_j), M_j the
-//! largest distance from P_j to the reachable box of r_H; the polygon underestimates the
-//! distance by at most 2 %). The risk of the last leg r_H → P_j is not counted.
+//! with rate = [`leg_rate`] = μ1 + μ2·(a floor on D over the region), so that the last leg
+//! r_H → P_j carries at least its least risk, and |·| bounded below by a 16-sided polygon
+//! (d ≥ n_k·(r_H − P_j) − M_j(1 − β_j), M_j the largest distance from P_j to the reachable box
+//! of r_H; the polygon underestimates the distance by at most 2 %).
 //!
 //! **Visibility** (what makes the cost-to-go work: without it the cheapest choice is
 //! always the target itself, by the triangle inequality, and the terminal cost collapses to
@@ -35,11 +36,13 @@
 //! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
 //! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
 //! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
-//! of the end box are offered (the best visible one may be left out: a heuristic), plus a fallback choice (no exit point, cost: the largest c_j plus the
-//! region's diagonal at v_max) that keeps the model feasible when none is visible.
+//! of the end box are offered (the best visible one may be left out: a heuristic), plus a
+//! fallback choice (no exit point, cost: the largest c_j plus the region's diagonal at the
+//! rate) that keeps the model feasible when none is visible.
 //!
 //! Without cost-to-go (`cost_to_go = false`, `--no-cost-to-go`) the terminal cost is
-//! μ1·|r_H − r_f| / v_max only: the comparison the issue asks for.
+//! rate·|r_H − r_f| / v_max only (no exit points, no graph): the comparison the issue asks
+//! for.
 //!
 //! # Safety
 //!
@@ -55,7 +58,9 @@
 //! finds none (the planner stops with [`RecedingStatus::TimeLimit`]; the vehicle would
 //! then fly the rest of the previous plan to rest). A real vehicle cannot hover if it is a
 //! fixed-wing aircraft: the model's hold-at-rest is the terminal set this model offers, a
-//! loiter circle is not modelled.
+//! loiter circle is not modelled. A re-planning start within 0.1 mm of an obstacle edge is
+//! snapped onto it (solver round-off; the verifier allows 1 mm). Not supported yet:
+//! waypoints, and exposure budgets (each plan would get the whole mission's budget).
 
 use std::time::Instant;
 
