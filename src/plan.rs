@@ -532,8 +532,8 @@ pub fn plan_with(
         } else {
             let budget = match scenario.objective.exposure_budget {
                 Some(b) => format!(
-                    ", or every route that arrives then has a linearised exposure above \
-                     objective.exposure_budget = {b:e}"
+                    ", or every route that arrives then has a linearised exposure above {}",
+                    diagnose::budget_words(scenario, b)
                 ),
                 None => String::new(),
             };

@@ -172,13 +172,25 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
             return Some(format!(
-                "budget too tight: objective.exposure_budget = {budget:e}, but every trajectory that reaches the target \
+                "budget too tight: {}, but every trajectory that reaches the target \
                  within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
-                 the free space, with the least plane value of every cell it passes)"
+                 the free space, with the least plane value of every cell it passes)",
+                budget_words(s, budget)
             ));
         }
     }
     None
+}
+
+/// The budget as the user gave it: `objective.exposure_budget = B`, or, where it comes from a
+/// detection probability, `objective.detection_probability_max = p` with the budget it means.
+pub fn budget_words(s: &Scenario, budget: f64) -> String {
+    match s.objective.detection_probability_max {
+        Some(p) => format!(
+            "objective.detection_probability_max = {p} (a budget of −ln(1 − p) = {budget:e} on the linearised Σ g_t)"
+        ),
+        None => format!("objective.exposure_budget = {budget:e}"),
+    }
 }
 
 /// What can be said after the solver proved infeasibility and the quick checks found nothing.
@@ -186,8 +198,10 @@ pub fn after_infeasible_solve(s: &Scenario, _table: &RiskTable) -> String {
     let (steps, _) = arrival_lower_bound(s);
     let mut causes = Vec::new();
     if s.objective.exposure_budget.is_some() {
-        causes
-            .push("objective.exposure_budget is below the least exposure of any route".to_string());
+        causes.push(format!(
+            "{} is below the least exposure of any route",
+            budget_words(s, s.objective.exposure_budget.unwrap_or(0.0))
+        ));
     }
     causes.push(format!(
         "the obstacles leave no route to the target (and waypoints) within time.horizon_steps = {} \
@@ -399,6 +413,20 @@ mod tests {
         ];
         let msg = obvious_infeasibility(&s, &table(&s)).expect("walled in");
         assert!(msg.starts_with("mission.start_km is walled in by obstacles[0], obstacles[1], obstacles[2], obstacles[3]"), "{msg}");
+    }
+
+    #[test]
+    fn a_probability_budget_is_named_as_the_user_gave_it() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.detection_probability_max = Some(0.05);
+        s.objective.exposure_budget = Some(1e-6);
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("far too small");
+        assert!(
+            msg.contains(
+                "objective.detection_probability_max = 0.05 (a budget of −ln(1 − p) = 1e-6"
+            ),
+            "{msg}"
+        );
     }
 
     #[test]
