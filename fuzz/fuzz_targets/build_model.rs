@@ -1,13 +1,15 @@
 //! Arbitrary bytes → a small scenario with bounded parameters → validate → fit the risk table
-//! → build the canonical, the paper and the strengthened models (no solving). Every column
-//! bound, row bound, coefficient and cost must be non-NaN, finite where it must be, and
-//! lower ≤ upper.
+//! → the pre-solve checks (free-space grid, grid-path bounds) → build the canonical, the paper
+//! and the strengthened models, the latter with the grid-path inequalities (no solving).
+//! Every column bound, row bound, coefficient and cost must be non-NaN, finite where it must
+//! be, and lower ≤ upper; every exposure bound finite and ≥ 0.
 
 #![no_main]
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use uavmilp::model::{self, BuildOptions, Milp};
+use uavmilp::model::path_cuts::PathBounds;
+use uavmilp::model::{self, BuildOptions, Milp, diagnose};
 use uavmilp::risk::{DetectionModel, RiskTable};
 use uavmilp::scenario::{
     FitKind, Formulation, Mission, ModelOptions, Objective, Obstacle, Radar, Region, Risk,
@@ -261,13 +263,25 @@ fuzz_target!(|data: &[u8]| {
             "non-finite plane {p:?} on cell {cell:?}"
         );
     }
+    let _ = diagnose::obvious_infeasibility(&s, &table);
+    let _ = diagnose::earliest_arrival(&s);
+    let paths = PathBounds::of(&s, &table);
+    for (t, e) in paths.by_arrival(&s).iter().enumerate() {
+        if let Some(e) = e {
+            assert!(e.is_finite() && *e >= 0.0, "exposure bound {e} at arrival {t}");
+        }
+    }
     check(&model::build(&s, &table).milp, "canonical");
     check(&model::build_paper(&s, &table).milp, "paper");
     // A strengthened build may prove the model infeasible instead; that is not a defect.
     let arrivals = std::iter::once(None).chain((1..=s.time.horizon_steps as usize).map(Some));
     for t in arrivals {
-        if let Ok(built) = model::build_with(&s, &table, BuildOptions::strengthened(t)) {
+        if let Ok(mut built) = model::build_with(&s, &table, BuildOptions::strengthened(t)) {
             check(&built.milp, &format!("strengthened({t:?})"));
+            if let Some(t) = t {
+                paths.add_cuts(&mut built, t, None);
+                check(&built.milp, &format!("strengthened({t}) with path cuts"));
+            }
         }
     }
 });
