@@ -304,7 +304,9 @@ fn search_decomposed(
     // Without a risk weight or budget the exposure cannot change the optimum: no paths.
     let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
     let bounds_start = Instant::now();
-    let path_bounds = (!idle && !without_path_bounds).then(|| PathBounds::of(s, table));
+    let path_bounds = (!idle && !without_path_bounds)
+        .then(|| PathBounds::of(s, table))
+        .flatten();
     let paths = path_bounds
         .as_ref()
         .map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));

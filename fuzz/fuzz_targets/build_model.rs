@@ -265,7 +265,7 @@ fuzz_target!(|data: &[u8]| {
     }
     let _ = diagnose::obvious_infeasibility(&s, &table);
     let _ = diagnose::earliest_arrival(&s);
-    let paths = PathBounds::of(&s, &table);
+    let paths = PathBounds::of(&s, &table).expect("fuzz scenarios are small");
     for (t, e) in paths.by_arrival(&s).iter().enumerate() {
         if let Some(e) = e {
             assert!(e.is_finite() && *e >= 0.0, "exposure bound {e} at arrival {t}");

@@ -166,9 +166,13 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = PathBounds::of(s, table).by_arrival(s);
+        let paths = PathBounds::of(s, table).map(|p| p.by_arrival(s));
+        let path_bound = |t: usize| match &paths {
+            Some(p) => p[t],
+            None => Some(0.0),
+        };
         let least = (steps.max(1)..=horizon)
-            .filter_map(|t| Some(least_exposure(s, table, t)?.max(paths[t]?)))
+            .filter_map(|t| Some(least_exposure(s, table, t)?.max(path_bound(t)?)))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
             return Some(format!(

@@ -49,23 +49,20 @@ pub struct PathBounds {
 
 impl PathBounds {
     /// The bounds of a validated scenario, on a grid as fine as the work and memory limits
-    /// allow (about 12 cells per step length for short missions, coarser for long ones).
-    pub fn of(s: &Scenario, table: &RiskTable) -> PathBounds {
-        let step_km = s.time.dt_s * s.vehicle.v_component_bound_kms();
-        let extent_steps = |r: [f64; 2]| ((r[1] - r[0]) / step_km).max(1e-9);
-        let area_steps = extent_steps(s.region.x_km) * extent_steps(s.region.y_km);
+    /// allow (about 12 cells per step length for short missions, coarser for long ones);
+    /// `None` when even the coarsest grid would exceed them (long horizons over large
+    /// regions), where the search then goes without.
+    pub fn of(s: &Scenario, table: &RiskTable) -> Option<PathBounds> {
         let steps = f64::from(s.time.horizon_steps.max(1));
-        // k cells per step: about k²·area cells, (2k + 3)² moves each.
-        let per_step = [12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5]
+        [12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25]
             .into_iter()
-            .find(|k: &f64| {
-                let cells = k * k * area_steps;
-                cells * (2.0 * k + 3.0).powi(2) * steps <= WORK_LIMIT
+            .map(|per_step| FreeSpace::with_resolution(s, per_step, MAX_CELLS_PER_AXIS))
+            .find(|space| {
+                let cells = space.blocked.len() as f64;
+                cells * (space.stencil.len() + 1) as f64 * steps <= WORK_LIMIT
                     && cells * (steps + 1.0) <= TABLE_LIMIT
             })
-            .unwrap_or(0.25);
-        let space = FreeSpace::with_resolution(s, per_step, MAX_CELLS_PER_AXIS);
-        PathBounds::on(space, s, table)
+            .map(|space| PathBounds::on(space, s, table))
     }
 
     fn on(space: FreeSpace, s: &Scenario, table: &RiskTable) -> PathBounds {
@@ -344,7 +341,7 @@ mod tests {
     fn the_arrival_bound_lies_below_the_optimum_and_near_it() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let bounds = PathBounds::of(&s, &t).by_arrival(&s);
+        let bounds = PathBounds::of(&s, &t).expect("a small grid").by_arrival(&s);
         let report = paper_optimum();
         let arrival = report.arrival_step().expect("a trajectory");
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
@@ -366,7 +363,7 @@ mod tests {
     fn cell_bounds_hold_along_the_optimal_trajectory() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let paths = PathBounds::of(&s, &t);
+        let paths = PathBounds::of(&s, &t).expect("a small grid");
         let report = paper_optimum();
         let arrival = report.arrival_step().unwrap();
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
@@ -379,12 +376,26 @@ mod tests {
         }
     }
 
+    /// A long horizon over a large region would need more than the memory limit even on the
+    /// coarsest grid: no bounds then, rather than gigabytes of tables.
+    #[test]
+    fn too_large_a_grid_gives_no_bounds() {
+        let mut s = Scenario::paper_fig6();
+        s.time.horizon_steps = 2000;
+        s.region.x_km = [-1000.0, 1000.0];
+        s.region.y_km = [-1000.0, 1000.0];
+        assert!(PathBounds::of(&s, &table(&s)).is_none());
+        // The paper scenario itself fits.
+        let p = Scenario::paper_fig6();
+        assert!(PathBounds::of(&p, &table(&p)).is_some());
+    }
+
     /// With the cuts, the fixed-arrival model keeps its optimum and its root bound rises.
     #[test]
     fn the_cuts_keep_the_optimum() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let paths = PathBounds::of(&s, &t);
+        let paths = PathBounds::of(&s, &t).expect("a small grid");
         // The optimum's own arrival step: its model is solved in about a second.
         let arrival = paper_optimum().arrival_step().unwrap();
         let plain = build_with(&s, &t, BuildOptions::strengthened(Some(arrival))).unwrap();
