@@ -314,35 +314,10 @@ pub fn leg_rate(s: &Scenario) -> f64 {
     s.objective.mu_time + s.objective.mu_risk * floor
 }
 
-/// True when the segment a → b passes through the open interior of the rectangle.
+/// True when the segment a → b passes through the open interior of the rectangle (shrunk by
+/// a hair, so that a segment along an edge or through a corner does not count).
 pub fn segment_crosses(a: [f64; 2], b: [f64; 2], o: &crate::scenario::Obstacle) -> bool {
-    // Liang–Barsky clipping against the rectangle shrunk by a hair, so that a segment along
-    // an edge or through a corner (allowed: the obstacle is open) does not count.
-    let eps = 1e-9;
-    let (lo, hi) = (
-        [o.x_km[0] + eps, o.y_km[0] + eps],
-        [o.x_km[1] - eps, o.y_km[1] - eps],
-    );
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for axis in 0..2 {
-        let d = b[axis] - a[axis];
-        if d.abs() < 1e-15 {
-            if a[axis] <= lo[axis] || a[axis] >= hi[axis] {
-                return false;
-            }
-            continue;
-        }
-        let (mut ta, mut tb) = ((lo[axis] - a[axis]) / d, (hi[axis] - a[axis]) / d);
-        if ta > tb {
-            std::mem::swap(&mut ta, &mut tb);
-        }
-        t0 = t0.max(ta);
-        t1 = t1.min(tb);
-        if t0 >= t1 {
-            return false;
-        }
-    }
-    t1 - t0 > 1e-12
+    crate::verify::segment_crosses(o, a, b, 1e-9)
 }
 
 impl CostToGo {

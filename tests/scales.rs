@@ -2,7 +2,7 @@
 //! kilometre-and-minute scale either solve to a trajectory that the independent verifier
 //! accepts, with the figures a closed form predicts, or are rejected with a reason.
 
-use uavmilp::scenario::Obstacle;
+use uavmilp::verify::segment_crosses;
 use uavmilp::{PlanOptions, PlanStatus, Scenario, plan};
 
 fn scenario(toml: &str) -> Scenario {
@@ -18,31 +18,6 @@ fn solved(s: &Scenario) -> uavmilp::Report {
         report.verification
     );
     report
-}
-
-/// Does the segment from p to q pass through the open rectangle? (Liang–Barsky clipping.)
-fn segment_enters(o: &Obstacle, p: [f64; 2], q: [f64; 2]) -> bool {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for axis in 0..2 {
-        let (lo, hi) = if axis == 0 {
-            (o.x_km[0], o.x_km[1])
-        } else {
-            (o.y_km[0], o.y_km[1])
-        };
-        let d = q[axis] - p[axis];
-        if d.abs() < 1e-15 {
-            if p[axis] <= lo || p[axis] >= hi {
-                return false;
-            }
-            continue;
-        }
-        let (a, b) = ((lo - p[axis]) / d, (hi - p[axis]) / d);
-        let (a, b) = if a < b { (a, b) } else { (b, a) };
-        t0 = t0.max(a);
-        t1 = t1.min(b);
-    }
-    // A tolerance of 1 mm of the segment's length keeps round-off at a corner out.
-    t1 - t0 > 1e-6
 }
 
 /// A 2 km hop inside a 100 km region, 1 s steps, around a 20 m square standing on the
@@ -97,7 +72,13 @@ fn with_interstep_avoidance_no_segment_crosses_the_metre_obstacle() {
     let tr = report.trajectory.as_ref().unwrap();
     for pair in tr.states.windows(2) {
         assert!(
-            !segment_enters(&s.obstacles[0], pair[0].position_km, pair[1].position_km),
+            // With a margin of the verifier's 1 mm position tolerance.
+            !segment_crosses(
+                &s.obstacles[0],
+                pair[0].position_km,
+                pair[1].position_km,
+                1e-6
+            ),
             "segment {:?} → {:?} crosses the square",
             pair[0].position_km,
             pair[1].position_km

@@ -123,21 +123,21 @@ impl FreeSpace {
 
     /// The cells whose closed boxes meet the box |r − p|∞ ≤ tol.
     pub fn cells_meeting(&self, p: [f64; 2], tol: f64) -> Vec<usize> {
-        let range = |breaks: &[f64], lo: f64, hi: f64| -> (usize, usize) {
-            let n = breaks.len() - 1;
-            let first = (0..n).find(|&i| breaks[i + 1] >= lo).unwrap_or(n);
-            let last = (0..n).rev().find(|&i| breaks[i] <= hi).unwrap_or(0);
-            (first, last)
+        self.cells_in_box([p[0] - tol, p[0] + tol], [p[1] - tol, p[1] + tol])
+    }
+
+    /// The cells whose closed boxes meet the closed box x × y.
+    pub fn cells_in_box(&self, x: [f64; 2], y: [f64; 2]) -> Vec<usize> {
+        let (Some((i0, i1)), Some((j0, j1))) = (
+            span(&self.x_breaks, x[0], x[1]),
+            span(&self.y_breaks, y[0], y[1]),
+        ) else {
+            return Vec::new();
         };
-        let (i0, i1) = range(&self.x_breaks, p[0] - tol, p[0] + tol);
-        let (j0, j1) = range(&self.y_breaks, p[1] - tol, p[1] + tol);
-        let mut out = Vec::new();
-        for j in j0..=j1.min(self.ny().saturating_sub(1)) {
-            for i in i0..=i1.min(self.nx().saturating_sub(1)) {
-                out.push(j * self.nx() + i);
-            }
-        }
-        out
+        let nx = self.nx();
+        (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| j * nx + i))
+            .collect()
     }
 
     /// Fewest hops from any of `sources` to every cell, through free cells only. A blocked
@@ -211,6 +211,14 @@ impl FreeSpace {
         out.sort_unstable();
         out
     }
+}
+
+/// The indices [first, last] of the intervals between `breaks` that meet [lo, hi].
+pub(super) fn span(breaks: &[f64], lo: f64, hi: f64) -> Option<(usize, usize)> {
+    let m = breaks.len() - 1;
+    let first = (0..m).find(|&i| breaks[i + 1] >= lo)?;
+    let last = (0..m).rev().find(|&i| breaks[i] <= hi)?;
+    (first <= last).then_some((first, last))
 }
 
 impl Hops {

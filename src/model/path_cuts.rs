@@ -25,7 +25,7 @@
 //! lower.
 
 use super::Built;
-use super::free_space::{FreeSpace, MAX_CELLS_PER_AXIS};
+use super::free_space::{FreeSpace, MAX_CELLS_PER_AXIS, span};
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
@@ -132,7 +132,7 @@ impl PathBounds {
         let grid_cells_of = table
             .cells
             .iter()
-            .map(|cell| grid_cells_meeting(&space, cell.x_km, cell.y_km))
+            .map(|cell| space.cells_in_box(cell.x_km, cell.y_km))
             .collect();
         PathBounds {
             space,
@@ -269,28 +269,6 @@ fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
         }
     }
     cost
-}
-
-/// The indices [first, last] of the intervals between `breaks` that meet [lo, hi].
-fn span(breaks: &[f64], lo: f64, hi: f64) -> Option<(usize, usize)> {
-    let m = breaks.len() - 1;
-    let first = (0..m).find(|&i| breaks[i + 1] >= lo)?;
-    let last = (0..m).rev().find(|&i| breaks[i] <= hi)?;
-    (first <= last).then_some((first, last))
-}
-
-/// The grid cells whose closed boxes meet the closed box x × y.
-fn grid_cells_meeting(space: &FreeSpace, x: [f64; 2], y: [f64; 2]) -> Vec<usize> {
-    let (Some((i0, i1)), Some((j0, j1))) = (
-        span(&space.x_breaks, x[0], x[1]),
-        span(&space.y_breaks, y[0], y[1]),
-    ) else {
-        return Vec::new();
-    };
-    let nx = space.nx();
-    (j0..=j1)
-        .flat_map(|j| (i0..=i1).map(move |i| j * nx + i))
-        .collect()
 }
 
 /// Calls `visit(value, neighbour)` for every finite value and every cell one move away.

@@ -637,6 +637,13 @@ fn polygon_excess(dirs: &[(f64, f64)], v: [f64; 2], limit: f64) -> Option<(f64, 
         .max_by(|a, b| a.0.total_cmp(&b.0))
 }
 
+/// True when the segment a → b passes through the obstacle's open interior shrunk by
+/// `margin_km` (running along an edge or through a corner does not count). The one segment
+/// test of the crate: the verifier's, the receding planner's visibility and the tests use it.
+pub fn segment_crosses(o: &Obstacle, a: [f64; 2], b: [f64; 2], margin_km: f64) -> bool {
+    clip_open(o, a, b, margin_km).is_some()
+}
+
 /// The part of segment a → b (as fractions s0 < s1 of its length) that lies in the obstacle
 /// shrunk by `margin`, when the segment passes through that shrunk rectangle's open interior.
 /// Liang–Barsky clipping against the closed shrunk rectangle; by convexity, the clipped piece
