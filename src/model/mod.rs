@@ -10,6 +10,7 @@ pub mod diagnose;
 pub mod formulation;
 pub mod free_space;
 mod heading;
+mod hop_kernel;
 pub mod milp;
 mod paper;
 pub mod path_cuts;

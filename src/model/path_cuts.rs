@@ -1,10 +1,13 @@
 //! Lower bounds on the exposure from the cheapest paths over a grid of the free space, and
 //! the valid inequalities they give a model with a fixed arrival step.
 //!
-//! On the grid of [`FreeSpace`] (cells blocked where they lie inside an obstacle, hops of at
-//! most one step length L), give each cell the cost Δt·max(0, least plane value on it at any
-//! velocity of the polygon): a trajectory's e_k is at least the cost of the cell it is in at
-//! step k, and consecutive samples are one hop apart. Two dynamic programmes over the grid:
+//! On the grid of [`FreeSpace`] (cells blocked where they lie inside an obstacle), give each
+//! cell the cost Δt·max(0, least plane value on it at any velocity of the polygon): a
+//! trajectory's e_k is at least the cost of the cell it is in at step k, and consecutive
+//! samples lie in cells one hop apart — one displacement of the hop polygon, Δt times the
+//! speed polygon ([`super::hop_kernel`], which also makes the programmes cheap enough for
+//! about 32 cells per step length: each hop may gain up to a cell's width over the true
+//! step, so fine cells are what make the bound tight). Two dynamic programmes over the grid:
 //!
 //! - F_k(c): the cheapest k-step path from the start's cell to c (costs of steps 1..k);
 //! - H_m(c): the cheapest m-step continuation from c into a cell meeting the target box
@@ -25,15 +28,20 @@
 //! lower.
 
 use super::Built;
-use super::free_space::{FreeSpace, MAX_CELLS_PER_AXIS, span};
+use super::free_space::{FreeSpace, span};
+use super::hop_kernel::{HopKernel, hop_set};
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
-/// Work limit of the dynamic programmes: cells × moves × steps.
-const WORK_LIMIT: f64 = 5.0e7;
+/// Work limit of the dynamic programmes: grid cells × steps (each cell and step costs two
+/// dilations of eight sliding minima).
+const WORK_LIMIT: f64 = 3.0e6;
+
+/// Largest number of grid cells per axis (the work and memory limits bind first).
+const MAX_PATH_CELLS_PER_AXIS: usize = 2048;
 
 /// Memory limit: cells × (steps + 1) values per table (two tables of f64).
-const TABLE_LIMIT: f64 = 3.0e6;
+const TABLE_LIMIT: f64 = 6.0e6;
 
 /// The two dynamic programmes of a scenario.
 #[derive(Debug, Clone)]
@@ -49,27 +57,32 @@ pub struct PathBounds {
 
 impl PathBounds {
     /// The bounds of a validated scenario, on a grid as fine as the work and memory limits
-    /// allow (about 12 cells per step length for short missions, coarser for long ones);
+    /// allow (32 cells per step length for short missions, coarser for long ones);
     /// `None` when even the coarsest grid would exceed them (long horizons over large
     /// regions), where the search then goes without.
     pub fn of(s: &Scenario, table: &RiskTable) -> Option<PathBounds> {
         let steps = f64::from(s.time.horizon_steps.max(1));
-        [12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25]
-            .into_iter()
-            .map(|per_step| FreeSpace::with_resolution(s, per_step, MAX_CELLS_PER_AXIS))
-            .find(|space| {
-                let cells = space.blocked.len() as f64;
-                cells * (space.stencil.len() + 1) as f64 * steps <= WORK_LIMIT
-                    && cells * (steps + 1.0) <= TABLE_LIMIT
-            })
-            .map(|space| PathBounds::on(space, s, table))
+        [
+            32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25,
+        ]
+        .into_iter()
+        .map(|per_step| FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS))
+        .find(|space| {
+            let cells = space.blocked.len() as f64;
+            cells * steps <= WORK_LIMIT && cells * (steps + 1.0) <= TABLE_LIMIT
+        })
+        .map(|space| PathBounds::on(space, s, table))
     }
 
     fn on(space: FreeSpace, s: &Scenario, table: &RiskTable) -> PathBounds {
         let horizon = s.time.horizon_steps as usize;
         let cost = cell_costs(&space, s, table);
-        let mut moves = space.stencil.clone();
-        moves.push((0, 0));
+        let (nx, ny) = (space.nx(), space.ny());
+        let kernel = HopKernel::covering(&hop_set(
+            &hop_polygon(s),
+            space.x_breaks[1] - space.x_breaks[0],
+            space.y_breaks[1] - space.y_breaks[0],
+        ));
         let n = space.blocked.len();
         let goal = space.cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
         let mut is_goal = vec![false; n];
@@ -85,13 +98,10 @@ impl PathBounds {
         }
         forward.push(here.clone());
         for _ in 1..=horizon {
-            let mut next = vec![f64::INFINITY; n];
-            relax(&space, &moves, &here, |from, to| {
-                let total = from + cost[to];
-                if total < next[to] {
-                    next[to] = total;
-                }
-            });
+            let mut next = kernel.dilate(&here, nx, ny);
+            for (v, c) in next.iter_mut().zip(&cost) {
+                *v += c;
+            }
             forward.push(next.clone());
             for (c, v) in next.iter_mut().enumerate() {
                 if space.blocked[c] {
@@ -109,8 +119,6 @@ impl PathBounds {
         to_go.push(zero);
         for m in 1..=horizon {
             let previous = &to_go[m - 1];
-            // Moves are symmetric: push c' back to its neighbours c.
-            let mut current = vec![f64::INFINITY; n];
             let mut arriving = vec![f64::INFINITY; n];
             for c in 0..n {
                 let usable = if m == 1 {
@@ -122,12 +130,8 @@ impl PathBounds {
                     arriving[c] = cost[c] + previous[c];
                 }
             }
-            relax(&space, &moves, &arriving, |from, to| {
-                if from < current[to] {
-                    current[to] = from;
-                }
-            });
-            to_go.push(current);
+            // The kernel is symmetric: the cells c' one hop after c are those one hop before.
+            to_go.push(kernel.dilate(&arriving, nx, ny));
         }
         let grid_cells_of = table
             .cells
@@ -235,6 +239,20 @@ impl PathBounds {
     }
 }
 
+/// The polygon of displacements one step can make: Δt times the speed polygon (apothem
+/// v_max, vertices at 2π(k + ½)/N), widened by a relative 1e-5 so that a trajectory the
+/// solver accepts within its feasibility tolerance still fits.
+fn hop_polygon(s: &Scenario) -> Vec<(f64, f64)> {
+    let sides = f64::from(s.vehicle.polygon_sides);
+    let radius = s.time.dt_s * s.vehicle.v_component_bound_kms() * (1.0 + 1e-5);
+    (0..s.vehicle.polygon_sides)
+        .map(|k| {
+            let a = std::f64::consts::TAU * (f64::from(k) + 0.5) / sides;
+            (radius * a.cos(), radius * a.sin())
+        })
+        .collect()
+}
+
 /// Δt·max(0, least plane value) on every grid cell, over the risk cells it meets.
 fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
     let dt = s.time.dt_s;
@@ -269,28 +287,6 @@ fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
         }
     }
     cost
-}
-
-/// Calls `visit(value, neighbour)` for every finite value and every cell one move away.
-fn relax(
-    space: &FreeSpace,
-    moves: &[(isize, isize)],
-    values: &[f64],
-    mut visit: impl FnMut(f64, usize),
-) {
-    let (nx, ny) = (space.nx() as isize, space.ny() as isize);
-    for (c, &v) in values.iter().enumerate() {
-        if !v.is_finite() {
-            continue;
-        }
-        let (i, j) = ((c as isize) % nx, (c as isize) / nx);
-        for &(di, dj) in moves {
-            let (a, b) = (i + di, j + dj);
-            if a >= 0 && b >= 0 && a < nx && b < ny {
-                visit(v, (b * nx + a) as usize);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
