@@ -294,23 +294,14 @@ fn search_decomposed(
     table: &RiskTable,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
-    without_path_bounds: bool,
+    path_bounds: Option<&PathBounds>,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
     let horizon = s.time.horizon_steps as usize;
     let earliest = diagnose::earliest_arrival(s).max(1);
     let rates = diagnose::exposure_rate_bounds(s, table, &Reach::of(s));
-    // Without a risk weight or budget the exposure cannot change the optimum: no paths.
-    let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
-    let bounds_start = Instant::now();
-    let path_bounds = (!idle && !without_path_bounds)
-        .then(|| PathBounds::of(s, table))
-        .flatten();
-    let paths = path_bounds
-        .as_ref()
-        .map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));
-    search.build_time_s += bounds_start.elapsed().as_secs_f64();
+    let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));
     let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
     // Per arrival step, a lower bound on its exposure from the forward boxes and from the
     // cheapest grid path (None: no arrival then); and from those, per step, the least
@@ -362,7 +353,7 @@ fn search_decomposed(
         let build_start = Instant::now();
         let built =
             model::build_with(s, table, BuildOptions::strengthened(Some(t))).map(|mut built| {
-                if let Some(paths) = &path_bounds {
+                if let Some(paths) = path_bounds {
                     // Only points better than the incumbent (by more than the gap) matter.
                     let cutoff = search.best.as_ref().filter(|_| mu_risk > 0.0).map(|b| {
                         let wanted = b.objective - base.mip_rel_gap * b.objective.abs();
@@ -499,7 +490,21 @@ pub fn plan_with(
     let mut report = Report::unsolved(scenario, formulation);
     report.build_time_s = fit_time_s;
     report.fit_max_rel_error = fit_error.max_rel_error;
-    if let Some(cause) = diagnose::obvious_infeasibility(scenario, &table) {
+    // The grid-path bounds, once for the pre-checks and the search: wanted by a budget, and
+    // by the decomposed search unless switched off or the exposure cannot change the optimum
+    // (no risk weight, no budget).
+    let bounds_start = Instant::now();
+    let budget = scenario.objective.exposure_budget.is_some();
+    let for_search = formulation == Formulation::Decomposed
+        && !options.without_path_bounds
+        && (scenario.objective.mu_risk != 0.0 || budget);
+    let path_bounds = (budget || for_search)
+        .then(|| PathBounds::of(scenario, &table))
+        .flatten();
+    report.build_time_s += bounds_start.elapsed().as_secs_f64();
+    if let Some(cause) =
+        diagnose::obvious_infeasibility_with(scenario, &table, path_bounds.as_ref())
+    {
         report.message = Some(cause);
         return Ok(report);
     }
@@ -514,9 +519,13 @@ pub fn plan_with(
         objective_cutoff: None,
     };
     let search = match formulation {
-        Formulation::Decomposed => {
-            search_decomposed(scenario, &table, &base, solver, options.without_path_bounds)?
-        }
+        Formulation::Decomposed => search_decomposed(
+            scenario,
+            &table,
+            &base,
+            solver,
+            path_bounds.as_ref().filter(|_| for_search),
+        )?,
         Formulation::Canonical => search_single(scenario, &table, false, &base, solver)?,
         Formulation::Paper => search_single(scenario, &table, true, &base, solver)?,
     };

@@ -141,6 +141,20 @@ fn walled_in(s: &Scenario, w: &Walled) -> String {
 
 /// A proof of infeasibility found without solving, in words; `None` when none is found.
 pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
+    let paths = s
+        .objective
+        .exposure_budget
+        .and_then(|_| PathBounds::of(s, table));
+    obvious_infeasibility_with(s, table, paths.as_ref())
+}
+
+/// [`obvious_infeasibility`] with the grid-path bounds already computed (`None`: without
+/// them), so that a planner computes them once.
+pub fn obvious_infeasibility_with(
+    s: &Scenario,
+    table: &RiskTable,
+    paths: Option<&PathBounds>,
+) -> Option<String> {
     let horizon = s.time.horizon_steps as usize;
     let (steps, why) = arrival_lower_bound(s);
     let around = match free_space::least_steps_around_obstacles(s) {
@@ -166,7 +180,7 @@ pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> 
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = PathBounds::of(s, table).map(|p| p.by_arrival(s));
+        let paths = paths.map(|p| p.by_arrival(s));
         let path_bound = |t: usize| match &paths {
             Some(p) => p[t],
             None => Some(0.0),

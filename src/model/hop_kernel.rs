@@ -334,26 +334,31 @@ impl HopKernel {
                 .copy_from_slice(&values[j * nx + finite.0..=j * nx + finite.1]);
         }
         let mut line = Vec::new();
-        let mut cells = Vec::new();
         let mut scratch = Scratch::default();
+        let (wi, hi) = (w as isize, h as isize);
         for &((gx, gy), k) in segments {
-            let inside = |i: isize, j: isize| i >= 0 && j >= 0 && i < w as isize && j < h as isize;
-            for start in 0..w * h {
-                let (i, j) = ((start % w) as isize, (start / w) as isize);
-                if inside(i - gx, j - gy) {
-                    continue; // not the first cell of its line
+            let stride = gy * wi + gx;
+            // Steps a line starting at (i, j) takes before it leaves the window.
+            let steps_along = |from: isize, g: isize, size: isize| match g {
+                0 => isize::MAX,
+                g if g > 0 => (size - 1 - from) / g + 1,
+                g => from / (-g) + 1,
+            };
+            let outside = |v: isize, size: isize| v < 0 || v >= size;
+            for j in 0..hi {
+                let whole_row = outside(j - gy, hi);
+                for i in 0..wi {
+                    if !whole_row && !outside(i - gx, wi) {
+                        continue; // not the first cell of its line
+                    }
+                    let length = steps_along(i, gx, wi).min(steps_along(j, gy, hi)) as usize;
+                    let first = j * wi + i;
+                    line.clear();
+                    line.extend((0..length).map(|n| grid[(first + n as isize * stride) as usize]));
+                    sliding_min(&line, k, &mut scratch, |n, v| {
+                        grid[(first + n as isize * stride) as usize] = v
+                    });
                 }
-                line.clear();
-                cells.clear();
-                let (mut a, mut b) = (i, j);
-                while inside(a, b) {
-                    let c = b as usize * w + a as usize;
-                    cells.push(c);
-                    line.push(grid[c]);
-                    a += gx;
-                    b += gy;
-                }
-                sliding_min(&line, k, &mut scratch, |n, v| grid[cells[n]] = v);
             }
         }
         // The part of the window on the grid.
