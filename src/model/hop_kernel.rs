@@ -535,7 +535,7 @@ mod tests {
         }
         assert!(
             HopKernel::covering(&[(0, 0)])
-                .dilate(&vec![f64::INFINITY; 6], 3, 2)
+                .dilate(&[f64::INFINITY; 6], 3, 2)
                 .iter()
                 .all(|v| v.is_infinite())
         );
@@ -560,7 +560,12 @@ mod tests {
                         best = best.min(values[b as usize * nx + a as usize]);
                     }
                 }
-                assert_eq!(fast[j as usize * nx + i as usize], best, "cell ({i}, {j})");
+                // A minimum selects one of the values: equal to the bit.
+                assert_eq!(
+                    fast[j as usize * nx + i as usize].to_bits(),
+                    best.to_bits(),
+                    "cell ({i}, {j})"
+                );
             }
         }
     }

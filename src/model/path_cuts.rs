@@ -77,7 +77,6 @@ impl PathBounds {
     fn on(space: FreeSpace, s: &Scenario, table: &RiskTable) -> PathBounds {
         let horizon = s.time.horizon_steps as usize;
         let cost = cell_costs(&space, s, table);
-        let (nx, ny) = (space.nx(), space.ny());
         let kernel = HopKernel::covering(&hop_set(
             &hop_polygon(s),
             space.x_breaks[1] - space.x_breaks[0],
@@ -89,50 +88,11 @@ impl PathBounds {
         for &c in &goal {
             is_goal[c] = true;
         }
-        // F: forward from the start. A blocked cell gets a value (an arrival may end there)
-        // but is not left again.
-        let mut forward = Vec::with_capacity(horizon + 1);
-        let mut here = vec![f64::INFINITY; n];
-        for c in space.cells_meeting(s.mission.start_km, 0.0) {
-            here[c] = 0.0;
-        }
-        forward.push(here.clone());
-        for _ in 1..=horizon {
-            let mut next = kernel.dilate(&here, nx, ny);
-            for (v, c) in next.iter_mut().zip(&cost) {
-                *v += c;
-            }
-            forward.push(next.clone());
-            for (c, v) in next.iter_mut().enumerate() {
-                if space.blocked[c] {
-                    *v = f64::INFINITY;
-                }
-            }
-            here = next;
-        }
-        // H: backward from the target. H_m(c) = min over a move c → c' of cost(c') +
-        // H_{m−1}(c'), where c' is a target cell for m = 1 and a free cell otherwise.
-        let mut to_go = Vec::with_capacity(horizon + 1);
-        let zero: Vec<f64> = (0..n)
-            .map(|c| if is_goal[c] { 0.0 } else { f64::INFINITY })
-            .collect();
-        to_go.push(zero);
-        for m in 1..=horizon {
-            let previous = &to_go[m - 1];
-            let mut arriving = vec![f64::INFINITY; n];
-            for c in 0..n {
-                let usable = if m == 1 {
-                    is_goal[c]
-                } else {
-                    !space.blocked[c]
-                };
-                if usable && previous[c].is_finite() {
-                    arriving[c] = cost[c] + previous[c];
-                }
-            }
-            // The kernel is symmetric: the cells c' one hop after c are those one hop before.
-            to_go.push(kernel.dilate(&arriving, nx, ny));
-        }
+        // The two programmes are independent: one thread each.
+        let (forward, to_go) = rayon::join(
+            || forward_from_start(&space, s, &kernel, &cost),
+            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon),
+        );
         let grid_cells_of = table
             .cells
             .iter()
@@ -237,6 +197,74 @@ impl PathBounds {
         }
         added
     }
+}
+
+/// F_k(c), k = 0..=T: the cheapest k-step hop path from the start's cells to c.
+fn forward_from_start(
+    space: &FreeSpace,
+    s: &Scenario,
+    kernel: &HopKernel,
+    cost: &[f64],
+) -> Vec<Vec<f64>> {
+    let horizon = s.time.horizon_steps as usize;
+    let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
+    // F: forward from the start. A blocked cell gets a value (an arrival may end there)
+    // but is not left again.
+    let mut forward = Vec::with_capacity(horizon + 1);
+    let mut here = vec![f64::INFINITY; n];
+    for c in space.cells_meeting(s.mission.start_km, 0.0) {
+        here[c] = 0.0;
+    }
+    forward.push(here.clone());
+    for _ in 1..=horizon {
+        let mut next = kernel.dilate(&here, nx, ny);
+        for (v, c) in next.iter_mut().zip(cost) {
+            *v += c;
+        }
+        forward.push(next.clone());
+        for (c, v) in next.iter_mut().enumerate() {
+            if space.blocked[c] {
+                *v = f64::INFINITY;
+            }
+        }
+        here = next;
+    }
+    forward
+}
+
+/// H_m(c), m = 0..=T: the cheapest m-step continuation from c into a target cell.
+fn backward_from_target(
+    space: &FreeSpace,
+    kernel: &HopKernel,
+    cost: &[f64],
+    is_goal: &[bool],
+    horizon: usize,
+) -> Vec<Vec<f64>> {
+    let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
+    // H: backward from the target. H_m(c) = min over a move c → c' of cost(c') +
+    // H_{m−1}(c'), where c' is a target cell for m = 1 and a free cell otherwise.
+    let mut to_go = Vec::with_capacity(horizon + 1);
+    let zero: Vec<f64> = (0..n)
+        .map(|c| if is_goal[c] { 0.0 } else { f64::INFINITY })
+        .collect();
+    to_go.push(zero);
+    for m in 1..=horizon {
+        let previous = &to_go[m - 1];
+        let mut arriving = vec![f64::INFINITY; n];
+        for c in 0..n {
+            let usable = if m == 1 {
+                is_goal[c]
+            } else {
+                !space.blocked[c]
+            };
+            if usable && previous[c].is_finite() {
+                arriving[c] = cost[c] + previous[c];
+            }
+        }
+        // The kernel is symmetric: the cells c' one hop after c are those one hop before.
+        to_go.push(kernel.dilate(&arriving, nx, ny));
+    }
+    to_go
 }
 
 /// The polygon of displacements one step can make: Δt times the speed polygon (apothem
