@@ -301,7 +301,7 @@ fn search_decomposed(
     let horizon = s.time.horizon_steps as usize;
     let earliest = diagnose::earliest_arrival(s).max(1);
     let rates = diagnose::exposure_rate_bounds(s, table, &Reach::of(s));
-    let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival(s));
+    let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
     let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
     // Per arrival step, a lower bound on its exposure from the forward boxes and from the
     // cheapest grid path (None: no arrival then); and from those, per step, the least

@@ -180,7 +180,7 @@ pub fn obvious_infeasibility_with(
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = paths.map(|p| p.by_arrival(s));
+        let paths = paths.map(|p| p.by_arrival());
         let path_bound = |t: usize| match &paths {
             Some(p) => p[t],
             None => Some(0.0),

@@ -54,7 +54,7 @@ pub(super) fn hop_set(vertices_km: &[(f64, f64)], hx: f64, hy: f64) -> Vec<(isiz
 /// Separating axes: a box and a convex polygon (vertices in order) are disjoint exactly
 /// when a box axis or a polygon edge normal separates them. A relative slack keeps touching
 /// sets (and round-off) on the meeting side.
-fn box_meets_polygon(x: [f64; 2], y: [f64; 2], poly: &[(f64, f64)]) -> bool {
+pub(super) fn box_meets_polygon(x: [f64; 2], y: [f64; 2], poly: &[(f64, f64)]) -> bool {
     let slack = 1e-9 * (1.0 + x[1].abs().max(y[1].abs()).max(x[0].abs()).max(y[0].abs()));
     let (px0, px1) = poly
         .iter()

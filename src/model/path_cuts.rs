@@ -28,8 +28,9 @@
 //! lower.
 
 use super::Built;
+use super::bounds::Reach;
 use super::free_space::{FreeSpace, span};
-use super::hop_kernel::{HopKernel, hop_set};
+use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
@@ -46,13 +47,14 @@ const TABLE_LIMIT: f64 = 6.0e6;
 /// The two dynamic programmes of a scenario.
 #[derive(Debug, Clone)]
 pub struct PathBounds {
-    space: FreeSpace,
     /// F_k(c), k = 0..=T.
     forward: Vec<Vec<f64>>,
     /// H_m(c), m = 0..=T.
     to_go: Vec<Vec<f64>>,
     /// Per risk cell, the grid cells that meet it.
     grid_cells_of: Vec<Vec<usize>>,
+    /// Per arrival step, min F over the target's cells (∞: no path).
+    arrival_floor: Vec<f64>,
 }
 
 impl PathBounds {
@@ -98,41 +100,42 @@ impl PathBounds {
             .iter()
             .map(|cell| space.cells_in_box(cell.x_km, cell.y_km))
             .collect();
+        let arrival_floor = forward
+            .iter()
+            .map(|f| goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min))
+            .collect();
         PathBounds {
-            space,
             forward,
             to_go,
             grid_cells_of,
+            arrival_floor,
         }
     }
 
     /// Per step t = 0..=T, a lower bound on the linearised exposure Σ_{k=1..t} e_k of every
     /// trajectory that arrives at step t, or `None` where no hop path of t steps reaches
     /// the target box.
-    pub fn by_arrival(&self, s: &Scenario) -> Vec<Option<f64>> {
-        let goal = self
-            .space
-            .cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
-        self.forward
+    pub fn by_arrival(&self) -> Vec<Option<f64>> {
+        self.arrival_floor
             .iter()
-            .map(|f| {
-                let best = goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min);
-                best.is_finite().then_some(best)
-            })
+            .map(|&best| best.is_finite().then_some(best))
             .collect()
     }
 
     /// LB_{k,i}: the least exposure of a trajectory that is in risk cell i at step k and
-    /// arrives at step `arrival` (∞ where none can).
+    /// arrives at step `arrival` (∞ where none can): F_k + H_{t*−k} through the cell, and
+    /// never less than the bound of the arrival step itself (the forward programme's
+    /// reachable boxes, which H does not see, can make that one the larger).
     pub fn through_cell(&self, cell: usize, step: usize, arrival: usize) -> f64 {
         if step > arrival || arrival >= self.forward.len() {
             return f64::INFINITY;
         }
         let (f, h) = (&self.forward[step], &self.to_go[arrival - step]);
-        self.grid_cells_of[cell]
+        let through = self.grid_cells_of[cell]
             .iter()
             .map(|&c| f[c] + h[c])
-            .fold(f64::INFINITY, f64::min)
+            .fold(f64::INFINITY, f64::min);
+        through.max(self.arrival_floor[arrival])
     }
 
     /// Adds the path inequalities to a model built with its arrival fixed at `arrival`
@@ -209,17 +212,61 @@ fn forward_from_start(
     let horizon = s.time.horizon_steps as usize;
     let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
     // F: forward from the start. A blocked cell gets a value (an arrival may end there)
-    // but is not left again.
+    // but is not left again. The first hop is (v_0 + v_1)·Δt/2 with v_1 in the speed
+    // polygon: the polygon halved and shifted by v_0·Δt/2 (from rest, half a step), taken
+    // from the start point itself. Every step's cells also lie in the reachable box.
+    let reach = Reach::of(s);
+    let in_reach = |k: usize, c: usize| {
+        let (i, j) = (c % nx, c / nx);
+        let (x, y) = (
+            reach.x[k.min(reach.x.len() - 1)],
+            reach.y[k.min(reach.y.len() - 1)],
+        );
+        space.x_breaks[i] <= x.hi
+            && space.x_breaks[i + 1] >= x.lo
+            && space.y_breaks[j] <= y.hi
+            && space.y_breaks[j + 1] >= y.lo
+    };
     let mut forward = Vec::with_capacity(horizon + 1);
     let mut here = vec![f64::INFINITY; n];
     for c in space.cells_meeting(s.mission.start_km, 0.0) {
         here[c] = 0.0;
     }
     forward.push(here.clone());
-    for _ in 1..=horizon {
-        let mut next = kernel.dilate(&here, nx, ny);
-        for (v, c) in next.iter_mut().zip(cost) {
-            *v += c;
+    let v0 = s.mission.start_velocity_kms();
+    let (dt, start) = (s.time.dt_s, s.mission.start_km);
+    let first_hop: Vec<(f64, f64)> = hop_polygon(s)
+        .into_iter()
+        .map(|(x, y)| {
+            (
+                start[0] + (v0[0] * dt + x) / 2.0,
+                start[1] + (v0[1] * dt + y) / 2.0,
+            )
+        })
+        .collect();
+    for k in 1..=horizon {
+        let mut next = if k == 1 {
+            (0..n)
+                .map(|c| {
+                    let (i, j) = (c % nx, c / nx);
+                    let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
+                    let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
+                    if box_meets_polygon(cell_x, cell_y, &first_hop) {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect()
+        } else {
+            kernel.dilate(&here, nx, ny)
+        };
+        for (c, (v, cost)) in next.iter_mut().zip(cost).enumerate() {
+            *v = if in_reach(k, c) {
+                *v + cost
+            } else {
+                f64::INFINITY
+            };
         }
         forward.push(next.clone());
         for (c, v) in next.iter_mut().enumerate() {
@@ -343,7 +390,7 @@ mod tests {
     fn the_arrival_bound_lies_below_the_optimum_and_near_it() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let bounds = PathBounds::of(&s, &t).expect("a small grid").by_arrival(&s);
+        let bounds = PathBounds::of(&s, &t).expect("a small grid").by_arrival();
         let report = paper_optimum();
         let arrival = report.arrival_step().expect("a trajectory");
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
@@ -369,7 +416,7 @@ mod tests {
         let report = paper_optimum();
         let arrival = report.arrival_step().unwrap();
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
-        let overall = paths.by_arrival(&s)[arrival].unwrap();
+        let overall = paths.by_arrival()[arrival].unwrap();
         for k in 1..arrival {
             let cell = report.cells[k].expect("a cell per step");
             let lb = paths.through_cell(cell, k, arrival);
