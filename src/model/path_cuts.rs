@@ -425,6 +425,26 @@ mod tests {
         }
     }
 
+    /// From rest the first step covers at most half a step length (v_1·Δt/2), so a target
+    /// 0.8 L away cannot be reached in one step; flying at v_max towards it, it can.
+    #[test]
+    fn the_first_hop_is_half_a_step_from_rest() {
+        let mut s = Scenario::paper_fig6();
+        s.obstacles.clear();
+        let step = s.time.dt_s * s.vehicle.v_max_kms();
+        let [x0, y0] = s.mission.start_km;
+        let tol = s.mission.target_tolerance_km;
+        s.mission.target_km = [x0 + 0.8 * step + tol, y0];
+        s.mission.start_velocity_kmh = [0.0, 0.0];
+        let t = table(&s);
+        let from_rest = PathBounds::of(&s, &t).expect("a small grid").by_arrival();
+        assert!(from_rest[1].is_none(), "{:?}", &from_rest[..3]);
+        assert!(from_rest[2].is_some());
+        s.mission.start_velocity_kmh = [s.vehicle.v_max_kmh, 0.0];
+        let flying = PathBounds::of(&s, &t).expect("a small grid").by_arrival();
+        assert!(flying[1].is_some(), "{:?}", &flying[..3]);
+    }
+
     /// A long horizon over a large region would need more than the memory limit even on the
     /// coarsest grid: no bounds then, rather than gigabytes of tables.
     #[test]
