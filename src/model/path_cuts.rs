@@ -222,10 +222,12 @@ fn forward_from_start(
             reach.x[k.min(reach.x.len() - 1)],
             reach.y[k.min(reach.y.len() - 1)],
         );
-        space.x_breaks[i] <= x.hi
-            && space.x_breaks[i + 1] >= x.lo
-            && space.y_breaks[j] <= y.hi
-            && space.y_breaks[j + 1] >= y.lo
+        // 1 mm of slack: the solver holds the model's bounds to its feasibility tolerance.
+        let slack = 1e-6;
+        space.x_breaks[i] <= x.hi + slack
+            && space.x_breaks[i + 1] >= x.lo - slack
+            && space.y_breaks[j] <= y.hi + slack
+            && space.y_breaks[j + 1] >= y.lo - slack
     };
     let mut forward = Vec::with_capacity(horizon + 1);
     let mut here = vec![f64::INFINITY; n];
