@@ -73,14 +73,15 @@ impl RiskTable {
                 model,
                 &mut table.cells,
                 k as usize,
+                v_max,
             ));
         }
         table
     }
 
     /// D_L of cell i at a state: its plane, plus the heading sector's offset where the table
-    /// has sectors (the least offset among the sectors that hold v; all of them at v = 0,
-    /// as the MILP would choose).
+    /// has sectors (the least offset among the choices that hold v, as the MILP would choose;
+    /// see [`heading`] for the choice "at rest").
     pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
         let plane = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms);
         match &self.heading {
