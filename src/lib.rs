@@ -55,6 +55,10 @@ pub enum Error {
         /// Why.
         message: String,
     },
+    /// A refinement cannot run as asked (e.g. on the detection probability where the radars
+    /// have no P_D model).
+    #[error("{0}")]
+    Refine(String),
     /// An output could not be written.
     #[error("{path}: cannot write: {message}")]
     Output {

@@ -18,6 +18,26 @@
 //! - the next split would exceed the cap on breakpoints per axis or the round cap;
 //! - a round finds no trajectory (infeasible, or a limit without an incumbent); the result is
 //!   then the last round that had one.
+//!
+//! # On the detection probability (`--refine-on probability`)
+//!
+//! The largest relative error is a poor criterion for a probability: far from the radars g is
+//! tiny and harmless for P_detect, but its relative error is huge and a finer grid there buys
+//! nothing. With [`RefineCriterion::Probability`] (radars with P_D models only) the round's
+//! figure is the relative error of the mission's detection probability,
+//!
+//! ```text
+//! |P_true − P_lin| / P_true,   P_true = 1 − Π_t (1 − p_t) (exact),   P_lin = 1 − exp(−Σ_t max(0, g_L,t)),
+//! ```
+//!
+//! P_lin being what the MILP believes (its exposure Σ e_t is Σ g_L; a budget
+//! `detection_probability_max = p` is P_lin ≤ p). Relative rather than absolute so that TOL
+//! means the same at P = 50 % and at P = 1e-6, and so that a budget p is kept in truth within
+//! p·(1 + TOL). Since P = 1 − e^{−G} is concave in G = Σ g, |ΔP|/P ≤ |ΔG|/G roughly: the error
+//! of the whole sum counts, which the steps that carry most of g dominate. So the cells split
+//! are those of the steps whose absolute error |max(0, g_L,t) − g_t| exceeds an even share
+//! TOL·G_true/n of the allowed error (n steps; when none does, the step with the largest
+//! error), skipping steps already at their fit's floor as above.
 
 use serde::Serialize;
 
@@ -29,11 +49,35 @@ use crate::scenario::Scenario;
 /// A step whose error is within this factor of its limit error counts as at its floor.
 const FLOOR_MARGIN: f64 = 1.05;
 
+/// What a refinement drives below its tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefineCriterion {
+    /// The largest relative error |D_L − D| / D along the trajectory (the default).
+    #[default]
+    Error,
+    /// The relative error of the mission's detection probability, |P_true − P_lin| / P_true
+    /// (module docs); only where every radar has a P_D model.
+    Probability,
+}
+
+impl RefineCriterion {
+    /// The word used on the command line and in the JSON.
+    pub fn word(self) -> &'static str {
+        match self {
+            RefineCriterion::Error => "error",
+            RefineCriterion::Probability => "probability",
+        }
+    }
+}
+
 /// Limits of a refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineOptions {
-    /// Stop when the largest relative error along the trajectory is at most this.
+    /// Stop when the criterion's figure is at most this.
     pub tolerance: f64,
+    /// Which figure the tolerance applies to.
+    pub criterion: RefineCriterion,
     /// Largest number of planning rounds (the first, unrefined one included).
     pub max_rounds: usize,
     /// Largest number of cells per axis.
@@ -41,10 +85,12 @@ pub struct RefineOptions {
 }
 
 impl RefineOptions {
-    /// The defaults for a tolerance: 8 rounds, up to 64 cells per axis.
+    /// The defaults for a tolerance on the largest relative error: 8 rounds, up to 64 cells
+    /// per axis.
     pub fn new(tolerance: f64) -> RefineOptions {
         RefineOptions {
             tolerance,
+            criterion: RefineCriterion::Error,
             max_rounds: 8,
             max_cells_per_axis: 64.min(MAX_CELLS_PER_AXIS as usize),
         }
@@ -68,6 +114,11 @@ pub struct Round {
     pub exposure_true: Option<f64>,
     /// Exact P_detect where the radars have P_D models.
     pub detection_probability: Option<f64>,
+    /// P_detect as the model sees it, 1 − exp(−Σ max(0, g_L)), where the radars have P_D
+    /// models.
+    pub detection_probability_linear: Option<f64>,
+    /// |P_true − P_lin| / P_true, where the radars have P_D models and P_true > 0.
+    pub probability_rel_error: Option<f64>,
     /// Arrival time, s.
     pub arrival_time_s: Option<f64>,
     /// Binaries of the model that gave the trajectory.
@@ -79,6 +130,10 @@ pub struct Round {
 impl Round {
     fn of(round: usize, s: &Scenario, r: &Report) -> Round {
         let e = r.exposure.as_ref();
+        let p_true = e.and_then(|e| e.detection_probability);
+        let p_lin = e
+            .filter(|e| e.detection_probability.is_some())
+            .map(|e| -(-e.exposure_linear).exp_m1());
         Round {
             round,
             cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
@@ -86,7 +141,12 @@ impl Round {
             max_rel_error: e.and_then(|e| e.max_rel_linearization_error),
             exposure_linear: e.map(|e| e.exposure_linear),
             exposure_true: e.map(|e| e.exposure_true),
-            detection_probability: e.and_then(|e| e.detection_probability),
+            detection_probability: p_true,
+            detection_probability_linear: p_lin,
+            probability_rel_error: match (p_true, p_lin) {
+                (Some(p), Some(l)) if p > 0.0 => Some((p - l).abs() / p),
+                _ => None,
+            },
             arrival_time_s: r.arrival_time_s(),
             binaries: r.model.binaries,
             solve_time_s: r.solve_time_s,
@@ -104,20 +164,40 @@ pub struct Refinement {
     pub report: Report,
     /// The scenario of that round (with its breakpoints).
     pub scenario: Scenario,
-    /// True when the last round's error is within the tolerance.
+    /// The criterion and tolerance it ran with.
+    pub criterion: RefineCriterion,
+    /// The tolerance.
+    pub tolerance: f64,
+    /// True when the last round's figure is within the tolerance.
     pub converged: bool,
     /// Why it stopped, in words.
     pub stop: String,
 }
 
-/// Refines the cells along the trajectory until the error along it is at most the tolerance
-/// (module docs); `on_round` sees each round as it ends.
+/// Refines the cells along the trajectory until the criterion's figure is at most the
+/// tolerance (module docs); `on_round` sees each round as it ends.
+///
+/// # Errors
+///
+/// [`crate::Error::Refine`] for the probability criterion on a scenario whose radars have no
+/// P_D model; otherwise what [`plan`] returns.
 pub fn refine(
     scenario: &Scenario,
     plan_options: &PlanOptions,
     options: &RefineOptions,
     on_round: &dyn Fn(&Round),
 ) -> Result<Refinement, crate::Error> {
+    if options.criterion == RefineCriterion::Probability
+        && !RiskFunction::from_scenario(scenario).has_probability()
+    {
+        return Err(crate::Error::Refine(
+            "--refine-on probability: the radars of this scenario have no P_D model (they are the \
+             ellipsoid D, not a probability); give every radar one in [[detection.radars]] \
+             (model = \"radar-equation\" or \"table\"), or refine on the error \
+             (--refine-on error)"
+                .into(),
+        ));
+    }
     let mut s = scenario.clone();
     let mut rounds = Vec::new();
     // The last round that gave a trajectory, kept in case a finer grid gives none.
@@ -127,7 +207,13 @@ pub fn refine(
         let round = Round::of(rounds.len(), &s, &report);
         on_round(&round);
         rounds.push(round);
-        match next_grid(&s, &report, options, rounds.len()) {
+        match next_grid(
+            &s,
+            &report,
+            &rounds[rounds.len() - 1],
+            options,
+            rounds.len(),
+        ) {
             Ok((xs, ys)) => {
                 let finer = Scenario {
                     risk: crate::scenario::Risk {
@@ -154,6 +240,8 @@ pub fn refine(
                     rounds,
                     report,
                     scenario,
+                    criterion: options.criterion,
+                    tolerance: options.tolerance,
                     converged,
                     stop,
                 });
@@ -166,10 +254,12 @@ pub fn refine(
 fn next_grid(
     s: &Scenario,
     report: &Report,
+    round: &Round,
     options: &RefineOptions,
     rounds_done: usize,
 ) -> Result<(Vec<f64>, Vec<f64>), (bool, String)> {
     let tol = options.tolerance;
+    let probability = options.criterion == RefineCriterion::Probability;
     let Some(trajectory) = report.trajectory.as_ref() else {
         return Err((
             false,
@@ -180,7 +270,18 @@ fn next_grid(
             ),
         ));
     };
-    match report.exposure.and_then(|e| e.max_rel_linearization_error) {
+    let (figure, what) = if probability {
+        (
+            round.probability_rel_error,
+            "relative error of the detection probability",
+        )
+    } else {
+        (
+            report.exposure.and_then(|e| e.max_rel_linearization_error),
+            "largest relative error along the trajectory",
+        )
+    };
+    match figure {
         None => {
             return Err((
                 true,
@@ -191,7 +292,7 @@ fn next_grid(
             return Err((
                 true,
                 format!(
-                    "converged: largest relative error along the trajectory {:.2} % ≤ {:.2} %",
+                    "converged: {what} {:.2} % ≤ {:.2} %",
                     100.0 * e,
                     100.0 * tol
                 ),
@@ -201,33 +302,58 @@ fn next_grid(
     }
     let model = RiskFunction::from_scenario(s);
     let table = RiskTable::from_scenario(s, &model);
+    let dt = trajectory.dt_s;
+    // Every step seen by a radar: (t, its cell, D, D_L).
+    let steps: Vec<(usize, usize, f64, f64)> = trajectory
+        .states
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter_map(|(t, st)| {
+            let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+            let d = model.value(x, y, vx, vy);
+            let i = report
+                .cells
+                .get(t)
+                .copied()
+                .flatten()
+                .or_else(|| table.cell_at(x, y))?;
+            (d > 0.0).then(|| (t, i, d, table.value(i, x, y, vx, vy)))
+        })
+        .collect();
+    let wanted: Vec<(usize, usize, f64, f64)> = if probability {
+        // An even share of the allowed error of Σ g, or else the worst step.
+        let share = tol * round.exposure_true.unwrap_or(0.0) / steps.len().max(1) as f64;
+        let abs = |&(_, _, d, dl): &(usize, usize, f64, f64)| (dl.max(0.0) - d).abs() * dt;
+        let over: Vec<_> = steps.iter().copied().filter(|st| abs(st) > share).collect();
+        if over.is_empty() {
+            steps
+                .iter()
+                .copied()
+                .max_by(|a, b| abs(a).total_cmp(&abs(b)))
+                .into_iter()
+                .collect()
+        } else {
+            over
+        }
+    } else {
+        steps
+            .iter()
+            .copied()
+            .filter(|&(_, _, d, dl)| (dl - d).abs() / d > tol)
+            .collect()
+    };
     let (mut xs, mut ys) = (s.x_breaks_km(), s.y_breaks_km());
     let mut floor_worst: Option<(usize, f64)> = None;
     let mut split = 0;
-    for (t, st) in trajectory.states.iter().enumerate().skip(1) {
-        let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
-        let d = model.value(x, y, vx, vy);
-        let Some(i) = report
-            .cells
-            .get(t)
-            .copied()
-            .flatten()
-            .or_else(|| table.cell_at(x, y))
-        else {
-            continue;
-        };
+    for (t, i, d, dl) in wanted {
         let cell = table.cells[i];
-        if d <= 0.0 {
-            continue;
-        }
-        let error = (table.value(i, x, y, vx, vy) - d).abs() / d;
-        if error <= tol {
-            continue;
-        }
-        // Split while a smaller cell can still help: the error is above the tolerance and
-        // clearly above what the fit leaves on a cell shrunk to a point.
-        let floor = limit_error(s, &model, cell.x_km, cell.y_km, st);
-        if floor > tol && error <= FLOOR_MARGIN * floor {
+        let error = (dl - d).abs() / d;
+        // Split while a smaller cell can still help: the error is clearly above what the fit
+        // leaves on a cell shrunk to a point (and, on the error criterion, that floor is
+        // above the tolerance: below it a split can still reach the tolerance).
+        let floor = limit_error(s, &model, cell.x_km, cell.y_km, &trajectory.states[t]);
+        if (probability || floor > tol) && error <= FLOOR_MARGIN * floor {
             if floor_worst.is_none_or(|(_, f)| floor > f) {
                 floor_worst = Some((t, floor));
             }

@@ -99,6 +99,21 @@ struct SolverArgs {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
+enum RefineOnArg {
+    Error,
+    Probability,
+}
+
+impl From<RefineOnArg> for refine::RefineCriterion {
+    fn from(a: RefineOnArg) -> Self {
+        match a {
+            RefineOnArg::Error => refine::RefineCriterion::Error,
+            RefineOnArg::Probability => refine::RefineCriterion::Probability,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
 enum FitArg {
     /// Least squares on 3×3 positions × 8 headings at v_max (canonical).
     LeastSquares,
@@ -175,6 +190,16 @@ struct SolveArgs {
     /// error of D_L along it is at most TOL (e.g. 0.1), reporting each round.
     #[arg(long, value_name = "TOL")]
     refine: Option<f64>,
+    /// What --refine drives below TOL: `error`, the largest relative error of D_L along the
+    /// trajectory, or `probability`, the relative error |P_true − P_lin| / P_true of the
+    /// mission's detection probability (radars with P_D models only).
+    #[arg(
+        long,
+        value_name = "WHAT",
+        requires = "refine",
+        default_value = "error"
+    )]
+    refine_on: RefineOnArg,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     threads: usize,
@@ -600,14 +625,17 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         interrupt: Some(interrupt),
         ..base
     };
+    let mut refinement = None;
     let (scenario, report, receding_run) = match (receding, args.refine) {
         (None, None) => {
             let report = uavmilp::plan(&scenario, &options)?;
             (scenario, report, None)
         }
         (None, Some(tol)) => {
-            let (scenario, report) = refine_rounds(&scenario, &options, tol, args.quiet)?;
-            (scenario, report, None)
+            let r = refine_rounds(&scenario, &options, tol, args.refine_on.into(), args.quiet)?;
+            let pair = (r.scenario.clone(), r.report.clone());
+            refinement = Some(r);
+            (pair.0, pair.1, None)
         }
         (Some(r), _) => {
             let limit = scenario.time.horizon_steps as usize;
@@ -636,9 +664,10 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
     // Every output is rendered before any is written, then all are written together, or none.
     let mut files = Vec::new();
     if let Some(path) = &args.json {
-        let text = match &receding_run {
-            Some(run) => json::to_json_receding(run),
-            None => json::to_json(&report),
+        let text = match (&receding_run, &refinement) {
+            (Some(run), _) => json::to_json_receding(run),
+            (None, Some(r)) => json::to_json_refined(r),
+            (None, None) => json::to_json(&report),
         };
         files.push((path.clone(), text.into_bytes()));
     }
@@ -798,23 +827,35 @@ fn export_formats(
         .collect()
 }
 
-/// `solve --refine TOL`: plans round after round, printing each, and returns the last.
+/// `solve --refine TOL`: plans round after round, printing each, and returns the refinement.
 fn refine_rounds(
     scenario: &Scenario,
     options: &PlanOptions,
     tol: f64,
+    criterion: refine::RefineCriterion,
     quiet: bool,
-) -> anyhow::Result<(Scenario, Report)> {
+) -> anyhow::Result<refine::Refinement> {
     anyhow::ensure!(
         tol.is_finite() && tol > 0.0,
         "--refine {tol}: expected a positive relative error such as 0.1"
     );
+    let probability = criterion == refine::RefineCriterion::Probability;
     let show = |r: &refine::Round| {
         if quiet {
             return;
         }
         let pct = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{:.2} %", 100.0 * e));
         let num = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{e:.4e}"));
+        let p = match (r.detection_probability, probability) {
+            (None, _) => String::new(),
+            (Some(p), false) => format!("  P_detect {:.4} %", 100.0 * p),
+            (Some(p), true) => format!(
+                "  P_detect {:.4} % (linearised {}, off by {})",
+                100.0 * p,
+                pct(r.detection_probability_linear),
+                pct(r.probability_rel_error)
+            ),
+        };
         println!(
             "round {:<2} {:>3} × {:<3} cells  {:<10}  error on path {:>9}  exposure linear {} / true {}{}  {} binaries  solve {:.2} s",
             r.round,
@@ -824,17 +865,20 @@ fn refine_rounds(
             pct(r.max_rel_error),
             num(r.exposure_linear),
             num(r.exposure_true),
-            r.detection_probability
-                .map_or(String::new(), |p| format!("  P_detect {:.4} %", 100.0 * p)),
+            p,
             r.binaries,
             r.solve_time_s
         );
     };
-    let result = refine::refine(scenario, options, &refine::RefineOptions::new(tol), &show)?;
+    let opts = refine::RefineOptions {
+        criterion,
+        ..refine::RefineOptions::new(tol)
+    };
+    let result = refine::refine(scenario, options, &opts, &show)?;
     if !quiet {
         println!("refinement: {}", result.stop);
     }
-    Ok((result.scenario, result.report))
+    Ok(result)
 }
 
 fn status_line(r: &Report) -> String {

@@ -83,6 +83,24 @@ pub struct JsonReport<'a> {
     /// With receding-horizon planning: the settings and every re-plan (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub receding: Option<crate::receding::RecedingJson<'a>>,
+    /// With `--refine`: the criterion, the tolerance and every round (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementJson<'a>>,
+}
+
+/// The `refinement` section of the JSON report.
+#[derive(Debug, Clone, Serialize)]
+pub struct RefinementJson<'a> {
+    /// "error" or "probability".
+    pub criterion: crate::refine::RefineCriterion,
+    /// The tolerance on the criterion's figure.
+    pub tolerance: f64,
+    /// True when the last round's figure is within the tolerance.
+    pub converged: bool,
+    /// Why it stopped, in words.
+    pub stop: &'a str,
+    /// Every round, in order.
+    pub rounds: &'a [crate::refine::Round],
 }
 
 /// The trajectory of a report as rows in the scenario's units.
@@ -138,6 +156,7 @@ impl<'a> JsonReport<'a> {
             trajectory: trajectory_rows(report),
             conflict_rows: &report.conflict_rows,
             receding: None,
+            refinement: None,
         }
     }
 }
@@ -152,5 +171,18 @@ pub fn to_json(report: &Report) -> String {
 pub fn to_json_receding(run: &crate::receding::RecedingReport) -> String {
     let mut json = JsonReport::of(&run.report);
     json.receding = Some(run.json());
+    serde_json::to_string_pretty(&json).expect("reports serialise")
+}
+
+/// A refinement as pretty-printed JSON: its final report with a `refinement` section.
+pub fn to_json_refined(r: &crate::refine::Refinement) -> String {
+    let mut json = JsonReport::of(&r.report);
+    json.refinement = Some(RefinementJson {
+        criterion: r.criterion,
+        tolerance: r.tolerance,
+        converged: r.converged,
+        stop: &r.stop,
+        rounds: &r.rounds,
+    });
     serde_json::to_string_pretty(&json).expect("reports serialise")
 }
