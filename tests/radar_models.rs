@@ -699,3 +699,224 @@ fn heading_sector_fields_are_checked() {
         &["only with risk.fit = \"least-squares\""],
     );
 }
+
+/// One step from rest at r0 to the target r1 = r0 + ½·v1·Δt: the only trajectory has
+/// velocity v1 at step 1, so J = μ1·Δt + μ2·Δt·max(0, D_L(r1, v1)) exactly.
+fn probe(k: u32, r1: [f64; 2], v1_kms: [f64; 2]) -> Scenario {
+    let dt = 30.0;
+    let r0 = [r1[0] - 0.5 * v1_kms[0] * dt, r1[1] - 0.5 * v1_kms[1] * dt];
+    common::scenario(&format!(
+        r#"
+name = "sector-probe"
+[vehicle]
+v_max_kmh = 360.0
+u_max_ms2 = 5.0
+polygon_sides = 16
+altitude_km = 1.0
+rcs_axis_ratio = 0.5
+[time]
+dt_s = {dt}
+horizon_steps = 1
+[mission]
+start_km = [{}, {}]
+target_km = [{}, {}]
+[region]
+x_km = [-4.0, 4.0]
+y_km = [2.0, 10.0]
+[[radars]]
+position_km = [0.0, 0.0]
+[risk]
+cells = [3, 3]
+heading_sectors = {k}
+[objective]
+mu_time = 1.0
+mu_risk = 1.0e4
+"#,
+        r0[0], r0[1], r1[0], r1[1]
+    ))
+}
+
+#[test]
+fn heading_sector_encoding_is_exact_for_every_velocity_probed() {
+    use uavmilp::scenario::Formulation;
+    let r1 = [0.7, 5.9];
+    let v_max = 0.1;
+    let rho = uavmilp::risk::heading::REST_FRACTION * v_max;
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut checked = 0;
+    for k in [2u32, 4, 8] {
+        let width = std::f64::consts::TAU / f64::from(k);
+        // Sector centres and edges exactly, then random directions; fast, slow and at-rest speeds.
+        let mut angles: Vec<f64> = (0..k).map(|j| width * f64::from(j)).collect();
+        angles.extend((0..k).map(|j| width * (f64::from(j) + 0.5)));
+        angles.extend((0..6).map(|_| std::f64::consts::TAU * xorshift(&mut state)));
+        for (n, &th) in angles.iter().enumerate() {
+            let speed = [v_max, 0.55 * v_max, 1.25 * rho, 0.6 * rho][n % 4];
+            let v = [speed * th.cos(), speed * th.sin()];
+            let s = probe(k, r1, v);
+            let f = RiskFunction::from_scenario(&s);
+            let table = RiskTable::from_scenario(&s, &f);
+            let h = table.heading.as_ref().unwrap();
+            // Keep clear of the ρ threshold, where the solver's tolerance could pick either side.
+            let nearest = (0..k as usize)
+                .map(|j| {
+                    let (cx, cy) = uavmilp::risk::heading::sector_centre(j, k as usize);
+                    cx * v[0] + cy * v[1]
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            if h.has_rest() && (nearest - rho).abs() < 1e-3 * rho {
+                continue;
+            }
+            let cell = table.cell_at(r1[0], r1[1]).unwrap();
+            let d_l = table.value(cell, r1[0], r1[1], v[0], v[1]);
+            let want = 30.0 + 1.0e4 * 30.0 * d_l.max(0.0);
+            for formulation in [
+                Formulation::Decomposed,
+                Formulation::Canonical,
+                Formulation::Paper,
+            ] {
+                let r = plan(
+                    &s,
+                    &PlanOptions {
+                        formulation: Some(formulation),
+                        ..options()
+                    },
+                )
+                .unwrap();
+                assert_eq!(r.status, PlanStatus::Optimal, "K {k} θ {th} |v| {speed}");
+                assert!(r.has_verified_trajectory());
+                let j = r.objective.unwrap();
+                assert!(
+                    (j - want).abs() <= 1e-6 * want,
+                    "K {k}, θ = {th:.4} rad, |v| = {speed} km/s, {formulation:?}: J = {j}, table says {want}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 80, "{checked}");
+}
+
+/// |cos β| of a state against the radar at (0, 0) seen from 1 km up.
+fn cos_beta(st: &uavmilp::State) -> f64 {
+    let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+    let r = (x * x + y * y + 1.0).sqrt();
+    let v = vx.hypot(vy);
+    if v == 0.0 {
+        0.0
+    } else {
+        (x * vx + y * vy).abs() / (r * v)
+    }
+}
+
+#[test]
+#[ignore = "about 55 s in release: two proven optima of scenarios/heading-low-altitude.toml; run with --ignored"]
+fn heading_sectors_turn_the_tail_to_the_radar_and_lower_the_true_exposure() {
+    let aware = file("scenarios/heading-low-altitude.toml");
+    let mut blind = aware.clone();
+    blind.risk.heading_sectors = None;
+    let solve = |s: &Scenario| {
+        let r = plan(
+            s,
+            &PlanOptions {
+                time_limit_s: Some(600.0),
+                ..PlanOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(r.status, PlanStatus::Optimal);
+        assert!(r.has_verified_trajectory());
+        r
+    };
+    let (ra, rb) = (solve(&aware), solve(&blind));
+    let truth = |r: &uavmilp::Report| r.exposure.unwrap().exposure_true;
+    assert!(
+        truth(&ra) < 0.85 * truth(&rb),
+        "true exposure with sectors {} against {} without",
+        truth(&ra),
+        truth(&rb)
+    );
+    // At the waypoint (5 km from the radar, the step that carries most of the exposure) the
+    // heading-blind plan is broadside, the sector plan nose- or tail-on.
+    let at_waypoint = |r: &uavmilp::Report| {
+        let tr = r.trajectory.as_ref().unwrap();
+        tr.states
+            .iter()
+            .find(|st| st.position_km[0].hypot(st.position_km[1] - 5.0) < 1e-3)
+            .map(cos_beta)
+            .expect("the waypoint is visited")
+    };
+    assert!(at_waypoint(&ra) > 0.8, "{}", at_waypoint(&ra));
+    assert!(at_waypoint(&rb) < 0.3, "{}", at_waypoint(&rb));
+    // And within 10 km of the radar it flies more radially on the whole.
+    let near = |r: &uavmilp::Report| {
+        let c: Vec<f64> = r.trajectory.as_ref().unwrap().states[1..]
+            .iter()
+            .filter(|st| st.position_km[0].hypot(st.position_km[1]) <= 10.0)
+            .map(cos_beta)
+            .collect();
+        c.iter().sum::<f64>() / c.len() as f64
+    };
+    assert!(near(&ra) > near(&rb), "{} vs {}", near(&ra), near(&rb));
+}
+
+// --- Refinement on the detection probability --------------------------------------------------
+
+#[test]
+fn refinement_on_the_detection_probability_converges_where_the_error_does_not() {
+    use uavmilp::refine::RefineCriterion;
+    let s = file("scenarios/radar-probability.toml");
+    let opts = RefineOptions {
+        criterion: RefineCriterion::Probability,
+        ..RefineOptions::new(0.5)
+    };
+    let r = refine(&s, &options(), &opts, &|_| {}).unwrap();
+    assert!(r.converged, "{}", r.stop);
+    assert!(r.stop.contains("detection probability"), "{}", r.stop);
+    assert!(r.report.has_verified_trajectory());
+    let first = &r.rounds[0];
+    let last = r.rounds.last().unwrap();
+    assert!(first.probability_rel_error.unwrap() > 0.5, "{first:?}");
+    assert!(last.probability_rel_error.unwrap() <= 0.5, "{last:?}");
+    // The figure is what it says: P_lin = 1 − exp(−Σ g_L) against the exact P_detect.
+    for round in &r.rounds {
+        let (p, lin) = (
+            round.detection_probability.unwrap(),
+            round.detection_probability_linear.unwrap(),
+        );
+        assert!((lin - (1.0 - (-round.exposure_linear.unwrap()).exp())).abs() < 1e-12);
+        assert!((round.probability_rel_error.unwrap() - (p - lin).abs() / p).abs() < 1e-12);
+    }
+    // The largest relative error along the path is still far above 50 %: far from the
+    // radar g is tiny and its relative error harmless, so the error criterion would go on.
+    assert!(last.max_rel_error.unwrap() > 0.5, "{last:?}");
+}
+
+#[test]
+fn refinement_on_the_detection_probability_needs_p_d_models() {
+    use uavmilp::refine::RefineCriterion;
+    let opts = RefineOptions {
+        criterion: RefineCriterion::Probability,
+        ..RefineOptions::new(0.1)
+    };
+    let err = refine(&Scenario::paper_fig6(), &options(), &opts, &|_| {})
+        .err()
+        .expect("no P_D model");
+    let text = err.to_string();
+    assert!(text.contains("--refine-on probability"), "{text}");
+    assert!(text.contains("no P_D model"), "{text}");
+    // The command line says the same, with exit code 2, before solving.
+    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args(["solve", "--refine", "0.1", "--refine-on", "probability"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--refine-on probability"), "{stderr}");
+    // And --refine-on needs --refine.
+    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args(["solve", "--refine-on", "probability"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -441,6 +441,12 @@ impl Vehicle {
         [[-h(PI), h(0.0)], [-h(3.0 * FRAC_PI_2), h(FRAC_PI_2)]]
     }
 
+    /// The largest component along direction `theta` (radians) of a velocity inside the
+    /// speed polygon, km/s.
+    pub fn velocity_support_kms(&self, theta: f64) -> f64 {
+        self.polygon_support(self.v_max_kms(), theta)
+    }
+
     /// Per axis, [lo, hi] of a velocity component inside the speed polygon, km/s.
     pub fn velocity_box_kms(&self) -> [[f64; 2]; 2] {
         self.polygon_box(self.v_max_kms())
