@@ -899,9 +899,8 @@ fn refinement_on_the_detection_probability_needs_p_d_models() {
         criterion: RefineCriterion::Probability,
         ..RefineOptions::new(0.1)
     };
-    let err = refine(&Scenario::paper_fig6(), &options(), &opts, &|_| {})
-        .err()
-        .expect("no P_D model");
+    let err =
+        refine(&Scenario::paper_fig6(), &options(), &opts, &|_| {}).expect_err("no P_D model");
     let text = err.to_string();
     assert!(text.contains("--refine-on probability"), "{text}");
     assert!(text.contains("no P_D model"), "{text}");
