@@ -890,6 +890,39 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
     // The largest relative error along the path is still far above 50 %: far from the
     // radar g is tiny and its relative error harmless, so the error criterion would go on.
     assert!(last.max_rel_error.unwrap() > 0.5, "{last:?}");
+    // The JSON carries the same rounds in its refinement section.
+    let out = std::env::temp_dir().join(format!("uavmilp-refine-p-{}.json", std::process::id()));
+    let status = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args([
+            "solve",
+            "scenarios/radar-probability.toml",
+            "--refine",
+            "0.5",
+        ])
+        .args(["--refine-on", "probability", "--quiet", "--json"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    std::fs::remove_file(&out).ok();
+    let section = &v["refinement"];
+    assert_eq!(section["criterion"], "probability");
+    assert_eq!(section["converged"], true);
+    let rounds = section["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), r.rounds.len());
+    let json_last = rounds.last().unwrap();
+    assert!(
+        (json_last["probability_rel_error"].as_f64().unwrap()
+            - last.probability_rel_error.unwrap())
+        .abs()
+            < 1e-12
+    );
+    assert!(
+        (v["detection_probability"].as_f64().unwrap() - last.detection_probability.unwrap()).abs()
+            < 1e-12
+    );
 }
 
 #[test]
