@@ -1,4 +1,4 @@
-//! The grid hops one time step can make, and a fast min-plus dilation by them, for the
+//! The grid hops one time step can make, and the min-plus dilation by them, for the
 //! grid-path bounds ([`super::path_cuts`]).
 //!
 //! Between two samples the vehicle moves by (v_t + v_{t+1})·Δt/2, a vector of the hop
@@ -7,26 +7,13 @@
 //! (in cell widths) meets P: that is the *hop set* S ([`hop_set`]), exact for the polygon.
 //!
 //! The dynamic programmes need, per step and cell, the least value over the cells one hop
-//! away. Done naively that costs |S| ≈ π·(L/h)² per cell, which caps the grid at about 12
-//! cells per step length, and the cells' width is what makes the bound loose: each hop may
-//! gain up to a cell diagonal, and every step counts. So S is covered by a lattice zonotope
-//! Z = Σ_g [−K_g, K_g]·g over the eight directions g ∈ {(1, 0), (0, 1), (1, ±1), (2, ±1),
-//! (1, ±2)}: a minimum over Z is eight sliding-window minima along lattice lines, each
-//! O(1) per cell whatever the window. Z ⊇ S is checked offset by offset, so the bounds stay
-//! bounds; Z is a 16-gon close to round, so it adds a few per cent of hop length at most.
-
-/// The eight lattice directions of the zonotope, and the weight that makes it round: the
-/// angle (degrees) of the directions each one stands for, over its length.
-const DIRECTIONS: [((isize, isize), f64); 8] = [
-    ((1, 0), 26.565),
-    ((0, 1), 26.565),
-    ((1, 1), 18.435),
-    ((1, -1), 18.435),
-    ((2, 1), 22.5),
-    ((1, 2), 22.5),
-    ((2, -1), 22.5),
-    ((1, -2), 22.5),
-];
+//! away. Done naively that costs |S| ≈ π·(L/h)² per cell (about 3 000 at 32 cells per step
+//! length), and fine cells are what make the bound tight: each hop may gain up to a cell's
+//! width over the true step, and every step counts. S is convex row by row, so the minimum
+//! over it is, per row offset dj, a minimum over a span [a_dj, b_dj] of a row: one sliding
+//! minimum per distinct span width (van Herk and Gil-Werman, O(1) per cell whatever the
+//! width), then one shifted, contiguous minimum per row offset — exact, and about
+//! 3·(L/h) operations per cell instead of π·(L/h)².
 
 /// The cell offsets one step can make on a grid of cells `hx` × `hy` km, for a hop polygon
 /// given by its vertices (km): every (di, dj) whose cell box, widened by one cell each way,
@@ -92,356 +79,146 @@ pub(super) fn box_meets_polygon(x: [f64; 2], y: [f64; 2], poly: &[(f64, f64)]) -
     true
 }
 
-/// Hop sets of at most this many offsets are used as they are (a minimum over each costs
-/// less than the zonotope's eight sliding minima, and has no slack).
-const EXACT_OFFSETS: usize = 128;
-
-/// A set of offsets covering a hop set, and the dilation by it: the hop set itself when it
-/// is small, else a lattice zonotope Σ [−K_g, K_g]·g.
+/// The hop set as row spans, and the dilation by it.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) enum HopKernel {
-    /// The offsets, mirrored.
-    Offsets(Vec<(isize, isize)>),
-    /// (direction g, half-count K_g) with K_g > 0.
-    Zonotope(Vec<((isize, isize), usize)>),
+pub(super) struct HopKernel {
+    /// Per row offset dj, the span [a, b] of di: (dj, a, b).
+    spans: Vec<(isize, isize, isize)>,
 }
 
 impl HopKernel {
-    /// A tight zonotope of the eight directions that covers `required` (and its mirror
-    /// image, so the same kernel serves the forward and the backward programme): among the
-    /// counts near those of a round zonotope, the one that contains the offsets' hull and
-    /// reaches least beyond it along its facet normals; then the axis segments grow until
-    /// every offset is a lattice sum of the segments (checked one by one).
+    /// The kernel of a hop set and its mirror image (so that the same kernel serves the
+    /// forward and the backward programme), with (0, 0).
     pub(super) fn covering(required: &[(isize, isize)]) -> HopKernel {
-        if required.len() <= EXACT_OFFSETS {
-            let mut offsets: Vec<(isize, isize)> = required
-                .iter()
-                .flat_map(|&(a, b)| [(a, b), (-a, -b)])
-                .chain([(0, 0)])
-                .collect();
-            offsets.sort_unstable();
-            offsets.dedup();
-            return HopKernel::Offsets(offsets);
+        HopKernel {
+            spans: row_spans(required),
         }
-        // Support of the hull of ±required along n.
-        let need = |n: (f64, f64)| {
-            required
-                .iter()
-                .map(|&(a, b)| (a as f64 * n.0 + b as f64 * n.1).abs())
-                .fold(0.0, f64::max)
-        };
-        let dot = |g: (isize, isize), n: (f64, f64)| (g.0 as f64 * n.0 + g.1 as f64 * n.1).abs();
-        // Z's facets are normal to its generators: h_Z(n) = Σ_g K_g·|g·n|.
-        let normals: Vec<(f64, f64)> = DIRECTIONS
-            .iter()
-            .map(|&((gx, gy), _)| (-(gy as f64), gx as f64))
-            .collect();
-        let needed: Vec<f64> = normals.iter().map(|&n| need(n)).collect();
-        let contains = |counts: &[usize]| {
-            normals.iter().zip(&needed).all(|(&n, &want)| {
-                let support: f64 = DIRECTIONS
-                    .iter()
-                    .zip(counts)
-                    .map(|(&(g, _), &k)| k as f64 * dot(g, n))
-                    .sum();
-                support >= want - 1e-9
-            })
-        };
-        // How far Z reaches beyond the hull, along its worst facet normal.
-        let overshoot = |counts: &[usize]| {
-            normals
-                .iter()
-                .zip(&needed)
-                .map(|(&n, &want)| {
-                    let support: f64 = DIRECTIONS
-                        .iter()
-                        .zip(counts)
-                        .map(|(&(g, _), &k)| k as f64 * dot(g, n))
-                        .sum();
-                    support / want.max(1.0)
-                })
-                .fold(0.0, f64::max)
-        };
-        let scale = normals
-            .iter()
-            .zip(&needed)
-            .map(|(&n, &want)| {
-                let per_scale: f64 = DIRECTIONS.iter().map(|&(g, w)| w * dot(g, n)).sum();
-                want / per_scale
-            })
-            .fold(0.0, f64::max);
-        // Every count within two of the round zonotope's: the one that contains the hull and
-        // overshoots least.
-        let centre: Vec<isize> = DIRECTIONS
-            .iter()
-            .map(|&(_, w)| (scale * w).round() as isize)
-            .collect();
-        let mut best: Option<(f64, Vec<usize>)> = None;
-        let mut counts = vec![0usize; DIRECTIONS.len()];
-        let combinations = 5usize.pow(DIRECTIONS.len() as u32);
-        for code in 0..combinations {
-            let mut rest = code;
-            let mut valid = true;
-            for (g, count) in counts.iter_mut().enumerate() {
-                let k = centre[g] + (rest % 5) as isize - 2;
-                rest /= 5;
-                if k < 0 {
-                    valid = false;
-                    break;
-                }
-                *count = k as usize;
-            }
-            if !valid || !contains(&counts) {
-                continue;
-            }
-            let o = overshoot(&counts);
-            if best.as_ref().is_none_or(|(b, _)| o < *b) {
-                best = Some((o, counts.clone()));
-            }
-        }
-        let mut counts = match best {
-            Some((_, c)) => c,
-            // The round one, scaled up until it contains the hull.
-            None => DIRECTIONS
-                .iter()
-                .map(|&(_, w)| (scale * w).ceil() as usize + 2)
-                .collect(),
-        };
-        loop {
-            let kernel = HopKernel::Zonotope(
-                DIRECTIONS
-                    .iter()
-                    .zip(&counts)
-                    .map(|(&(g, _), &k)| (g, k))
-                    .filter(|&(_, k)| k > 0)
-                    .collect(),
-            );
-            if kernel.covers(required) {
-                return kernel;
-            }
-            // The two axis segments alone reach every offset of their square.
-            counts[0] += 1;
-            counts[1] += 1;
-        }
-    }
-
-    /// Largest |di| and |dj| of the zonotope's offsets.
-    pub(super) fn extent(&self) -> (usize, usize) {
-        match self {
-            HopKernel::Offsets(offsets) => offsets.iter().fold((0, 0), |(x, y), &(a, b)| {
-                (x.max(a.unsigned_abs()), y.max(b.unsigned_abs()))
-            }),
-            HopKernel::Zonotope(segments) => {
-                segments.iter().fold((0, 0), |(x, y), &((gx, gy), k)| {
-                    (x + k * gx.unsigned_abs(), y + k * gy.unsigned_abs())
-                })
-            }
-        }
-    }
-
-    /// Every offset the kernel reaches, as a bitmap of (2·ex + 1) × (2·ey + 1) centred on 0.
-    fn offsets(&self) -> (Vec<bool>, usize, usize) {
-        let (ex, ey) = self.extent();
-        let (w, h) = (2 * ex + 1, 2 * ey + 1);
-        let mut set = vec![false; w * h];
-        let segments = match self {
-            HopKernel::Offsets(offsets) => {
-                for &(a, b) in offsets {
-                    set[(b + ey as isize) as usize * w + (a + ex as isize) as usize] = true;
-                }
-                return (set, ex, ey);
-            }
-            HopKernel::Zonotope(segments) => segments,
-        };
-        set[ey * w + ex] = true;
-        for &((gx, gy), k) in segments {
-            let mut next = set.clone();
-            for (c, &on) in set.iter().enumerate() {
-                if !on {
-                    continue;
-                }
-                let (i, j) = ((c % w) as isize, (c / w) as isize);
-                for m in -(k as isize)..=(k as isize) {
-                    let (a, b) = (i + m * gx, j + m * gy);
-                    if a >= 0 && b >= 0 && (a as usize) < w && (b as usize) < h {
-                        next[b as usize * w + a as usize] = true;
-                    }
-                }
-            }
-            set = next;
-        }
-        (set, ex, ey)
-    }
-
-    /// True when every offset and its mirror image is a lattice sum of the segments.
-    fn covers(&self, required: &[(isize, isize)]) -> bool {
-        let (set, ex, ey) = self.offsets();
-        let w = 2 * ex + 1;
-        required.iter().all(|&(a, b)| {
-            [(a, b), (-a, -b)].iter().all(|&(a, b)| {
-                a.unsigned_abs() <= ex
-                    && b.unsigned_abs() <= ey
-                    && set[(b + ey as isize) as usize * w + (a + ex as isize) as usize]
-            })
-        })
-    }
-
-    /// How many offsets the kernel reaches (for measuring its slack over the hop set).
-    #[cfg(test)]
-    fn size(&self) -> usize {
-        self.offsets().0.iter().filter(|&&on| on).count()
     }
 
     /// out(c) = min over offsets z of the kernel of values(c + z), on an nx × ny grid (row
     /// by row); positions off the grid hold +∞.
     pub(super) fn dilate(&self, values: &[f64], nx: usize, ny: usize) -> Vec<f64> {
-        let segments = match self {
-            HopKernel::Offsets(offsets) => return dilate_by_offsets(offsets, values, nx, ny),
-            HopKernel::Zonotope(segments) => segments,
-        };
-        // Work on the box of finite values widened by the kernel's extent: nothing outside
-        // it can become finite, and every partial sum of the segments stays inside it.
-        let (px, py) = self.extent();
-        let mut finite = (usize::MAX, 0, usize::MAX, 0);
-        for (c, v) in values.iter().enumerate() {
-            if v.is_finite() {
-                let (i, j) = (c % nx, c / nx);
-                finite = (
-                    finite.0.min(i),
-                    finite.1.max(i),
-                    finite.2.min(j),
-                    finite.3.max(j),
-                );
-            }
-        }
-        let mut out = vec![f64::INFINITY; nx * ny];
-        if finite.0 == usize::MAX {
-            return out;
-        }
-        let (i0, j0) = (
-            finite.0 as isize - px as isize,
-            finite.2 as isize - py as isize,
-        );
-        let (w, h) = (
-            finite.1 - finite.0 + 1 + 2 * px,
-            finite.3 - finite.2 + 1 + 2 * py,
-        );
-        let mut grid = vec![f64::INFINITY; w * h];
-        for j in finite.2..=finite.3 {
-            let row = (j as isize - j0) as usize * w;
-            let from = (finite.0 as isize - i0) as usize;
-            grid[row + from..row + from + finite.1 - finite.0 + 1]
-                .copy_from_slice(&values[j * nx + finite.0..=j * nx + finite.1]);
-        }
-        let mut line = Vec::new();
-        let mut scratch = Scratch::default();
-        let (wi, hi) = (w as isize, h as isize);
-        for &((gx, gy), k) in segments {
-            let stride = gy * wi + gx;
-            // Steps a line starting at (i, j) takes before it leaves the window.
-            let steps_along = |from: isize, g: isize, size: isize| match g {
-                0 => isize::MAX,
-                g if g > 0 => (size - 1 - from) / g + 1,
-                g => from / (-g) + 1,
-            };
-            let outside = |v: isize, size: isize| v < 0 || v >= size;
-            for j in 0..hi {
-                let whole_row = outside(j - gy, hi);
-                for i in 0..wi {
-                    if !whole_row && !outside(i - gx, wi) {
-                        continue; // not the first cell of its line
-                    }
-                    let length = steps_along(i, gx, wi).min(steps_along(j, gy, hi)) as usize;
-                    let first = j * wi + i;
-                    line.clear();
-                    line.extend((0..length).map(|n| grid[(first + n as isize * stride) as usize]));
-                    sliding_min(&line, k, &mut scratch, |n, v| {
-                        grid[(first + n as isize * stride) as usize] = v
-                    });
-                }
-            }
-        }
-        // The part of the window on the grid.
-        let (ia, ib) = (
-            i0.max(0) as usize,
-            ((i0 + w as isize).min(nx as isize)) as usize,
-        );
-        let (ja, jb) = (
-            j0.max(0) as usize,
-            ((j0 + h as isize).min(ny as isize)) as usize,
-        );
-        for j in ja..jb {
-            let row = (j as isize - j0) as usize * w;
-            let from = (ia as isize - i0) as usize;
-            out[j * nx + ia..j * nx + ib].copy_from_slice(&grid[row + from..row + from + ib - ia]);
-        }
-        out
+        dilate_by_rows(&self.spans, values, nx, ny)
+    }
+
+    /// Every offset of the kernel.
+    #[cfg(test)]
+    fn offsets(&self) -> Vec<(isize, isize)> {
+        self.spans
+            .iter()
+            .flat_map(|&(dj, a, b)| (a..=b).map(move |di| (di, dj)))
+            .collect()
     }
 }
 
-/// The dilation by a short list of offsets, offset by offset.
-fn dilate_by_offsets(offsets: &[(isize, isize)], values: &[f64], nx: usize, ny: usize) -> Vec<f64> {
+/// Per row offset dj of a set of offsets (mirrored), the span [a, b] of its di: a superset of
+/// the set, equal to it where each row of the set is contiguous (a hop set is: the lattice
+/// points of a convex polygon widened by a box).
+fn row_spans(required: &[(isize, isize)]) -> Vec<(isize, isize, isize)> {
+    let mut spans: std::collections::BTreeMap<isize, (isize, isize)> = Default::default();
+    for &(a, b) in required.iter().chain(&[(0, 0)]) {
+        for (di, dj) in [(a, b), (-a, -b)] {
+            let span = spans.entry(dj).or_insert((di, di));
+            span.0 = span.0.min(di);
+            span.1 = span.1.max(di);
+        }
+    }
+    spans.into_iter().map(|(dj, (a, b))| (dj, a, b)).collect()
+}
+
+/// out(i, j) = min over the spans (dj, a, b) and a ≤ di ≤ b of values(i + di, j + dj): per
+/// distinct width b − a + 1, a sliding minimum along every row with finite values (van Herk
+/// and Gil-Werman), then one shifted minimum per span over contiguous rows.
+fn dilate_by_rows(
+    spans: &[(isize, isize, isize)],
+    values: &[f64],
+    nx: usize,
+    ny: usize,
+) -> Vec<f64> {
     let mut out = vec![f64::INFINITY; nx * ny];
-    let (w, h) = (nx as isize, ny as isize);
-    for j in 0..h {
-        for i in 0..w {
-            let best = &mut out[(j * w + i) as usize];
-            for &(a, b) in offsets {
-                let (x, y) = (i + a, j + b);
-                if x >= 0 && y >= 0 && x < w && y < h {
-                    *best = best.min(values[(y * w + x) as usize]);
+    let mut finite = (usize::MAX, 0, usize::MAX, 0);
+    for (c, v) in values.iter().enumerate() {
+        if v.is_finite() {
+            let (i, j) = (c % nx, c / nx);
+            finite = (
+                finite.0.min(i),
+                finite.1.max(i),
+                finite.2.min(j),
+                finite.3.max(j),
+            );
+        }
+    }
+    if finite.0 == usize::MAX {
+        return out;
+    }
+    let (i0, i1, j0, j1) = (
+        finite.0 as isize,
+        finite.1 as isize,
+        finite.2 as isize,
+        finite.3 as isize,
+    );
+    let mut widths: Vec<isize> = spans.iter().map(|&(_, a, b)| b - a + 1).collect();
+    widths.sort_unstable();
+    widths.dedup();
+    let (mut padded, mut prefix, mut suffix) = (Vec::new(), Vec::new(), Vec::new());
+    let rows = (j1 - j0 + 1) as usize;
+    let mut filtered: Vec<f64> = Vec::new();
+    for &w in &widths {
+        // filtered[r][p] = min values(x .. x + w − 1, j0 + r), x = i0 − w + 1 + p.
+        let m = (i1 - i0 + 1 + 2 * (w - 1)) as usize;
+        let len = (i1 - i0 + w) as usize;
+        filtered.clear();
+        filtered.resize(rows * len, f64::INFINITY);
+        for r in 0..rows {
+            let row = (j0 as usize + r) * nx;
+            padded.clear();
+            padded.resize((w - 1) as usize, f64::INFINITY);
+            padded.extend_from_slice(&values[row + i0 as usize..=row + i1 as usize]);
+            padded.resize(m, f64::INFINITY);
+            prefix.resize(m, 0.0);
+            suffix.resize(m, 0.0);
+            for start in (0..m).step_by(w as usize) {
+                let end = (start + w as usize).min(m);
+                let mut run = f64::INFINITY;
+                for i in start..end {
+                    run = run.min(padded[i]);
+                    prefix[i] = run;
+                }
+                run = f64::INFINITY;
+                for i in (start..end).rev() {
+                    run = run.min(padded[i]);
+                    suffix[i] = run;
+                }
+            }
+            let dst = &mut filtered[r * len..(r + 1) * len];
+            for (p, d) in dst.iter_mut().enumerate() {
+                *d = suffix[p].min(prefix[p + w as usize - 1]);
+            }
+        }
+        for &(dj, a, _) in spans.iter().filter(|&&(_, a, b)| b - a + 1 == w) {
+            // Output column i reads filtered column p = i + a − i0 + w − 1 ∈ [0, len).
+            let lo = (i0 - w + 1 - a).max(0);
+            let hi = (i1 - a).min(nx as isize - 1);
+            if lo > hi {
+                continue;
+            }
+            for r in 0..rows as isize {
+                let j = j0 + r - dj;
+                if j < 0 || j >= ny as isize {
+                    continue;
+                }
+                let p0 = (lo + a - i0 + w - 1) as usize;
+                let n = (hi - lo + 1) as usize;
+                let src = &filtered[r as usize * len + p0..r as usize * len + p0 + n];
+                let dst =
+                    &mut out[j as usize * nx + lo as usize..j as usize * nx + lo as usize + n];
+                for (d, &v) in dst.iter_mut().zip(src) {
+                    *d = d.min(v);
                 }
             }
         }
     }
     out
-}
-
-/// Calls `put(i, min of line[i − k ..= i + k])` for every i, by van Herk and Gil-Werman:
-/// with the line padded by k values +∞ each side and cut into blocks of 2k + 1, every window
-/// spans at most two blocks, so its minimum is the suffix minimum of its first block at its
-/// start and the prefix minimum of its last block at its end. Three passes, no branches on
-/// the window.
-fn sliding_min(line: &[f64], k: usize, scratch: &mut Scratch, mut put: impl FnMut(usize, f64)) {
-    let width = 2 * k + 1;
-    let m = line.len();
-    let n = m + 2 * k;
-    let Scratch {
-        padded,
-        prefix,
-        suffix,
-    } = scratch;
-    padded.clear();
-    padded.resize(k, f64::INFINITY);
-    padded.extend_from_slice(line);
-    padded.resize(n, f64::INFINITY);
-    prefix.resize(n, 0.0);
-    suffix.resize(n, 0.0);
-    for start in (0..n).step_by(width) {
-        let end = (start + width).min(n);
-        let mut run = f64::INFINITY;
-        for i in start..end {
-            run = run.min(padded[i]);
-            prefix[i] = run;
-        }
-        run = f64::INFINITY;
-        for i in (start..end).rev() {
-            run = run.min(padded[i]);
-            suffix[i] = run;
-        }
-    }
-    // Window of line index i: padded [i, i + 2k].
-    for i in 0..m {
-        put(i, suffix[i].min(prefix[i + 2 * k]));
-    }
-}
-
-/// Buffers of the sliding minimum, kept between lines.
-#[derive(Default)]
-struct Scratch {
-    padded: Vec<f64>,
-    prefix: Vec<f64>,
-    suffix: Vec<f64>,
 }
 
 #[cfg(test)]
@@ -484,23 +261,35 @@ mod tests {
         assert!(set.contains(&(8, 8)), "corner (7, 7) is 9.9 away");
     }
 
-    /// The kernel covers the hop set, and its slack over it is a few per cent.
+    /// The kernel's offsets are exactly the hop set with its mirror image where that union
+    /// is convex row by row (even polygons are centrally symmetric), and cover it otherwise.
     #[test]
-    fn the_kernel_covers_the_hop_set_with_little_slack() {
-        for (sides, reach, most) in [
-            (16, 48.0, 1.07),
-            (12, 48.0, 1.08),
-            (12, 32.0, 1.10),
-            (5, 40.0, 1.6),
-            (12, 12.0, 1.2),
-            (8, 3.0, 1.0),
+    fn the_kernel_is_exactly_the_mirrored_hop_set() {
+        for (sides, reach, hy) in [
+            (16, 48.0, 1.0),
+            (12, 32.0, 1.3),
             (12, 0.4, 1.0),
+            (5, 20.0, 1.0),
         ] {
-            let set = hop_set(&regular_polygon(sides, reach), 1.0, 1.0);
-            let kernel = HopKernel::covering(&set);
-            assert!(kernel.covers(&set), "{sides}, {reach}");
-            let slack = kernel.size() as f64 / set.len() as f64;
-            assert!(slack <= most, "{sides}-gon of {reach} cells: {slack}");
+            let set = hop_set(&regular_polygon(sides, reach), 1.0, hy);
+            let mut mirrored: Vec<(isize, isize)> =
+                set.iter().flat_map(|&(a, b)| [(a, b), (-a, -b)]).collect();
+            mirrored.sort_unstable();
+            mirrored.dedup();
+            let mut offsets = HopKernel::covering(&set).offsets();
+            offsets.sort_unstable();
+            let covered = mirrored.iter().all(|o| offsets.binary_search(o).is_ok());
+            assert!(
+                covered,
+                "{sides}-gon of {reach} cells: an offset is missing"
+            );
+            if sides % 2 == 0 {
+                assert_eq!(
+                    offsets.len(),
+                    mirrored.len(),
+                    "{sides}-gon of {reach} cells"
+                );
+            }
         }
     }
 
@@ -529,8 +318,8 @@ mod tests {
             })
             .collect();
         for values in [&scattered, &patch] {
-            for (reach, zonotope) in [(8.0, true), (1.0, false)] {
-                check_dilation(values, nx, ny, reach, zonotope);
+            for reach in [8.0, 1.0] {
+                check_dilation(values, nx, ny, reach);
             }
         }
         assert!(
@@ -541,22 +330,17 @@ mod tests {
         );
     }
 
-    fn check_dilation(values: &[f64], nx: usize, ny: usize, reach: f64, zonotope: bool) {
+    fn check_dilation(values: &[f64], nx: usize, ny: usize, reach: f64) {
         let set = hop_set(&regular_polygon(12, reach), 1.0, 1.3);
         let kernel = HopKernel::covering(&set);
-        assert_eq!(matches!(kernel, HopKernel::Zonotope(_)), zonotope);
         let fast = kernel.dilate(values, nx, ny);
-        let (offsets, ex, ey) = kernel.offsets();
-        let w = 2 * ex + 1;
+        let offsets = kernel.offsets();
         for j in 0..ny as isize {
             for i in 0..nx as isize {
                 let mut best = f64::INFINITY;
-                for (o, &on) in offsets.iter().enumerate() {
-                    let (a, b) = (
-                        i + (o % w) as isize - ex as isize,
-                        j + (o / w) as isize - ey as isize,
-                    );
-                    if on && a >= 0 && b >= 0 && a < nx as isize && b < ny as isize {
+                for &(di, dj) in &offsets {
+                    let (a, b) = (i + di, j + dj);
+                    if a >= 0 && b >= 0 && a < nx as isize && b < ny as isize {
                         best = best.min(values[b as usize * nx + a as usize]);
                     }
                 }

@@ -5,9 +5,11 @@
 //! cell the cost Δt·max(0, least plane value on it at any velocity of the polygon): a
 //! trajectory's e_k is at least the cost of the cell it is in at step k, and consecutive
 //! samples lie in cells one hop apart — one displacement of the hop polygon, Δt times the
-//! speed polygon ([`super::hop_kernel`], which also makes the programmes cheap enough for
+//! speed polygon (`model/hop_kernel.rs`, which also makes the programmes cheap enough for
 //! about 32 cells per step length: each hop may gain up to a cell's width over the true
-//! step, so fine cells are what make the bound tight). Two dynamic programmes over the grid:
+//! step, so fine cells are what make the bound tight). The first hop, from the start point,
+//! is half of it shifted by v₀·Δt/2, and every forward step stays in the reachable box
+//! ([`super::bounds::Reach`]). Two dynamic programmes over the grid:
 //!
 //! - F_k(c): the cheapest k-step path from the start's cell to c (costs of steps 1..k);
 //! - H_m(c): the cheapest m-step continuation from c into a cell meeting the target box
