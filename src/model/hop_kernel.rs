@@ -10,10 +10,10 @@
 //! away. Done naively that costs |S| ≈ π·(L/h)² per cell (about 3 000 at 32 cells per step
 //! length), and fine cells are what make the bound tight: each hop may gain up to a cell's
 //! width over the true step, and every step counts. S is convex row by row, so the minimum
-//! over it is, per row offset dj, a minimum over a span [a_dj, b_dj] of a row: one sliding
-//! minimum per distinct span width (van Herk and Gil-Werman, O(1) per cell whatever the
-//! width), then one shifted, contiguous minimum per row offset — exact, and about
-//! 3·(L/h) operations per cell instead of π·(L/h)².
+//! over it is, per row offset dj, a minimum over a span [a_dj, b_dj] of a row: running minima
+//! over windows of growing width (one pass per width, up to the widest span), and one
+//! shifted, contiguous minimum per row offset — exact, and about 4·(L/h) operations per cell
+//! instead of π·(L/h)².
 
 /// The cell offsets one step can make on a grid of cells `hx` × `hy` km, for a hop polygon
 /// given by its vertices (km): every (di, dj) whose cell box, widened by one cell each way,
@@ -126,9 +126,11 @@ fn row_spans(required: &[(isize, isize)]) -> Vec<(isize, isize, isize)> {
     spans.into_iter().map(|(dj, (a, b))| (dj, a, b)).collect()
 }
 
-/// out(i, j) = min over the spans (dj, a, b) and a ≤ di ≤ b of values(i + di, j + dj): per
-/// distinct width b − a + 1, a sliding minimum along every row with finite values (van Herk
-/// and Gil-Werman), then one shifted minimum per span over contiguous rows.
+/// out(i, j) = min over the spans (dj, a, b) and a ≤ di ≤ b of values(i + di, j + dj). For
+/// every row with finite values, the running minima G_W(x) = min values(x .. x + W − 1) grow
+/// one width at a time (G_{W+1}(x) = min(G_W(x), values(x + W)), one pass each); at each
+/// width a span uses, its rows are taken into the output as one shifted, contiguous minimum.
+/// Only the box of finite values is visited.
 fn dilate_by_rows(
     spans: &[(isize, isize, isize)],
     values: &[f64],
@@ -148,7 +150,7 @@ fn dilate_by_rows(
             );
         }
     }
-    if finite.0 == usize::MAX {
+    if finite.0 == usize::MAX || spans.is_empty() {
         return out;
     }
     let (i0, i1, j0, j1) = (
@@ -157,64 +159,55 @@ fn dilate_by_rows(
         finite.2 as isize,
         finite.3 as isize,
     );
-    let mut widths: Vec<isize> = spans.iter().map(|&(_, a, b)| b - a + 1).collect();
-    widths.sort_unstable();
-    widths.dedup();
-    let (mut padded, mut prefix, mut suffix) = (Vec::new(), Vec::new(), Vec::new());
+    let mut by_width: Vec<(isize, isize, isize)> =
+        spans.iter().map(|&(dj, a, b)| (b - a + 1, dj, a)).collect();
+    by_width.sort_unstable();
+    let widest = by_width.last().expect("spans").0;
+    // Row r of the box, padded by widest − 1 values +∞ on the left (and the right): padded
+    // index q holds values(i0 − (widest − 1) + q).
+    let pad = widest - 1;
+    let m = (i1 - i0 + 1 + 2 * pad) as usize;
     let rows = (j1 - j0 + 1) as usize;
-    let mut filtered: Vec<f64> = Vec::new();
-    for &w in &widths {
-        // filtered[r][p] = min values(x .. x + w − 1, j0 + r), x = i0 − w + 1 + p.
-        let m = (i1 - i0 + 1 + 2 * (w - 1)) as usize;
-        let len = (i1 - i0 + w) as usize;
-        filtered.clear();
-        filtered.resize(rows * len, f64::INFINITY);
-        for r in 0..rows {
-            let row = (j0 as usize + r) * nx;
-            padded.clear();
-            padded.resize((w - 1) as usize, f64::INFINITY);
-            padded.extend_from_slice(&values[row + i0 as usize..=row + i1 as usize]);
-            padded.resize(m, f64::INFINITY);
-            prefix.resize(m, 0.0);
-            suffix.resize(m, 0.0);
-            for start in (0..m).step_by(w as usize) {
-                let end = (start + w as usize).min(m);
-                let mut run = f64::INFINITY;
-                for i in start..end {
-                    run = run.min(padded[i]);
-                    prefix[i] = run;
-                }
-                run = f64::INFINITY;
-                for i in (start..end).rev() {
-                    run = run.min(padded[i]);
-                    suffix[i] = run;
+    let mut padded = vec![f64::INFINITY; rows * m];
+    for r in 0..rows {
+        let row = (j0 as usize + r) * nx;
+        padded[r * m + pad as usize..r * m + pad as usize + (i1 - i0 + 1) as usize]
+            .copy_from_slice(&values[row + i0 as usize..=row + i1 as usize]);
+    }
+    let mut running = padded.clone(); // G_1
+    let mut width = 1;
+    for &(w, dj, a) in &by_width {
+        while width < w {
+            // G_{W+1}(q) = min(G_W(q), values at q + W).
+            for r in 0..rows {
+                let (g, p) = (
+                    &mut running[r * m..(r + 1) * m - width as usize],
+                    &padded[r * m + width as usize..(r + 1) * m],
+                );
+                for (x, &y) in g.iter_mut().zip(p) {
+                    *x = x.min(y);
                 }
             }
-            let dst = &mut filtered[r * len..(r + 1) * len];
-            for (p, d) in dst.iter_mut().enumerate() {
-                *d = suffix[p].min(prefix[p + w as usize - 1]);
-            }
+            width += 1;
         }
-        for &(dj, a, _) in spans.iter().filter(|&&(_, a, b)| b - a + 1 == w) {
-            // Output column i reads filtered column p = i + a − i0 + w − 1 ∈ [0, len).
-            let lo = (i0 - w + 1 - a).max(0);
-            let hi = (i1 - a).min(nx as isize - 1);
-            if lo > hi {
+        // Output column i reads G_w at padded index q = i + a − i0 + pad; its window meets
+        // finite values only for i + a ∈ [i0 − w + 1, i1].
+        let lo = (i0 - w + 1 - a).max(0);
+        let hi = (i1 - a).min(nx as isize - 1);
+        if lo > hi {
+            continue;
+        }
+        let n = (hi - lo + 1) as usize;
+        let q0 = (lo + a - i0 + pad) as usize;
+        for r in 0..rows {
+            let j = j0 + r as isize - dj;
+            if j < 0 || j >= ny as isize {
                 continue;
             }
-            for r in 0..rows as isize {
-                let j = j0 + r - dj;
-                if j < 0 || j >= ny as isize {
-                    continue;
-                }
-                let p0 = (lo + a - i0 + w - 1) as usize;
-                let n = (hi - lo + 1) as usize;
-                let src = &filtered[r as usize * len + p0..r as usize * len + p0 + n];
-                let dst =
-                    &mut out[j as usize * nx + lo as usize..j as usize * nx + lo as usize + n];
-                for (d, &v) in dst.iter_mut().zip(src) {
-                    *d = d.min(v);
-                }
+            let src = &running[r * m + q0..r * m + q0 + n];
+            let start = j as usize * nx + lo as usize;
+            for (d, &v) in out[start..start + n].iter_mut().zip(src) {
+                *d = d.min(v);
             }
         }
     }
