@@ -26,6 +26,25 @@ fn options() -> PlanOptions {
     }
 }
 
+/// Plans with one formulation and expects a verified optimum (`what` names the case).
+fn optimal_with(
+    s: &Scenario,
+    formulation: uavmilp::scenario::Formulation,
+    what: &str,
+) -> uavmilp::Report {
+    let r = plan(
+        s,
+        &PlanOptions {
+            formulation: Some(formulation),
+            ..options()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.status, PlanStatus::Optimal, "{what}");
+    assert!(r.has_verified_trajectory(), "{what}");
+    r
+}
+
 fn read(path: &str) -> String {
     std::fs::read_to_string(path).expect("shipped table")
 }
@@ -632,16 +651,7 @@ fn heading_sectors_are_encoded_alike_by_every_formulation() {
     let mut s = common::scenario(&common::radar_with_waypoint(10.0, None));
     s.risk.heading_sectors = Some(4);
     let solve = |f: Formulation| {
-        let r = plan(
-            &s,
-            &PlanOptions {
-                formulation: Some(f),
-                ..options()
-            },
-        )
-        .unwrap();
-        assert_eq!(r.status, PlanStatus::Optimal, "{f:?}");
-        assert!(r.has_verified_trajectory());
+        let r = optimal_with(&s, f, &format!("{f:?}"));
         // The reported linearised exposure is the model's Σ e_t: J − μ1·t_arrival.
         let e = r.exposure.unwrap();
         let j = r.objective.unwrap();
@@ -775,16 +785,7 @@ fn heading_sector_encoding_is_exact_for_every_velocity_probed() {
                 Formulation::Canonical,
                 Formulation::Paper,
             ] {
-                let r = plan(
-                    &s,
-                    &PlanOptions {
-                        formulation: Some(formulation),
-                        ..options()
-                    },
-                )
-                .unwrap();
-                assert_eq!(r.status, PlanStatus::Optimal, "K {k} θ {th} |v| {speed}");
-                assert!(r.has_verified_trajectory());
+                let r = optimal_with(&s, formulation, &format!("K {k} θ {th} |v| {speed}"));
                 let j = r.objective.unwrap();
                 assert!(
                     (j - want).abs() <= 1e-6 * want,
