@@ -61,16 +61,6 @@ pub enum RefineCriterion {
     Probability,
 }
 
-impl RefineCriterion {
-    /// The word used on the command line and in the JSON.
-    pub fn word(self) -> &'static str {
-        match self {
-            RefineCriterion::Error => "error",
-            RefineCriterion::Probability => "probability",
-        }
-    }
-}
-
 /// Limits of a refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineOptions {
@@ -133,7 +123,7 @@ impl Round {
         let p_true = e.and_then(|e| e.detection_probability);
         let p_lin = e
             .filter(|e| e.detection_probability.is_some())
-            .map(|e| -(-e.exposure_linear).exp_m1());
+            .map(|e| crate::risk::probability::probability_of_exposure(e.exposure_linear));
         Round {
             round,
             cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],

@@ -557,7 +557,7 @@ fn check(path: &Path) -> anyhow::Result<ExitCode> {
             .map_or(String::new(), |p| {
                 format!(
                     "; P_detect ≤ {p} is the budget Σ g_t ≤ {:.6e}",
-                    -(-p).ln_1p()
+                    uavmilp::risk::probability::exposure_of_probability(p)
                 )
             });
         println!(

@@ -54,17 +54,26 @@ impl FreeSpace {
         FreeSpace::with_resolution(s, 4.0, MAX_CELLS_PER_AXIS)
     }
 
+    /// (nx, ny) of the grid [`FreeSpace::with_resolution`] builds, without building it.
+    pub(super) fn cells_per_axis(s: &Scenario, per_step: f64, max_cells: usize) -> (usize, usize) {
+        let step_km = s.time.dt_s * s.vehicle.v_component_bound_kms();
+        let cells = |extent: f64| {
+            let wanted = (per_step * extent / step_km).ceil();
+            (wanted.max(1.0) as usize).min(max_cells.max(1))
+        };
+        (
+            cells(s.region.x_km[1] - s.region.x_km[0]),
+            cells(s.region.y_km[1] - s.region.y_km[0]),
+        )
+    }
+
     /// The grid with about `per_step` cells per step length along each axis, and at most
     /// `max_cells` per axis.
     pub fn with_resolution(s: &Scenario, per_step: f64, max_cells: usize) -> FreeSpace {
         let step_km = s.time.dt_s * s.vehicle.v_component_bound_kms();
         let [x0, x1] = s.region.x_km;
         let [y0, y1] = s.region.y_km;
-        let cells = |extent: f64| {
-            let wanted = (per_step * extent / step_km).ceil();
-            (wanted.max(1.0) as usize).min(max_cells.max(1))
-        };
-        let (nx, ny) = (cells(x1 - x0), cells(y1 - y0));
+        let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, max_cells);
         let breaks = |lo: f64, hi: f64, n: usize| -> Vec<f64> {
             (0..=n)
                 .map(|i| lo + (hi - lo) * i as f64 / n as f64)

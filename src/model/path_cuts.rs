@@ -37,7 +37,7 @@ use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
 /// Work limit of the dynamic programmes: grid cells × steps (each cell and step costs two
-/// dilations of eight sliding minima).
+/// dilations by the hop set, about 4·(cells per step length) operations each).
 const WORK_LIMIT: f64 = 3.0e6;
 
 /// Largest number of grid cells per axis (the work and memory limits bind first).
@@ -66,16 +66,20 @@ impl PathBounds {
     /// regions), where the search then goes without.
     pub fn of(s: &Scenario, table: &RiskTable) -> Option<PathBounds> {
         let steps = f64::from(s.time.horizon_steps.max(1));
+        // Count first and build only the grid chosen: the finer ones can be millions of cells.
         [
             32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25,
         ]
         .into_iter()
-        .map(|per_step| FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS))
-        .find(|space| {
-            let cells = space.blocked.len() as f64;
+        .find(|&per_step| {
+            let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+            let cells = (nx * ny) as f64;
             cells * steps <= WORK_LIMIT && cells * (steps + 1.0) <= TABLE_LIMIT
         })
-        .map(|space| PathBounds::on(space, s, table))
+        .map(|per_step| {
+            let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+            PathBounds::on(space, s, table)
+        })
     }
 
     fn on(space: FreeSpace, s: &Scenario, table: &RiskTable) -> PathBounds {
@@ -218,18 +222,24 @@ fn forward_from_start(
     // polygon: the polygon halved and shifted by v_0·Δt/2 (from rest, half a step), taken
     // from the start point itself. Every step's cells also lie in the reachable box.
     let reach = Reach::of(s);
-    let in_reach = |k: usize, c: usize| {
-        let (i, j) = (c % nx, c / nx);
+    // The cells meeting step k's reachable box, with 1 mm of slack: the solver holds the
+    // model's bounds to its feasibility tolerance.
+    let in_reach = |k: usize| -> Vec<bool> {
         let (x, y) = (
             reach.x[k.min(reach.x.len() - 1)],
             reach.y[k.min(reach.y.len() - 1)],
         );
-        // 1 mm of slack: the solver holds the model's bounds to its feasibility tolerance.
         let slack = 1e-6;
-        space.x_breaks[i] <= x.hi + slack
-            && space.x_breaks[i + 1] >= x.lo - slack
-            && space.y_breaks[j] <= y.hi + slack
-            && space.y_breaks[j + 1] >= y.lo - slack
+        let meets = |breaks: &[f64], i: usize, lo: f64, hi: f64| {
+            breaks[i] <= hi + slack && breaks[i + 1] >= lo - slack
+        };
+        let columns: Vec<bool> = (0..nx)
+            .map(|i| meets(&space.x_breaks, i, x.lo, x.hi))
+            .collect();
+        let rows: Vec<bool> = (0..ny)
+            .map(|j| meets(&space.y_breaks, j, y.lo, y.hi))
+            .collect();
+        (0..n).map(|c| columns[c % nx] && rows[c / nx]).collect()
     };
     let mut forward = Vec::with_capacity(horizon + 1);
     let mut here = vec![f64::INFINITY; n];
@@ -265,12 +275,8 @@ fn forward_from_start(
         } else {
             kernel.dilate(&here, nx, ny)
         };
-        for (c, (v, cost)) in next.iter_mut().zip(cost).enumerate() {
-            *v = if in_reach(k, c) {
-                *v + cost
-            } else {
-                f64::INFINITY
-            };
+        for ((v, cost), inside) in next.iter_mut().zip(cost).zip(in_reach(k)) {
+            *v = if inside { *v + cost } else { f64::INFINITY };
         }
         forward.push(next.clone());
         for (c, v) in next.iter_mut().enumerate() {

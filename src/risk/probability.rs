@@ -293,10 +293,23 @@ pub fn mission_probability(step_probabilities: impl IntoIterator<Item = f64>) ->
         .product::<f64>()
 }
 
+/// The additive exposure g = −ln(1 − p) of a detection probability p.
+pub fn exposure_of_probability(p: f64) -> f64 {
+    -(-p).ln_1p()
+}
+
+/// The detection probability p = 1 − e^(−g) of an additive exposure g.
+pub fn probability_of_exposure(g: f64) -> f64 {
+    -(-g).exp_m1()
+}
+
 /// The exposure budget a scenario's `detection_probability_max` p stands for, −ln(1 − p),
 /// combined with `exposure_budget` (the smaller binds).
 pub fn effective_exposure_budget(s: &Scenario) -> Option<f64> {
-    let from_p = s.objective.detection_probability_max.map(|p| -(-p).ln_1p());
+    let from_p = s
+        .objective
+        .detection_probability_max
+        .map(exposure_of_probability);
     match (s.objective.exposure_budget, from_p) {
         (Some(a), Some(b)) => Some(a.min(b)),
         (a, b) => a.or(b),
