@@ -3,11 +3,11 @@
 //! UAV trajectory planning with Mixed Integer Linear Programming under radar detection risk.
 //!
 //! The pipeline runs one way: a [`Scenario`] (TOML, validated) → a MILP built from the
-//! canonical model of MODEL.md ([`model`]) → the HiGHS solver behind a narrow interface
+//! model of `docs/model.md` ([`model`]) → the HiGHS solver behind a narrow interface
 //! ([`solver`]) → the trajectory and its figures ([`solution`]) → an independent check
 //! ([`verify`]) and outputs ([`output`]). [`plan`] runs the whole job.
 //!
-//! ```no_run
+//! ```
 //! use uavmilp::{PlanOptions, Scenario, plan};
 //! let scenario = Scenario::paper_fig6();
 //! let report = plan(&scenario, &PlanOptions::default())?;
@@ -17,6 +17,11 @@
 //! ```
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
+
+// The README's Rust examples run as doc tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
 
 pub mod bench;
 pub mod geo;

@@ -1,0 +1,2 @@
+/* The header bindgen reads to regenerate src/bindings.rs (see README.md). */
+#include <interfaces/highs_c_api.h>
