@@ -77,6 +77,30 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Reads a scenario from a TOML table of the file's fields (as [`Scenario::to_toml_table`]
+    /// gives, or as a binding builds from a dictionary), with the same checks as a file:
+    /// unknown fields, types, every invariant, and the tables it names read relative to
+    /// `base_dir`. `source_name` names the table in error messages.
+    pub fn from_toml_table_in(
+        table: toml::Table,
+        source_name: &str,
+        base_dir: &std::path::Path,
+    ) -> Result<Scenario, ScenarioError> {
+        // Through the text, so that a table and a file take exactly one path (lat/lon points
+        // included) and errors quote the offending `key = value` line.
+        let text = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
+            source_name: source_name.to_string(),
+            message: format!("not representable as TOML: {e}"),
+        })?;
+        Scenario::from_toml_str_in(&text, source_name, base_dir)
+    }
+
+    /// The scenario as a TOML table of the file's fields, absent optional fields left out;
+    /// [`Scenario::from_toml_table_in`] reads it back into an equal scenario.
+    pub fn to_toml_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("every scenario field is representable in TOML")
+    }
+
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
         let source_name = path.display().to_string();
@@ -179,6 +203,44 @@ mod tests {
             .to_string();
         assert!(msg.contains("dt_s"), "{msg}");
         assert!(msg.contains("line"), "{msg}");
+    }
+
+    #[test]
+    fn toml_table_round_trips() {
+        let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        for name in [
+            "paper-fig6.toml",
+            "paper-fig6-geo.toml",
+            "radar-tables.toml",
+        ] {
+            let s = Scenario::from_file(&base.join(name)).expect("shipped scenario");
+            let table = s.to_toml_table();
+            let back = Scenario::from_toml_table_in(table, name, &base).expect("round trip");
+            assert_eq!(back, s, "{name}");
+        }
+    }
+
+    #[test]
+    fn toml_table_is_validated_like_a_file() {
+        let mut table = Scenario::paper_fig6().to_toml_table();
+        table["time"]["dt_s"] = toml::Value::Float(-1.0);
+        let err =
+            Scenario::from_toml_table_in(table, "dict", std::path::Path::new("")).unwrap_err();
+        assert_eq!(err.field(), Some("time.dt_s"), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "dict: time.dt_s = -1.0: expected a positive number"
+        );
+
+        let mut table = Scenario::paper_fig6().to_toml_table();
+        table["vehicle"]
+            .as_table_mut()
+            .expect("a table")
+            .insert("vmax_kmh".into(), toml::Value::Float(1.0));
+        let msg = Scenario::from_toml_table_in(table, "dict", std::path::Path::new(""))
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("did you mean `v_max_kmh`"), "{msg}");
     }
 
     #[test]
