@@ -572,6 +572,9 @@ struct PyReport {
     scenario: PyScenario,
 }
 
+/// A float column of the trajectory: its name and how to read it from a JSON row.
+type Column = (&'static str, fn(&json::TrajectoryRow) -> f64);
+
 fn column<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     v.into_pyarray(py)
 }
@@ -694,7 +697,7 @@ impl PyReport {
         let d = PyDict::new(py);
         let t: Vec<i64> = rows.iter().map(|r| r.t as i64).collect();
         d.set_item("t", t.into_pyarray(py))?;
-        let cols: [(&str, fn(&json::TrajectoryRow) -> f64); 8] = [
+        let cols: [Column; 8] = [
             ("time_s", |r| r.time_s),
             ("x_km", |r| r.x_km),
             ("y_km", |r| r.y_km),

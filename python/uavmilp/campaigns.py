@@ -389,10 +389,11 @@ def run(
         bar = _progress(len(futures), progress)
         for fut in as_completed(futures):
             t = by_key[fut.key]
-            if fut.status == "finished":
+            try:
+                # Waits if the result was lost with its worker after it finished (the
+                # scheduler recomputes it): the status alone would race with that.
                 row = fut.result()
-            else:
-                exc = fut.exception()
+            except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker: a row, not a crash
                 row = {c: None for c in COLUMNS}
                 row.update(
                     scenario_id=t["scenario_id"],
