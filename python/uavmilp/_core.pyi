@@ -1,6 +1,7 @@
 """Type stubs of the Rust extension ``uavmilp._core`` (re-exported by ``uavmilp``)."""
 
 import os
+import pathlib
 from typing import Any, Literal, Optional, Sequence, Union
 
 import numpy as np
@@ -72,7 +73,7 @@ class Scenario:
     def name(self) -> str:
         """The scenario's ``name`` ("scenario" where it has none)."""
     @property
-    def base_dir(self) -> str:
+    def base_dir(self) -> pathlib.Path:
         """The directory its tables (``detection.rcs_table``, ``pd_table``) are read from."""
     def __eq__(self, other: object) -> bool: ...
 
@@ -202,7 +203,7 @@ def plot_trajectories(
     """Draws the scenario (heat map of the exact D, cells, obstacles, radars) and the
     trajectories into ``path`` (``.svg`` or ``.png``), as the CLI's ``--plot``."""
 
-def plot_risk_maps(scenario: Scenario, dir: _Path, ext: str = "png") -> list[str]:
+def plot_risk_maps(scenario: Scenario, dir: _Path, ext: str = "png") -> list[pathlib.Path]:
     """Draws D, D_L and their relative error (the paper's Figures 4 and 5) into ``dir``."""
 
 def plot_front(points: Sequence[FrontPoint], path: _Path, title: str = ...) -> None:
