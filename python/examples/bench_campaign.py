@@ -16,34 +16,50 @@ import os
 import time
 from pathlib import Path
 
+import psutil  # a dependency of dask.distributed
+
 import uavmilp
 from uavmilp import campaigns
 
 HERE = Path(__file__).resolve().parent
 
 
+def cpu_s(procs):
+    """CPU seconds (user + system) used so far by these processes."""
+    total = 0.0
+    for p in procs:
+        t = p.cpu_times()
+        total += t.user + t.system
+    return total
+
+
 def loop(members):
-    start = time.perf_counter()
+    me = psutil.Process()
+    start, cpu0 = time.perf_counter(), cpu_s([me])
     statuses = [uavmilp.plan(m.base.replace(**m.params), time_limit_s=60.0).status for m in members]
-    return time.perf_counter() - start, statuses
+    return time.perf_counter() - start, cpu_s([me]) - cpu0, statuses
 
 
 def start_cluster(n_workers):
     from dask.distributed import Client, LocalCluster
 
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
     t0 = time.perf_counter()
     cluster = LocalCluster(
         n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None
     )
     client = Client(cluster)
     client.wait_for_workers(n_workers)
-    return cluster, client, time.perf_counter() - t0
+    startup = time.perf_counter() - t0
+    # This cluster's processes (nannies and workers), and this process (client, scheduler).
+    procs = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
+    return cluster, client, startup, [psutil.Process()] + procs
 
 
-def campaign(members, client):
-    start = time.perf_counter()
+def campaign(members, client, procs):
+    start, cpu0 = time.perf_counter(), cpu_s(procs)
     df = uavmilp.campaign(members, client=client, progress=False, time_limit_s=60.0)
-    return time.perf_counter() - start, df
+    return time.perf_counter() - start, cpu_s(procs) - cpu0, df
 
 
 def main():
@@ -57,22 +73,31 @@ def main():
     members = campaigns.load_spec(args.spec).members()[: args.plans]
     n = len(members)
     print(f"{n} plans in {args.blocks} blocks, {os.cpu_count()} cores")
-    c1, client1, s1 = start_cluster(1)
-    c2, client2, s2 = start_cluster(2)
+    c1, client1, s1, procs1 = start_cluster(1)
+    c2, client2, s2, procs2 = start_cluster(2)
     t = {"loop": 0.0, "1 worker": 0.0, "2 workers": 0.0}
+    cpu = dict.fromkeys(t, 0.0)
     frames = []
     size = -(-n // args.blocks)
     for b in range(0, n, size):
         block = members[b : b + size]
-        dt, statuses = loop(block)
+        dt, dc, statuses = loop(block)
         t["loop"] += dt
-        dt1, df1 = campaign(block, client1)
+        cpu["loop"] += dc
+        dt1, dc1, df1 = campaign(block, client1, procs1)
         t["1 worker"] += dt1
-        dt2, df2 = campaign(block, client2)
+        cpu["1 worker"] += dc1
+        dt2, dc2, df2 = campaign(block, client2, procs2)
         t["2 workers"] += dt2
+        cpu["2 workers"] += dc2
         assert list(df1["status"]) == list(df2["status"]) == statuses
         frames.append(df2)
-        print(f"  block {b // size + 1}: loop {dt:.1f} s, 1 worker {dt1:.1f} s, 2 workers {dt2:.1f} s", flush=True)
+        print(
+            f"  block {b // size + 1}: loop {dt:.1f} s ({dc:.1f} s CPU), 1 worker {dt1:.1f} s "
+            f"({dc1:.1f} s CPU), 2 workers {dt2:.1f} s ({dc2:.1f} s CPU); load "
+            f"{os.getloadavg()[0]:.1f}",
+            flush=True,
+        )
     for client, cluster in ((client1, c1), (client2, c2)):
         client.close()
         cluster.close()
@@ -84,10 +109,11 @@ def main():
         df.to_parquet(args.out, index=False)
     print(f"statuses: {df['status'].value_counts().to_dict()}, verified: {int(df['verified'].sum())}")
     for k, v in t.items():
-        print(f"{k:>10}: {v:7.1f} s  {n / v:6.2f} plans/s")
+        print(f"{k:>10}: {v:7.1f} s wall  {n / v:6.2f} plans/s  {cpu[k]:7.1f} s CPU  {cpu[k] / n * 1e3:6.0f} ms CPU/plan")
     print(f"cluster start-up (not in the times): 1 worker {s1:.1f} s, 2 workers {s2:.1f} s")
     print(f"speed-up, 2 workers against 1: {t['1 worker'] / t['2 workers']:.2f}×")
-    print(f"overhead per plan, 1 worker against the loop: {(t['1 worker'] - t['loop']) / n * 1e3:+.1f} ms")
+    print(f"overhead per plan, 1 worker against the loop: {(t['1 worker'] - t['loop']) / n * 1e3:+.1f} ms wall, "
+          f"{(cpu['1 worker'] - cpu['loop']) / n * 1e3:+.1f} ms CPU")
     print(f"time in plan_row on the workers (2-worker run): {df['wall_time_s'].sum():.1f} s")
 
 

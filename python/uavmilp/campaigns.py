@@ -76,6 +76,7 @@ COLUMNS = [
     "solve_time_s",
     "build_time_s",
     "wall_time_s",
+    "cpu_time_s",
     "nodes",
 ]
 
@@ -257,7 +258,7 @@ def plan_row(task: Mapping[str, Any]) -> dict[str, Any]:
     ``task`` holds plain data only (what :func:`run` builds): ``scenario_id``, ``sample``,
     ``base_toml``, ``base_name``, ``base_dir``, ``params`` (dotted path → value),
     ``plan`` (keyword arguments of :func:`uavmilp.plan`) and ``trajectory`` (bool)."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     row: dict[str, Any] = {c: None for c in COLUMNS}
     row.update(scenario_id=task["scenario_id"], sample=task.get("sample"), verified=False)
     row.update(_param_columns(task["params"]))
@@ -292,7 +293,10 @@ def plan_row(task: Mapping[str, Any]) -> dict[str, Any]:
             tr = r.trajectory
             for name in ("time_s", "x_km", "y_km", "vx_kmh", "vy_kmh"):
                 row[f"trajectory_{name}"] = tr[name].tolist()
+    # The worker's CPU time over the task (the solve runs on a thread of this process): on a
+    # shared machine it tells the plan's cost apart from the time spent waiting for a core.
     row["wall_time_s"] = time.perf_counter() - start
+    row["cpu_time_s"] = time.process_time() - cpu_start
     return row
 
 
@@ -420,7 +424,8 @@ def run(
     df = df[COLUMNS[:2] + params + COLUMNS[2:] + traj]
     df = df.sort_values("scenario_id", kind="stable").reset_index(drop=True)
     for c in ("objective", "best_bound", "mip_gap", "arrival_time_s", "exposure_linear",
-              "exposure_true", "detection_probability", "solve_time_s", "build_time_s"):
+              "exposure_true", "detection_probability", "solve_time_s", "build_time_s",
+              "wall_time_s", "cpu_time_s"):
         df[c] = df[c].astype("float64")
     df["verified"] = df["verified"].astype(bool)
     df["nodes"] = df["nodes"].astype("Int64")
