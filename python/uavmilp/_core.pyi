@@ -2,18 +2,34 @@
 
 import os
 import pathlib
-from typing import Any, Literal, Optional, Sequence, Union
+from typing import Any, Literal, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "Error",
+    "ScenarioError",
+    "FrontError",
+    "Scenario",
+    "Report",
+    "FrontPoint",
+    "plan",
+    "sweep",
+    "front",
+    "plot_trajectories",
+    "plot_risk_maps",
+    "plot_front",
+    "__version__",
+]
+
 __version__: str
 
 _Path = Union[str, "os.PathLike[str]"]
-Status = Literal[
+_Status = Literal[
     "optimal", "time_limit", "interrupted", "infeasible", "unbounded", "error", "receding"
 ]
-FormulationName = Literal["decomposed", "canonical", "paper"]
+_FormulationName = Literal["decomposed", "canonical", "paper"]
 
 class Error(Exception):
     """Anything that stops a run before it has a result (the library's ``uavmilp::Error``):
@@ -36,6 +52,7 @@ class ScenarioError(Error):
 class FrontError(Error):
     """A Pareto front that cannot be computed: one of its solves did not end optimal."""
 
+@final
 class Scenario:
     """A validated scenario (the TOML file's fields, units in the names). Immutable:
     :meth:`replace` returns a new one. Picklable (as its TOML text and ``base_dir``)."""
@@ -75,14 +92,15 @@ class Scenario:
     @property
     def base_dir(self) -> pathlib.Path:
         """The directory its tables (``detection.rcs_table``, ``pd_table``) are read from."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Report:
     """Everything a planning run found (the CLI's JSON report). Figures are None where they
     do not exist (e.g. no trajectory)."""
 
     @property
-    def status(self) -> Status:
+    def status(self) -> _Status:
         """How it ended, the JSON's status word. Only "optimal" is proven optimal."""
     @property
     def message(self) -> Optional[str]:
@@ -120,7 +138,7 @@ class Report:
     @property
     def nodes(self) -> int: ...
     @property
-    def formulation(self) -> FormulationName: ...
+    def formulation(self) -> _FormulationName: ...
     @property
     def scenario(self) -> Scenario:
         """The scenario planned, with the overrides of :func:`plan` applied."""
@@ -143,6 +161,7 @@ class Report:
         ``.plan``, ``.waypoints`` or ``.csv`` (as the CLI's ``--export``). Raises
         :class:`Error` where the format cannot be made (e.g. no ``[geo]`` table)."""
 
+@final
 class FrontPoint:
     """One Pareto point of :func:`front`."""
 
@@ -159,7 +178,7 @@ def plan(
     mu_risk: Optional[float] = None,
     time_limit_s: Optional[float] = None,
     gap: Optional[float] = None,
-    formulation: Optional[FormulationName] = None,
+    formulation: Optional[_FormulationName] = None,
     threads: int = 1,
     log: bool = False,
 ) -> Report:
@@ -177,7 +196,7 @@ def sweep(
     *,
     time_limit_s: Optional[float] = None,
     gap: Optional[float] = None,
-    formulation: Optional[FormulationName] = None,
+    formulation: Optional[_FormulationName] = None,
 ) -> list[tuple[float, Report]]:
     """One plan per risk weight μ2, in parallel on the cores (the CLI's ``sweep``), in the
     order of ``mu_risk``."""
@@ -188,7 +207,7 @@ def front(
     *,
     time_limit_s: Optional[float] = None,
     gap: Optional[float] = None,
-    formulation: Optional[FormulationName] = None,
+    formulation: Optional[_FormulationName] = None,
 ) -> list[FrontPoint]:
     """The Pareto front of arrival time against linearised exposure by the ε-constraint
     method, with ``inner`` budgets between the two extremes (the CLI's ``front``), sorted
