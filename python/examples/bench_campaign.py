@@ -3,7 +3,7 @@ plan against calling `uavmilp.plan` in a loop, in one run: the plans are split i
 each block runs in the loop, on 1 worker and on 2 workers in turn, so that changes in the
 machine's load hit the three alike.
 
-    python python/examples/bench_campaign.py [--plans 200] [--out rows.parquet]
+    python python/examples/bench_campaign.py [--plans 200] [--out rows.parquet] [--instant]
 
 The members come from `monte-carlo.toml` (random radar positions). Both clusters are started
 before the clock runs (their start-up is reported on its own) and stay up between blocks.
@@ -68,9 +68,20 @@ def main():
     ap.add_argument("--blocks", type=int, default=4)
     ap.add_argument("--spec", default=str(HERE / "monte-carlo.toml"))
     ap.add_argument("--out", help="the rows of the 2-worker campaign (Parquet)")
+    ap.add_argument(
+        "--instant",
+        action="store_true",
+        help="cut every horizon to 3 steps: each plan is then proven infeasible before any "
+        "MILP (risk fit and diagnosis only), which isolates the campaign's cost per plan",
+    )
     args = ap.parse_args()
 
     members = campaigns.load_spec(args.spec).members()[: args.plans]
+    if args.instant:
+        members = [
+            campaigns.Member(m.scenario_id, m.base, {**m.params, "time.horizon_steps": 3}, m.sample)
+            for m in members
+        ]
     n = len(members)
     print(f"{n} plans in {args.blocks} blocks, {os.cpu_count()} cores")
     c1, client1, s1, procs1 = start_cluster(1)

@@ -49,9 +49,14 @@ def main():
 
     base = uavmilp.Scenario.from_toml(HERE / "../../scenarios/paper-fig6.toml").to_dict()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
-    bins = np.logspace(np.log10(e.min()), np.log10(e.max()), 30)
+    # Log bins where the exposures span orders of magnitude, even ones otherwise.
+    wide = e.max() > 10 * e.min()
+    bins = np.geomspace(e.min(), e.max(), 30) if wide else 25
     ax1.hist(e, bins=bins, color="#3060c0", edgecolor="white")
-    ax1.set_xscale("log")
+    if wide:
+        ax1.set_xscale("log")
+    else:
+        ax1.ticklabel_format(axis="x", style="sci", scilimits=(-2, 2))
     ax1.set_xlabel("true exposure Σ D·Δt of the optimal trajectory (D·s)")
     ax1.set_ylabel("plans")
     ax1.set_title(f"{len(ok)} verified optimal plans, radar placed at random")
@@ -64,7 +69,7 @@ def main():
         c=e,
         s=18,
         cmap="viridis",
-        norm=matplotlib.colors.LogNorm(),
+        norm=matplotlib.colors.LogNorm() if wide else None,
     )
     fig.colorbar(sc, ax=ax2, label="true exposure (D·s)")
     for o in base.get("obstacles", []):
