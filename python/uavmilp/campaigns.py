@@ -309,7 +309,8 @@ def _tasks(members: Sequence[Member], plan_kwargs: Mapping[str, Any], trajectory
             "sample": m.sample,
             "base_toml": text,
             "base_name": m.base.name,
-            "base_dir": os.fspath(m.base.base_dir),
+            # Absolute, for workers whose current directory is another one.
+            "base_dir": os.path.abspath(m.base.base_dir),
             "params": dict(m.params),
             "plan": dict(plan_kwargs),
             "trajectory": trajectory,
