@@ -25,3 +25,10 @@ def count_runs(task, *, log_dir):
     """Runs `plan_row` and leaves one file per run, to count how often each member ran."""
     Path(log_dir, f"{task['scenario_id']}-{os.getpid()}-{os.urandom(4).hex()}").touch()
     return plan_row(task)
+
+
+def kill_always(task, *, victim):
+    """Ends its worker process every time it runs member `victim` (a poison task)."""
+    if task["scenario_id"] == victim:
+        os._exit(17)
+    return plan_row(task)

@@ -163,3 +163,17 @@ def test_cli_reports_a_bad_spec(tmp_path):
     )
     assert r.returncode == 2
     assert "missing.toml: cannot read the file" in r.stderr
+
+
+def test_a_task_that_keeps_killing_workers_is_a_lost_row(tiny):
+    import dask
+
+    scenarios = {f"m{i}": tiny.replace(**{"objective.mu_risk": 500.0 * i}) for i in range(3)}
+    task = functools.partial(chaos.kill_always, victim="m1")
+    # The scheduler gives up on a task after this many lost workers (default 3).
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        df = uavmilp.campaign(scenarios, n_workers=2, task=task, progress=False)
+    rows = df.set_index("scenario_id")
+    assert rows.loc["m1", "status"] == "lost"
+    assert "KilledWorker" in rows.loc["m1", "message"]
+    assert (rows.drop(index="m1")["status"] == "optimal").all()
