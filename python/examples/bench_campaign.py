@@ -118,13 +118,21 @@ def main():
     df = pd.concat(frames, ignore_index=True)
     if args.out:
         df.to_parquet(args.out, index=False)
-    print(f"statuses: {df['status'].value_counts().to_dict()}, verified: {int(df['verified'].sum())}")
+    print(
+        f"statuses: {df['status'].value_counts().to_dict()}, verified: {int(df['verified'].sum())}"
+    )
     for k, v in t.items():
-        print(f"{k:>10}: {v:7.1f} s wall  {n / v:6.2f} plans/s  {cpu[k]:7.1f} s CPU  {cpu[k] / n * 1e3:6.0f} ms CPU/plan")
+        print(
+            f"{k:>10}: {v:7.1f} s wall  {n / v:6.2f} plans/s  {cpu[k]:7.1f} s CPU  "
+            f"{cpu[k] / n * 1e3:6.0f} ms CPU/plan"
+        )
     print(f"cluster start-up (not in the times): 1 worker {s1:.1f} s, 2 workers {s2:.1f} s")
     print(f"speed-up, 2 workers against 1: {t['1 worker'] / t['2 workers']:.2f}×")
-    print(f"overhead per plan, 1 worker against the loop: {(t['1 worker'] - t['loop']) / n * 1e3:+.1f} ms wall, "
-          f"{(cpu['1 worker'] - cpu['loop']) / n * 1e3:+.1f} ms CPU")
+    print(
+        "overhead per plan, 1 worker against the loop: "
+        f"{(t['1 worker'] - t['loop']) / n * 1e3:+.1f} ms wall, "
+        f"{(cpu['1 worker'] - cpu['loop']) / n * 1e3:+.1f} ms CPU"
+    )
     print(f"time in plan_row on the workers (2-worker run): {df['wall_time_s'].sum():.1f} s")
 
 

@@ -30,7 +30,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--spec", default=str(HERE / "monte-carlo.toml"))
     ap.add_argument("--rows", help="read the campaign's rows from this Parquet file")
-    ap.add_argument("--save", default="campaign-rows.parquet", help="where a new campaign's rows go")
+    ap.add_argument(
+        "--save", default="campaign-rows.parquet", help="where a new campaign's rows go"
+    )
     ap.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
     ap.add_argument("--out", default="campaign-exposure.png")
     args = ap.parse_args()

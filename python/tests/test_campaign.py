@@ -2,19 +2,16 @@
 infeasible member, an invalid one and a killed worker, Parquet, and the CLI."""
 
 import functools
-import os
 import subprocess
 import sys
-from pathlib import Path
 
+import chaos
 import cloudpickle
 import pandas as pd
 import pytest
 
 import uavmilp
 from uavmilp import campaigns
-
-import chaos
 
 # Workers import `chaos` by value: they need not see the tests directory.
 cloudpickle.register_pickle_by_value(chaos)
@@ -74,8 +71,13 @@ def test_seed_changes_the_draws(spec_path):
 
 def test_bad_spec_is_named(tmp_path, tiny_path):
     p = tmp_path / "bad.toml"
-    p.write_text(f'base = "{tiny_path.as_posix()}"\n[random]\nradar_x_km = [2.0, -2.0]\nradar_y_km = [0.0, 1.0]\n')
-    with pytest.raises(ValueError, match=r"random.radar_x_km = \[2.0, -2.0\]: expected \[low, high\]"):
+    p.write_text(
+        f'base = "{tiny_path.as_posix()}"\n'
+        "[random]\nradar_x_km = [2.0, -2.0]\nradar_y_km = [0.0, 1.0]\n"
+    )
+    with pytest.raises(
+        ValueError, match=r"random.radar_x_km = \[2.0, -2.0\]: expected \[low, high\]"
+    ):
         campaigns.load_spec(p)
     p.write_text(f'base = "{tiny_path.as_posix()}"\nsample = 3\n')
     with pytest.raises(ValueError, match=r"unknown key\(s\) \['sample'\]"):
@@ -125,9 +127,13 @@ def test_each_member_runs_once_on_a_given_client(tmp_path, tiny):
     log.mkdir()
     scenarios = {f"m{i}": tiny.replace(**{"objective.mu_risk": 500.0 * i}) for i in range(4)}
     task = functools.partial(chaos.count_runs, log_dir=str(log))
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
         with Client(cluster) as client:
-            df = uavmilp.campaign(scenarios, client=client, task=task, progress=False, trajectories=True)
+            df = uavmilp.campaign(
+                scenarios, client=client, task=task, progress=False, trajectories=True
+            )
             assert client.status == "running"  # a client passed in is left open
     assert sorted(p.name.split("-")[0] for p in log.iterdir()) == sorted(scenarios)
     assert list(df["scenario_id"]) == sorted(scenarios)
@@ -141,7 +147,18 @@ def test_cli_writes_parquet(spec_path, tmp_path):
     small.write_text(spec_path.read_text().replace("samples = 6", "samples = 1"))
     out = tmp_path / "cli.parquet"
     p = subprocess.run(
-        [sys.executable, "-m", "uavmilp", "campaign", str(small), "--out", str(out), "--workers", "1", "--quiet"],
+        [
+            sys.executable,
+            "-m",
+            "uavmilp",
+            "campaign",
+            str(small),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+            "--quiet",
+        ],
         capture_output=True,
         text=True,
         timeout=300,

@@ -120,7 +120,11 @@ def test_plots_write_pictures(tiny, tiny_report, tmp_path):
     uavmilp.plot_trajectories(tiny, [tiny_report], path, labels=["μ2 = 2e3"])
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     maps = uavmilp.plot_risk_maps(tiny, tmp_path / "maps", "svg")
-    assert [os.path.basename(p) for p in maps] == ["detection.svg", "linearised.svg", "relative-error.svg"]
+    assert [os.path.basename(p) for p in maps] == [
+        "detection.svg",
+        "linearised.svg",
+        "relative-error.svg",
+    ]
     with pytest.raises(ValueError, match="labels"):
         uavmilp.plot_trajectories(tiny, [tiny_report], path, labels=["a", "b"])
 

@@ -101,8 +101,14 @@ def test_replace_returns_a_new_validated_scenario(tiny):
 
 
 def test_replace_makes_missing_tables_and_removes_with_none(tiny):
-    s = tiny.replace(**{"geo.origin_lat_deg": 48.0, "geo.origin_lon_deg": 11.0, "geo.origin_alt_m": 500.0})
-    assert s.to_dict()["geo"] == {"origin_lat_deg": 48.0, "origin_lon_deg": 11.0, "origin_alt_m": 500.0}
+    s = tiny.replace(
+        **{"geo.origin_lat_deg": 48.0, "geo.origin_lon_deg": 11.0, "geo.origin_alt_m": 500.0}
+    )
+    assert s.to_dict()["geo"] == {
+        "origin_lat_deg": 48.0,
+        "origin_lon_deg": 11.0,
+        "origin_alt_m": 500.0,
+    }
     assert s.replace(geo=None) == tiny
 
 

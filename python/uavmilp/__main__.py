@@ -15,7 +15,9 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--scheduler", help="address of a Dask scheduler (default: a LocalCluster)")
     c.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
     c.add_argument("--time-limit", type=float, help="solver time limit per plan, seconds")
-    c.add_argument("--trajectories", action="store_true", help="add the trajectories as list columns")
+    c.add_argument(
+        "--trajectories", action="store_true", help="add the trajectories as list columns"
+    )
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
 

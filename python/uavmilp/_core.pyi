@@ -4,7 +4,6 @@ import os
 import pathlib
 from typing import Any, Literal, Optional, Sequence, Union, final
 
-import numpy as np
 import numpy.typing as npt
 
 __all__ = [

@@ -192,7 +192,8 @@ def load_spec(path: str | os.PathLike) -> Spec:
     unknown = set(random) - _RANDOM_KEYS
     if unknown:
         raise ValueError(
-            f"{path}: random: unknown key(s) {sorted(unknown)}: expected some of {sorted(_RANDOM_KEYS)}"
+            f"{path}: random: unknown key(s) {sorted(unknown)}: "
+            f"expected some of {sorted(_RANDOM_KEYS)}"
         )
     box = [random.get("radar_x_km"), random.get("radar_y_km")]
     if (box[0] is None) != (box[1] is None):
@@ -424,9 +425,19 @@ def run(
     traj = [c for c in df.columns if c.startswith("trajectory_")]
     df = df[COLUMNS[:2] + params + COLUMNS[2:] + traj]
     df = df.sort_values("scenario_id", kind="stable").reset_index(drop=True)
-    for c in ("objective", "best_bound", "mip_gap", "arrival_time_s", "exposure_linear",
-              "exposure_true", "detection_probability", "solve_time_s", "build_time_s",
-              "wall_time_s", "cpu_time_s"):
+    for c in (
+        "objective",
+        "best_bound",
+        "mip_gap",
+        "arrival_time_s",
+        "exposure_linear",
+        "exposure_true",
+        "detection_probability",
+        "solve_time_s",
+        "build_time_s",
+        "wall_time_s",
+        "cpu_time_s",
+    ):
         df[c] = df[c].astype("float64")
     df["verified"] = df["verified"].astype(bool)
     df["nodes"] = df["nodes"].astype("Int64")
