@@ -18,6 +18,7 @@
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
 
+pub mod analysis;
 pub mod bench;
 pub mod geo;
 pub mod model;

@@ -7,9 +7,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::model::bounds::Reach;
-use crate::model::path_cuts::PathBounds;
-use crate::model::{self, BuildOptions, ProvenInfeasible, diagnose};
+use crate::analysis::{Analysis, diagnose};
+use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
 use crate::risk::{RiskFunction, RiskTable, probability};
 use crate::scenario::{Formulation, Scenario};
 use crate::solution::{self, ExposureFigures, ModelSize};
@@ -286,21 +285,22 @@ impl Search {
 /// μ1·t*·Δt + μ2·(a lower bound on its exposure) is no better than the incumbent is skipped,
 /// and the search stops once the least such bound over t* and every later step reaches it.
 /// The exposure bounds are the least plane values in the reachable boxes, step by step
-/// ([`diagnose::least_exposure`], [`diagnose::exposure_rate_bounds`]), and the cheapest
-/// path over a grid of the free space ([`PathBounds`]), which also gives each model its path
-/// inequalities.
+/// ([`Analysis::least_exposure`], [`Analysis::exposure_rate_bounds`]), and, with
+/// `use_path_bounds`, the cheapest path over a grid of the free space
+/// ([`Analysis::path_bounds`]), which also gives each model its path inequalities.
 fn search_decomposed(
-    s: &Scenario,
-    table: &RiskTable,
+    analysis: &Analysis,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
-    path_bounds: Option<&PathBounds>,
+    use_path_bounds: bool,
 ) -> Result<Search, crate::Error> {
+    let s = analysis.scenario();
+    let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
     let horizon = s.time.horizon_steps as usize;
-    let earliest = diagnose::earliest_arrival(s).max(1);
-    let rates = diagnose::exposure_rate_bounds(s, table, &Reach::of(s));
+    let earliest = analysis.earliest_arrival().max(1);
+    let rates = analysis.exposure_rate_bounds(analysis.reach());
     let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
     let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
     // Per arrival step, a lower bound on its exposure from the forward boxes and from the
@@ -329,7 +329,7 @@ fn search_decomposed(
             break;
         }
         let own_bound = exposure_floor[t].and_then(|floor| {
-            diagnose::least_exposure(s, table, t).map(|e| {
+            analysis.least_exposure(t).map(|e| {
                 let e = e.max(floor);
                 (mu_time * dt * t as f64 + mu_risk * e, e)
             })
@@ -352,14 +352,14 @@ fn search_decomposed(
         }
         let build_start = Instant::now();
         let built =
-            model::build_with(s, table, BuildOptions::strengthened(Some(t))).map(|mut built| {
+            model::build_from(analysis, BuildOptions::strengthened(Some(t))).map(|mut built| {
                 if let Some(paths) = path_bounds {
                     // Only points better than the incumbent (by more than the gap) matter.
                     let cutoff = search.best.as_ref().filter(|_| mu_risk > 0.0).map(|b| {
                         let wanted = b.objective - base.mip_rel_gap * b.objective.abs();
                         (wanted - mu_time * dt * t as f64) / mu_risk
                     });
-                    paths.add_cuts(&mut built, t, cutoff);
+                    path_cuts::add_path_cuts(&mut built, paths, t, cutoff);
                 }
                 built
             });
@@ -393,8 +393,7 @@ fn search_decomposed(
 
 /// One MILP over the whole horizon: the canonical model, or its paper encoding.
 fn search_single(
-    s: &Scenario,
-    table: &RiskTable,
+    analysis: &Analysis,
     paper: bool,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
@@ -402,11 +401,13 @@ fn search_single(
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
     let build_start = Instant::now();
-    let built = if paper {
-        model::build_paper(s, table)
+    let options = if paper {
+        BuildOptions::paper()
     } else {
-        model::build(s, table)
+        BuildOptions::canonical()
     };
+    let built = model::build_from(analysis, options)
+        .expect("the canonical and paper builds prove nothing infeasible");
     search.build_time_s = build_start.elapsed().as_secs_f64();
     if search.solve(built, None, base, deadline, solver)?
         && let Some(best) = &search.best
@@ -424,18 +425,18 @@ const CONFLICT_TIME_LIMIT_S: f64 = 10.0;
 /// canonical model's LP relaxation (its row names kept in the report), or, when that
 /// relaxation is feasible, what the quick checks can still say.
 fn explain_infeasible(
-    scenario: &Scenario,
-    table: &RiskTable,
+    analysis: &Analysis,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
     report: &mut Report,
 ) -> Result<String, crate::Error> {
-    let built = model::build(scenario, table);
+    let built = model::build_from(analysis, BuildOptions::canonical())
+        .expect("the canonical build proves nothing infeasible");
     let options = SolveOptions {
         time_limit_s: base.time_limit_s.min(CONFLICT_TIME_LIMIT_S),
         ..base.clone()
     };
-    let fallback = diagnose::after_infeasible_solve(scenario, table);
+    let fallback = diagnose::after_infeasible_solve(analysis);
     let Some(subset) = solver.infeasible_subset(&built.milp, &options)? else {
         return Ok(format!(
             "{fallback}. The model's LP relaxation is feasible, so the conflict lies in the \
@@ -490,21 +491,20 @@ pub fn plan_with(
     let mut report = Report::unsolved(scenario, formulation);
     report.build_time_s = fit_time_s;
     report.fit_max_rel_error = fit_error.max_rel_error;
-    // The grid-path bounds, once for the pre-checks and the search: wanted by a budget, and
-    // by the decomposed search unless switched off or the exposure cannot change the optimum
-    // (no risk weight, no budget).
+    // The analysis, once for the pre-checks and the search. Its grid-path bounds are wanted
+    // by a budget, and by the decomposed search unless switched off or the exposure cannot
+    // change the optimum (no risk weight, no budget): computed here, timed with the build.
     let bounds_start = Instant::now();
+    let analysis = Analysis::of(scenario, &table);
     let budget = scenario.objective.exposure_budget.is_some();
     let for_search = formulation == Formulation::Decomposed
         && !options.without_path_bounds
         && (scenario.objective.mu_risk != 0.0 || budget);
-    let path_bounds = (budget || for_search)
-        .then(|| PathBounds::of(scenario, &table))
-        .flatten();
+    if budget || for_search {
+        analysis.path_bounds();
+    }
     report.build_time_s += bounds_start.elapsed().as_secs_f64();
-    if let Some(cause) =
-        diagnose::obvious_infeasibility_with(scenario, &table, path_bounds.as_ref())
-    {
+    if let Some(cause) = analysis.obvious_infeasibility() {
         report.message = Some(cause);
         return Ok(report);
     }
@@ -519,15 +519,9 @@ pub fn plan_with(
         objective_cutoff: None,
     };
     let search = match formulation {
-        Formulation::Decomposed => search_decomposed(
-            scenario,
-            &table,
-            &base,
-            solver,
-            path_bounds.as_ref().filter(|_| for_search),
-        )?,
-        Formulation::Canonical => search_single(scenario, &table, false, &base, solver)?,
-        Formulation::Paper => search_single(scenario, &table, true, &base, solver)?,
+        Formulation::Decomposed => search_decomposed(&analysis, &base, solver, for_search)?,
+        Formulation::Canonical => search_single(&analysis, false, &base, solver)?,
+        Formulation::Paper => search_single(&analysis, true, &base, solver)?,
     };
     report.status = search.status;
     report.message = search.message;
@@ -539,7 +533,7 @@ pub fn plan_with(
     if report.status == PlanStatus::Infeasible {
         let solved_any = report.subproblems.iter().any(|p| p.status != "pruned");
         report.message = Some(if solved_any {
-            explain_infeasible(scenario, &table, &base, solver, &mut report)?
+            explain_infeasible(&analysis, &base, solver, &mut report)?
         } else {
             let budget = match scenario.objective.exposure_budget {
                 Some(b) => format!(

@@ -6,7 +6,7 @@
 //! ([`BuildOptions::free_end`]: dynamics, limits, region, obstacles, inter-step avoidance if
 //! set, exposure; no arrival) plus a terminal cost that estimates the rest of the mission;
 //! it flies the first E steps and plans again. Once the target can be reached within H steps
-//! ([`diagnose::earliest_arrival`] of the sub-scenario from the current state), the ordinary
+//! ([`Analysis::earliest_arrival`] of the sub-scenario from the current state), the ordinary
 //! exact planner ([`crate::plan_with`]) plans the final leg. The executed pieces are stitched
 //! into one [`Trajectory`] that the same independent verifier checks against the original
 //! scenario, whose `time.horizon_steps` is the mission's overall step limit.
@@ -66,8 +66,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::model::bounds::Interval;
-use crate::model::{self, BuildOptions, Built, Var, diagnose};
+use crate::analysis::Analysis;
+use crate::analysis::reach::Interval;
+use crate::model::{self, BuildOptions, Built, Var};
 use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
@@ -420,13 +421,12 @@ pub struct Terminal {
     pub choices: Vec<(Option<usize>, Var)>,
 }
 
-/// The free-end model of one re-plan: `s` is the sub-scenario from the current state with
-/// `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends at rest
-/// (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice and its
-/// visibility rows; without, the straight-line time to the target).
+/// The free-end model of one re-plan: `analysis` is that of the sub-scenario from the current
+/// state with `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends
+/// at rest (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice
+/// and its visibility rows; without, the straight-line time to the target).
 pub fn build_free_end(
-    s: &Scenario,
-    table: &RiskTable,
+    analysis: &Analysis,
     cost_to_go: Option<&CostToGo>,
     horizon: usize,
 ) -> Result<(Built, Terminal), model::ProvenInfeasible> {
@@ -434,8 +434,8 @@ pub fn build_free_end(
         free_end: true,
         ..BuildOptions::strengthened(Some(horizon))
     };
-    let mut built = model::build_with(s, table, opts)?;
-    let terminal = add_terminal(&mut built, s, cost_to_go, horizon);
+    let mut built = model::build_from(analysis, opts)?;
+    let terminal = add_terminal(&mut built, analysis.scenario(), cost_to_go, horizon);
     Ok((built, terminal))
 }
 
@@ -835,8 +835,9 @@ pub fn plan_receding_with(
         let h = h_max.min(left);
         let here = states[flown];
         let sub = from_state(s, &here, h);
+        let analysis = Analysis::of(&sub, &table);
         // Final leg: the exact planner, once the target may be reachable within h steps.
-        if diagnose::earliest_arrival(&sub) <= h {
+        if analysis.earliest_arrival() <= h {
             let r = crate::plan::plan_with(&sub, &final_options, solver)?;
             let arrived = r.trajectory.as_ref();
             let it = Iteration {
@@ -892,7 +893,7 @@ pub fn plan_receding_with(
             }
         }
         let build_start = Instant::now();
-        let (built, terminal) = match build_free_end(&sub, &table, ctg.as_ref(), h) {
+        let (built, terminal) = match build_free_end(&analysis, ctg.as_ref(), h) {
             Ok(b) => b,
             Err(model::ProvenInfeasible(why)) => {
                 status = RecedingStatus::Infeasible;

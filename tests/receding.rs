@@ -102,7 +102,8 @@ fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
         velocity_kms: s.mission.start_velocity_kms(),
     };
     let sub = receding::from_state(&s, &start, h);
-    let (built, terminal) = receding::build_free_end(&sub, &table, Some(&ctg), h).unwrap();
+    let analysis = uavmilp::analysis::Analysis::of(&sub, &table);
+    let (built, terminal) = receding::build_free_end(&analysis, Some(&ctg), h).unwrap();
     // No arrival binaries; one exit choice per offered point plus the fallback.
     assert!(built.layout.arrival.iter().all(Option::is_none));
     assert!(terminal.choices.len() >= 2);

@@ -573,7 +573,7 @@ fn check(path: &Path) -> anyhow::Result<ExitCode> {
         100.0 * fit.max_rel_error,
         fit.worst_cell
     );
-    if let Some(cause) = model::diagnose::obvious_infeasibility(&s, &table) {
+    if let Some(cause) = uavmilp::analysis::Analysis::of(&s, &table).obvious_infeasibility() {
         println!("  infeasible: {cause}");
     }
     Ok(ExitCode::SUCCESS)

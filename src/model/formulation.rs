@@ -20,8 +20,8 @@
 //! - exposure: e_t ≥ Δt·Σ_i (a_i x_{i,t} + b_i y_{i,t} + c_i vx_{i,t} + d_i vy_{i,t} + e_i δ_{i,t}) − M_e·A_t, e_t ≥ 0;
 //! - objective (Eqn 6): μ1·Δt·Σ t·λ_t + μ2·Σ e_t; optional budget Σ e_t ≤ B.
 //!
-//! Every M is the smallest value that voids its row over the reachable set ([`Reach`]), never
-//! a blanket constant.
+//! Every M is the smallest value that voids its row over the reachable set (the boxes of
+//! `analysis/reach.rs`, from the scenario's [`Analysis`]), never a blanket constant.
 //!
 //! # Scaling
 //!
@@ -37,7 +37,7 @@
 //! - **fixed arrival step** t*: no λ, no relaxation, horizon t*, objective constant μ1·t*·Δt
 //!   (the building block of the decomposition by arrival step);
 //! - **pruning**: every box comes from the reachable set cut by the region and, with a fixed
-//!   arrival, by what can still reach the target in time ([`Reach::toward_arrival`]). An
+//!   arrival, by what can still reach the target in time (`Reach::toward_arrival`). An
 //!   obstacle whose box lies wholly on one side at a step needs no row there; a side the box
 //!   cannot take gets no binary; a cell the box does not meet gets no binary; a waypoint the box
 //!   cannot hold gets no visit binary; one remaining choice needs no binary at all;
@@ -46,9 +46,10 @@
 //! - **no zero velocity terms**: cells whose planes have c = d = 0 (the least-squares fit)
 //!   need no velocity copies.
 
-use super::bounds::{Interval, Reach};
 use super::milp::{Milp, Var};
 use super::{Built, Layout, RiskLayout};
+use crate::analysis::Analysis;
+use crate::analysis::reach::{Interval, Reach};
 use crate::risk::RiskTable;
 use crate::scenario::{Obstacle, Scenario};
 
@@ -75,7 +76,7 @@ pub struct BuildOptions {
     /// With `arrival_step: Some(H)`: a free end instead of an arrival. The model has horizon
     /// H with the dynamics, limits, region, obstacles (and inter-step avoidance if set),
     /// waypoint rows and exposure, but no target box on r_H and no λ; the time term is the
-    /// constant μ1·H·Δt, and the reachable bounds are [`Reach::of`] truncated to H. This
+    /// constant μ1·H·Δt, and the reachable bounds are `Reach::of` truncated to H. This
     /// changes the problem on purpose: it is the building block of receding-horizon planning
     /// (`crate::receding`), which adds its own terminal cost and terminal constraint.
     pub free_end: bool,
@@ -123,16 +124,13 @@ pub(super) struct Builder<'a> {
 }
 
 /// Builds the model; with a fixed arrival step, the bounds may prove it infeasible first.
-pub fn build(
-    s: &Scenario,
-    table: &RiskTable,
-    opts: BuildOptions,
-) -> Result<Built, ProvenInfeasible> {
+pub(super) fn build(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfeasible> {
+    let (s, table) = (analysis.scenario(), analysis.table());
     let mut horizon = opts.arrival_step.unwrap_or(s.time.horizon_steps as usize);
     if opts.prune && opts.arrival_step.is_none() {
         // A step whose reachable box misses the region can only come after arrival: arrival
         // is earlier, and the steps from there on (free flight after arrival) can go.
-        let forward = Reach::of(s);
+        let forward = analysis.reach();
         let misses = |t: usize| {
             forward.x[t]
                 .meet(Interval {
@@ -157,10 +155,11 @@ pub fn build(
         }
     }
     let reach = match (opts.arrival_step, opts.prune) {
-        (Some(t), true) if !opts.free_end => Reach::toward_arrival(s, t)
+        (Some(t), true) if !opts.free_end => analysis
+            .toward_arrival(t)
             .ok_or_else(|| ProvenInfeasible(format!("the target cannot be reached at step {t}")))?,
         _ => {
-            let mut r = Reach::of(s);
+            let mut r = analysis.reach().clone();
             for v in [&mut r.x, &mut r.y, &mut r.vx, &mut r.vy] {
                 v.truncate(horizon + 1);
             }

@@ -2,21 +2,20 @@
 //!
 //! [`build`] turns a validated scenario and its fitted [`RiskTable`] into the canonical model
 //! of MODEL.md, [`build_paper`] into the same model with the paper's cell encoding, and
-//! [`build_with`] into one with exact strengthenings ([`formulation`]); [`Layout`] records
-//! which column is which so that a solution can be read back as a trajectory.
+//! [`build_with`] into one with exact strengthenings ([`formulation`]); [`build_from`] does
+//! the same from an [`Analysis`] already at hand (the search builds many models from one).
+//! [`Layout`] records which column is which so that a solution can be read back as a
+//! trajectory.
 
-pub mod bounds;
-pub mod diagnose;
 pub mod formulation;
-pub mod free_space;
 mod heading;
-mod hop_kernel;
 pub mod milp;
 mod paper;
-pub mod path_cuts;
+pub(crate) mod path_cuts;
 
 pub use milp::{Column, Milp, Row, Var};
 
+use crate::analysis::Analysis;
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
@@ -72,13 +71,13 @@ pub use formulation::{BuildOptions, ProvenInfeasible};
 /// Builds the canonical model with the paper's cell encoding (Eqn 11: [0, 1] scaling and
 /// McCormick products).
 pub fn build_paper(scenario: &Scenario, table: &RiskTable) -> Built {
-    formulation::build(scenario, table, BuildOptions::paper())
+    formulation::build(&Analysis::of(scenario, table), BuildOptions::paper())
         .expect("the paper build proves nothing infeasible")
 }
 
 /// Builds the literal canonical model of MODEL.md (one MILP over the whole horizon).
 pub fn build(scenario: &Scenario, table: &RiskTable) -> Built {
-    formulation::build(scenario, table, BuildOptions::canonical())
+    formulation::build(&Analysis::of(scenario, table), BuildOptions::canonical())
         .expect("the canonical build proves nothing infeasible")
 }
 
@@ -88,5 +87,10 @@ pub fn build_with(
     table: &RiskTable,
     options: BuildOptions,
 ) -> Result<Built, ProvenInfeasible> {
-    formulation::build(scenario, table, options)
+    formulation::build(&Analysis::of(scenario, table), options)
+}
+
+/// Builds the model with the given strengthenings from an analysis of the scenario.
+pub fn build_from(analysis: &Analysis, options: BuildOptions) -> Result<Built, ProvenInfeasible> {
+    formulation::build(analysis, options)
 }

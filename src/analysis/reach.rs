@@ -120,8 +120,8 @@ impl Reach {
     /// by what can still reach the target box in the remaining steps. Per axis, since
     /// r_{t*} − r_t = Σ_{s=t}^{t*−1} (v_s + v_{s+1})·Δt/2 with v_s in its forward interval,
     /// x_t ∈ [x_f − tol − Σ hi, x_f + tol − Σ lo]. `None` when some step's box is empty.
-    pub fn toward_arrival(s: &Scenario, arrival: usize) -> Option<Reach> {
-        let forward = Reach::of(s);
+    /// `forward` is the scenario's [`Reach::of`].
+    pub fn toward_arrival(s: &Scenario, forward: &Reach, arrival: usize) -> Option<Reach> {
         let dt = s.time.dt_s;
         let tol = s.mission.target_tolerance_km;
         let axis = |pos: &[Interval], vel: &[Interval], target: f64, region: [f64; 2]| {
@@ -215,10 +215,10 @@ mod tests {
     fn toward_arrival_pins_the_last_step_to_the_target_and_keeps_the_start() {
         let s = Scenario::paper_fig6();
         assert!(
-            Reach::toward_arrival(&s, 5).is_none(),
+            Reach::toward_arrival(&s, &Reach::of(&s), 5).is_none(),
             "7 km cannot be flown in 5 steps"
         );
-        let r = Reach::toward_arrival(&s, 11).expect("11 steps reach the target");
+        let r = Reach::toward_arrival(&s, &Reach::of(&s), 11).expect("11 steps reach the target");
         assert!((r.x[11].lo - 1.1).abs() < 1e-6 && (r.x[11].hi - 1.1).abs() < 1e-6);
         assert!((r.x[0].lo + 4.0).abs() < 1e-6 && (r.x[0].hi + 4.0).abs() < 1e-6);
         let forward = Reach::of(&s);

@@ -1,12 +1,12 @@
 //! Cheap checks that explain infeasibility before (or after) a solve: the target or a
 //! waypoint out of reach within the horizon (in a straight line, or around the obstacles),
 //! the start or the target walled in by obstacles, and a budget below the least exposure any
-//! trajectory can have. Each check is a proof: when it fires, the model is infeasible.
+//! trajectory can have. Each check is a proof: when it fires, the model is infeasible. The
+//! facts they read come from one [`Analysis`]; this file turns them into words.
 
-use super::bounds::Reach;
-use super::free_space::{self, Walled};
-use super::path_cuts::PathBounds;
-use crate::risk::RiskTable;
+use super::Analysis;
+use super::free_space::Walled;
+use super::reach::Reach;
 use crate::scenario::Scenario;
 
 /// The earliest step t ≥ 1 at which the reachable box from the start meets the box
@@ -27,51 +27,9 @@ fn leg_steps(s: &Scenario, from: ([f64; 2], f64), to: ([f64; 2], f64)) -> usize 
     (gap / step_km - 1e-9).ceil().max(0.0) as usize
 }
 
-/// Per-step lower bounds on Δt·max(0, D_L) for positions in the given boxes (cut by the
-/// region): the least plane value over the cells each box meets.
-pub fn exposure_rate_bounds(s: &Scenario, table: &RiskTable, boxes: &Reach) -> Vec<f64> {
-    let v_bar = s.vehicle.v_component_bound_kms();
-    let (rx, ry) = (s.region.x_km, s.region.y_km);
-    (0..boxes.x.len())
-        .map(|t| {
-            if t == 0 {
-                return 0.0;
-            }
-            let (bx, by) = (boxes.x[t], boxes.y[t]);
-            let (x0, x1) = (bx.lo.max(rx[0]), bx.hi.min(rx[1]));
-            let (y0, y1) = (by.lo.max(ry[0]), by.hi.min(ry[1]));
-            let least = table
-                .cells
-                .iter()
-                .filter(|c| {
-                    c.x_km[0] <= x1 && c.x_km[1] >= x0 && c.y_km[0] <= y1 && c.y_km[1] >= y0
-                })
-                .map(|c| {
-                    let x = [c.x_km[0].max(x0), c.x_km[1].min(x1)];
-                    let y = [c.y_km[0].max(y0), c.y_km[1].min(y1)];
-                    c.plane.min_over(x, y, v_bar)
-                })
-                .fold(f64::INFINITY, f64::min);
-            if least.is_finite() {
-                s.time.dt_s * least.max(0.0)
-            } else {
-                0.0
-            }
-        })
-        .collect()
-}
-
-/// A lower bound on the linearised exposure of any trajectory that arrives at step
-/// `arrival`, from the boxes that still reach the target in time; `None` when no trajectory
-/// can arrive then.
-pub fn least_exposure(s: &Scenario, table: &RiskTable, arrival: usize) -> Option<f64> {
-    let boxes = Reach::toward_arrival(s, arrival)?;
-    Some(exposure_rate_bounds(s, table, &boxes).iter().sum())
-}
-
 /// A lower bound on the arrival step from reachability and the waypoint chain, with the
 /// reachable intervals extended past the horizon so that the shortfall can be stated.
-fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
+pub(super) fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
     let mut long = s.clone();
     // Long enough to reach any point of a validated scenario from rest.
     long.time.horizon_steps = s.time.horizon_steps.max(1) * 4 + 1000;
@@ -105,16 +63,6 @@ fn arrival_lower_bound(s: &Scenario) -> (usize, String) {
     (steps, why)
 }
 
-/// A lower bound on the arrival step (reachability from the start, then the waypoint chain,
-/// and the detour the obstacles force, [`free_space`]).
-pub fn earliest_arrival(s: &Scenario) -> usize {
-    let straight = arrival_lower_bound(s).0;
-    match free_space::least_steps_around_obstacles(s) {
-        Ok(around) => straight.max(around),
-        Err(_) => usize::MAX / 2,
-    }
-}
-
 fn walled_in(s: &Scenario, w: &Walled) -> String {
     let names: Vec<String> = w
         .obstacles
@@ -140,26 +88,13 @@ fn walled_in(s: &Scenario, w: &Walled) -> String {
 }
 
 /// A proof of infeasibility found without solving, in words; `None` when none is found.
-pub fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
-    let paths = s
-        .objective
-        .exposure_budget
-        .and_then(|_| PathBounds::of(s, table));
-    obvious_infeasibility_with(s, table, paths.as_ref())
-}
-
-/// [`obvious_infeasibility`] with the grid-path bounds already computed (`None`: without
-/// them), so that a planner computes them once.
-pub fn obvious_infeasibility_with(
-    s: &Scenario,
-    table: &RiskTable,
-    paths: Option<&PathBounds>,
-) -> Option<String> {
+pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
+    let s = a.scenario();
     let horizon = s.time.horizon_steps as usize;
-    let (steps, why) = arrival_lower_bound(s);
-    let around = match free_space::least_steps_around_obstacles(s) {
-        Ok(around) => around,
-        Err(walled) => return Some(walled_in(s, &walled)),
+    let (steps, why) = a.straight().clone();
+    let around = match a.around() {
+        Ok(around) => *around,
+        Err(walled) => return Some(walled_in(s, walled)),
     };
     if around > horizon && around > steps {
         return Some(format!(
@@ -180,13 +115,13 @@ pub fn obvious_infeasibility_with(
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = paths.map(|p| p.by_arrival());
+        let paths = a.path_bounds().map(|p| p.by_arrival());
         let path_bound = |t: usize| match &paths {
             Some(p) => p[t],
             None => Some(0.0),
         };
         let least = (steps.max(1)..=horizon)
-            .filter_map(|t| Some(least_exposure(s, table, t)?.max(path_bound(t)?)))
+            .filter_map(|t| Some(a.least_exposure(t)?.max(path_bound(t)?)))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
             return Some(format!(
@@ -202,7 +137,7 @@ pub fn obvious_infeasibility_with(
 
 /// The budget as the user gave it: `objective.exposure_budget = B`, or, where it comes from a
 /// detection probability, `objective.detection_probability_max = p` with the budget it means.
-pub fn budget_words(s: &Scenario, budget: f64) -> String {
+pub(crate) fn budget_words(s: &Scenario, budget: f64) -> String {
     match s.objective.detection_probability_max {
         Some(p) => format!(
             "objective.detection_probability_max = {p} (a budget of −ln(1 − p) = {budget:e} on the linearised Σ g_t)"
@@ -212,8 +147,9 @@ pub fn budget_words(s: &Scenario, budget: f64) -> String {
 }
 
 /// What can be said after the solver proved infeasibility and the quick checks found nothing.
-pub fn after_infeasible_solve(s: &Scenario, _table: &RiskTable) -> String {
-    let (steps, _) = arrival_lower_bound(s);
+pub(crate) fn after_infeasible_solve(a: &Analysis) -> String {
+    let s = a.scenario();
+    let steps = a.straight().0;
     let mut causes = Vec::new();
     if s.objective.exposure_budget.is_some() {
         causes.push(format!(
@@ -313,7 +249,7 @@ fn family_words(key: &str) -> String {
 /// An irreducible infeasible subset, given by the names of its rows and of the columns whose
 /// bounds take part, in plain words: each family of constraints once with the steps it
 /// holds at, then the row names themselves (the first few of each family).
-pub fn explain_conflict(row_names: &[&str], column_names: &[&str]) -> String {
+pub(crate) fn explain_conflict(row_names: &[&str], column_names: &[&str]) -> String {
     let mut families: Vec<Family> = Vec::new();
     for name in row_names.iter().chain(column_names) {
         let (key, step) = split_step(name);
@@ -367,6 +303,12 @@ pub fn explain_conflict(row_names: &[&str], column_names: &[&str]) -> String {
 mod tests {
     use super::*;
     use crate::risk::DetectionModel;
+
+    use crate::risk::RiskTable;
+
+    fn obvious_infeasibility(s: &Scenario, table: &RiskTable) -> Option<String> {
+        Analysis::of(s, table).obvious_infeasibility()
+    }
 
     fn table(s: &Scenario) -> RiskTable {
         RiskTable::from_scenario(s, &DetectionModel::from_scenario(s))

@@ -10,7 +10,7 @@
 //! ≤ L from the start's cell to a cell meeting the target's box is a lower bound on the
 //! arrival step, and no hop path at all proves that the obstacles wall the start or the
 //! target in. The bound ignores the acceleration limit and the start velocity (those are
-//! in [`Reach`](super::bounds::Reach)); it only ever under-estimates, so the proof is exact.
+//! in [`Reach`](super::reach::Reach)); it only ever under-estimates, so the proof is exact.
 
 use std::collections::VecDeque;
 
@@ -27,8 +27,6 @@ pub struct FreeSpace {
     pub(super) blocked: Vec<bool>,
     /// Cell offsets (di, dj) whose closed cells are at most one step length apart.
     pub(super) stencil: Vec<(isize, isize)>,
-    /// Step length L in km.
-    pub(super) step_km: f64,
 }
 
 /// Hop counts from a set of cells; `None` where no hop path reaches.
@@ -113,13 +111,7 @@ impl FreeSpace {
             y_breaks,
             blocked,
             stencil,
-            step_km,
         }
-    }
-
-    /// The step length L in km.
-    pub fn step_km(&self) -> f64 {
-        self.step_km
     }
 
     pub(super) fn nx(&self) -> usize {
@@ -310,6 +302,11 @@ mod tests {
     use super::*;
     use crate::scenario::Obstacle;
 
+    /// The step length L the grid is built for, km.
+    fn step_km(s: &Scenario) -> f64 {
+        s.time.dt_s * s.vehicle.v_component_bound_kms()
+    }
+
     fn open_field() -> Scenario {
         let mut s = Scenario::paper_fig6();
         s.obstacles.clear();
@@ -335,13 +332,12 @@ mod tests {
     #[test]
     fn without_obstacles_the_bound_is_at_most_the_straight_line_steps() {
         let s = open_field();
-        let space = FreeSpace::of(&s);
         let steps = least_steps_around_obstacles(&s).expect("open field");
         let d = ((s.mission.target_km[0] - s.mission.start_km[0])
             .hypot(s.mission.target_km[1] - s.mission.start_km[1])
             - s.mission.target_tolerance_km)
             .max(0.0);
-        let straight = (d / space.step_km()).ceil() as usize;
+        let straight = (d / step_km(&s)).ceil() as usize;
         assert!(
             steps <= straight,
             "{steps} hops > {straight} straight steps"
@@ -349,10 +345,10 @@ mod tests {
         // A hop spans at most L plus two cell diagonals (cells of a quarter step here).
         let width = s.region.x_km[1] - s.region.x_km[0];
         let height = s.region.y_km[1] - s.region.y_km[0];
-        let cell = (width / (4.0 * width / space.step_km()).ceil())
-            .hypot(height / (4.0 * height / space.step_km()).ceil())
+        let cell = (width / (4.0 * width / step_km(&s)).ceil())
+            .hypot(height / (4.0 * height / step_km(&s)).ceil())
             / std::f64::consts::SQRT_2;
-        let longest_hop = space.step_km() + 2.0 * std::f64::consts::SQRT_2 * cell;
+        let longest_hop = step_km(&s) + 2.0 * std::f64::consts::SQRT_2 * cell;
         let floor = (d / longest_hop).floor() as usize;
         assert!(steps >= floor, "{steps} hops < {floor}");
     }
@@ -360,7 +356,7 @@ mod tests {
     #[test]
     fn a_thick_ring_around_the_start_walls_it_in() {
         let mut s = open_field();
-        let step = FreeSpace::of(&s).step_km();
+        let step = step_km(&s);
         let start = s.mission.start_km;
         // Three steps thick: wider than a step even where the grid's cells overhang it.
         ring_around(&mut s, start, 0.5 * step, 3.0 * step);
@@ -375,7 +371,7 @@ mod tests {
         // Samples only are kept out (no inter-step avoidance): a bar thinner than one step
         // does not wall anything in, and the check must not claim it does.
         let mut s = open_field();
-        let step = FreeSpace::of(&s).step_km();
+        let step = step_km(&s);
         let start = s.mission.start_km;
         ring_around(&mut s, start, 0.5 * step, 0.4 * step);
         assert!(least_steps_around_obstacles(&s).is_ok());
@@ -384,7 +380,7 @@ mod tests {
     #[test]
     fn a_wall_with_a_gap_forces_a_detour_and_raises_the_bound() {
         let mut s = open_field();
-        let step = FreeSpace::of(&s).step_km();
+        let step = step_km(&s);
         let before = least_steps_around_obstacles(&s).unwrap();
         // A thick wall across the straight line, open only near the region's top edge.
         let [y0, y1] = s.region.y_km;

@@ -1,5 +1,5 @@
 //! The grid hops one time step can make, and the min-plus dilation by them, for the
-//! grid-path bounds ([`super::path_cuts`]).
+//! grid-path bounds ([`super::path_bounds`]).
 //!
 //! Between two samples the vehicle moves by (v_t + v_{t+1})·Δt/2, a vector of the hop
 //! polygon P = Δt·(speed polygon). Two samples lying in closed grid cells whose index offset

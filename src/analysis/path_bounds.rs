@@ -1,0 +1,411 @@
+//! Lower bounds on the exposure from the cheapest paths over a grid of the free space, and
+//! the valid inequalities they give a model with a fixed arrival step.
+//!
+//! On the grid of [`FreeSpace`] (cells blocked where they lie inside an obstacle), give each
+//! cell the cost Δt·max(0, least plane value on it at any velocity of the polygon): a
+//! trajectory's e_k is at least the cost of the cell it is in at step k, and consecutive
+//! samples lie in cells one hop apart — one displacement of the hop polygon, Δt times the
+//! speed polygon (`analysis/hop_kernel.rs`, which also makes the programmes cheap enough for
+//! about 32 cells per step length: each hop may gain up to a cell's width over the true
+//! step, so fine cells are what make the bound tight). The first hop, from the start point,
+//! is half of it shifted by v₀·Δt/2, and every forward step stays in the reachable box
+//! ([`super::reach::Reach`]). Two dynamic programmes over the grid:
+//!
+//! - F_k(c): the cheapest k-step path from the start's cell to c (costs of steps 1..k);
+//! - H_m(c): the cheapest m-step continuation from c into a cell meeting the target box
+//!   (costs of the m steps after c).
+//!
+//! For arrival at t*, min over target cells of F_{t*} bounds the exposure from below
+//! ([`PathBounds::by_arrival`]), and so does F_k(c) + H_{t*−k}(c) for a trajectory in c at
+//! step k. With the model's cell binaries δ_{k,i} (exactly one is 1 at step k) that gives,
+//! for every step k, the inequality
+//!
+//!   Σ_t e_t ≥ Σ_i LB_{k,i}·δ_{k,i},  LB_{k,i} = min over grid cells c meeting cell i of F_k(c) + H_{t*−k}(c),
+//!
+//! which every feasible point satisfies, so the optimum is unchanged; and a cell with no
+//! such path (LB = ∞) cannot be used at step k, so its δ is fixed to 0. The LP relaxation
+//! of the cell selection mixes cells fractionally and sees little of the exposure a route
+//! must pick up on its way past the radars; these rows put that back. The grid ignores the
+//! acceleration limit, the start velocity and the waypoints, which only makes the bounds
+//! lower. `model/path_cuts.rs` adds the inequalities to a model.
+
+use super::free_space::{FreeSpace, span};
+use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
+use super::reach::Reach;
+use crate::risk::RiskTable;
+use crate::scenario::Scenario;
+
+/// Work limit of the dynamic programmes: grid cells × steps (each cell and step costs two
+/// dilations by the hop set, about 4·(cells per step length) operations each).
+const WORK_LIMIT: f64 = 3.0e6;
+
+/// Largest number of grid cells per axis (the work and memory limits bind first).
+const MAX_PATH_CELLS_PER_AXIS: usize = 2048;
+
+/// Memory limit: cells × (steps + 1) values per table (two tables of f64).
+const TABLE_LIMIT: f64 = 6.0e6;
+
+/// The two dynamic programmes of a scenario.
+#[derive(Debug, Clone)]
+pub struct PathBounds {
+    /// F_k(c), k = 0..=T.
+    forward: Vec<Vec<f64>>,
+    /// H_m(c), m = 0..=T.
+    to_go: Vec<Vec<f64>>,
+    /// Per risk cell, the grid cells that meet it.
+    grid_cells_of: Vec<Vec<usize>>,
+    /// Per arrival step, min F over the target's cells (∞: no path).
+    arrival_floor: Vec<f64>,
+}
+
+impl PathBounds {
+    /// The bounds of a validated scenario, on a grid as fine as the work and memory limits
+    /// allow (32 cells per step length for short missions, coarser for long ones);
+    /// `None` when even the coarsest grid would exceed them (long horizons over large
+    /// regions), where the search then goes without.
+    /// `reach` is the scenario's [`Reach::of`].
+    pub fn of(s: &Scenario, table: &RiskTable, reach: &Reach) -> Option<PathBounds> {
+        let steps = f64::from(s.time.horizon_steps.max(1));
+        // Count first and build only the grid chosen: the finer ones can be millions of cells.
+        [
+            32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25,
+        ]
+        .into_iter()
+        .find(|&per_step| {
+            let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+            let cells = (nx * ny) as f64;
+            cells * steps <= WORK_LIMIT && cells * (steps + 1.0) <= TABLE_LIMIT
+        })
+        .map(|per_step| {
+            let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+            PathBounds::on(space, s, table, reach)
+        })
+    }
+
+    fn on(space: FreeSpace, s: &Scenario, table: &RiskTable, reach: &Reach) -> PathBounds {
+        let horizon = s.time.horizon_steps as usize;
+        let cost = cell_costs(&space, s, table);
+        let kernel = HopKernel::covering(&hop_set(
+            &hop_polygon(s),
+            space.x_breaks[1] - space.x_breaks[0],
+            space.y_breaks[1] - space.y_breaks[0],
+        ));
+        let n = space.blocked.len();
+        let goal = space.cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
+        let mut is_goal = vec![false; n];
+        for &c in &goal {
+            is_goal[c] = true;
+        }
+        // The two programmes are independent: one thread each.
+        let (forward, to_go) = rayon::join(
+            || forward_from_start(&space, s, reach, &kernel, &cost),
+            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon),
+        );
+        let grid_cells_of = table
+            .cells
+            .iter()
+            .map(|cell| space.cells_in_box(cell.x_km, cell.y_km))
+            .collect();
+        let arrival_floor = forward
+            .iter()
+            .map(|f| goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min))
+            .collect();
+        PathBounds {
+            forward,
+            to_go,
+            grid_cells_of,
+            arrival_floor,
+        }
+    }
+
+    /// Per step t = 0..=T, a lower bound on the linearised exposure Σ_{k=1..t} e_k of every
+    /// trajectory that arrives at step t, or `None` where no hop path of t steps reaches
+    /// the target box.
+    pub fn by_arrival(&self) -> Vec<Option<f64>> {
+        self.arrival_floor
+            .iter()
+            .map(|&best| best.is_finite().then_some(best))
+            .collect()
+    }
+
+    /// LB_{k,i}: the least exposure of a trajectory that is in risk cell i at step k and
+    /// arrives at step `arrival` (∞ where none can): F_k + H_{t*−k} through the cell, and
+    /// never less than the bound of the arrival step itself (the forward programme's
+    /// reachable boxes, which H does not see, can make that one the larger).
+    pub fn through_cell(&self, cell: usize, step: usize, arrival: usize) -> f64 {
+        if step > arrival || arrival >= self.forward.len() {
+            return f64::INFINITY;
+        }
+        let (f, h) = (&self.forward[step], &self.to_go[arrival - step]);
+        let through = self.grid_cells_of[cell]
+            .iter()
+            .map(|&c| f[c] + h[c])
+            .fold(f64::INFINITY, f64::min);
+        through.max(self.arrival_floor[arrival])
+    }
+}
+
+/// F_k(c), k = 0..=T: the cheapest k-step hop path from the start's cells to c.
+fn forward_from_start(
+    space: &FreeSpace,
+    s: &Scenario,
+    reach: &Reach,
+    kernel: &HopKernel,
+    cost: &[f64],
+) -> Vec<Vec<f64>> {
+    let horizon = s.time.horizon_steps as usize;
+    let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
+    // F: forward from the start. A blocked cell gets a value (an arrival may end there)
+    // but is not left again. The first hop is (v_0 + v_1)·Δt/2 with v_1 in the speed
+    // polygon: the polygon halved and shifted by v_0·Δt/2 (from rest, half a step), taken
+    // from the start point itself. Every step's cells also lie in the reachable box.
+    // The cells meeting step k's reachable box, with 1 mm of slack: the solver holds the
+    // model's bounds to its feasibility tolerance.
+    let in_reach = |k: usize| -> Vec<bool> {
+        let (x, y) = (
+            reach.x[k.min(reach.x.len() - 1)],
+            reach.y[k.min(reach.y.len() - 1)],
+        );
+        let slack = 1e-6;
+        let meets = |breaks: &[f64], i: usize, lo: f64, hi: f64| {
+            breaks[i] <= hi + slack && breaks[i + 1] >= lo - slack
+        };
+        let columns: Vec<bool> = (0..nx)
+            .map(|i| meets(&space.x_breaks, i, x.lo, x.hi))
+            .collect();
+        let rows: Vec<bool> = (0..ny)
+            .map(|j| meets(&space.y_breaks, j, y.lo, y.hi))
+            .collect();
+        (0..n).map(|c| columns[c % nx] && rows[c / nx]).collect()
+    };
+    let mut forward = Vec::with_capacity(horizon + 1);
+    let mut here = vec![f64::INFINITY; n];
+    for c in space.cells_meeting(s.mission.start_km, 0.0) {
+        here[c] = 0.0;
+    }
+    forward.push(here.clone());
+    let v0 = s.mission.start_velocity_kms();
+    let (dt, start) = (s.time.dt_s, s.mission.start_km);
+    let first_hop: Vec<(f64, f64)> = hop_polygon(s)
+        .into_iter()
+        .map(|(x, y)| {
+            (
+                start[0] + (v0[0] * dt + x) / 2.0,
+                start[1] + (v0[1] * dt + y) / 2.0,
+            )
+        })
+        .collect();
+    for k in 1..=horizon {
+        let mut next = if k == 1 {
+            (0..n)
+                .map(|c| {
+                    let (i, j) = (c % nx, c / nx);
+                    let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
+                    let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
+                    if box_meets_polygon(cell_x, cell_y, &first_hop) {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect()
+        } else {
+            kernel.dilate(&here, nx, ny)
+        };
+        for ((v, cost), inside) in next.iter_mut().zip(cost).zip(in_reach(k)) {
+            *v = if inside { *v + cost } else { f64::INFINITY };
+        }
+        forward.push(next.clone());
+        for (c, v) in next.iter_mut().enumerate() {
+            if space.blocked[c] {
+                *v = f64::INFINITY;
+            }
+        }
+        here = next;
+    }
+    forward
+}
+
+/// H_m(c), m = 0..=T: the cheapest m-step continuation from c into a target cell.
+fn backward_from_target(
+    space: &FreeSpace,
+    kernel: &HopKernel,
+    cost: &[f64],
+    is_goal: &[bool],
+    horizon: usize,
+) -> Vec<Vec<f64>> {
+    let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
+    // H: backward from the target. H_m(c) = min over a move c → c' of cost(c') +
+    // H_{m−1}(c'), where c' is a target cell for m = 1 and a free cell otherwise.
+    let mut to_go = Vec::with_capacity(horizon + 1);
+    let zero: Vec<f64> = (0..n)
+        .map(|c| if is_goal[c] { 0.0 } else { f64::INFINITY })
+        .collect();
+    to_go.push(zero);
+    for m in 1..=horizon {
+        let previous = &to_go[m - 1];
+        let mut arriving = vec![f64::INFINITY; n];
+        for c in 0..n {
+            let usable = if m == 1 {
+                is_goal[c]
+            } else {
+                !space.blocked[c]
+            };
+            if usable && previous[c].is_finite() {
+                arriving[c] = cost[c] + previous[c];
+            }
+        }
+        // The kernel is symmetric: the cells c' one hop after c are those one hop before.
+        to_go.push(kernel.dilate(&arriving, nx, ny));
+    }
+    to_go
+}
+
+/// The polygon of displacements one step can make: Δt times the speed polygon (apothem
+/// v_max, vertices at 2π(k + ½)/N), widened by a relative 1e-5 so that a trajectory the
+/// solver accepts within its feasibility tolerance still fits.
+fn hop_polygon(s: &Scenario) -> Vec<(f64, f64)> {
+    let sides = f64::from(s.vehicle.polygon_sides);
+    let radius = s.time.dt_s * s.vehicle.v_component_bound_kms() * (1.0 + 1e-5);
+    (0..s.vehicle.polygon_sides)
+        .map(|k| {
+            let a = std::f64::consts::TAU * (f64::from(k) + 0.5) / sides;
+            (radius * a.cos(), radius * a.sin())
+        })
+        .collect()
+}
+
+/// Δt·max(0, least plane value) on every grid cell, over the risk cells it meets.
+fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
+    let dt = s.time.dt_s;
+    let v_bar = s.vehicle.v_component_bound_kms();
+    let (nx, ny) = (space.nx(), space.ny());
+    let x_spans: Vec<_> = (0..nx)
+        .map(|i| span(&table.x_breaks_km, space.x_breaks[i], space.x_breaks[i + 1]))
+        .collect();
+    let y_spans: Vec<_> = (0..ny)
+        .map(|j| span(&table.y_breaks_km, space.y_breaks[j], space.y_breaks[j + 1]))
+        .collect();
+    let mut cost = vec![0.0; nx * ny];
+    for j in 0..ny {
+        for i in 0..nx {
+            let (Some((i0, i1)), Some((j0, j1))) = (x_spans[i], y_spans[j]) else {
+                continue;
+            };
+            let gx = [space.x_breaks[i], space.x_breaks[i + 1]];
+            let gy = [space.y_breaks[j], space.y_breaks[j + 1]];
+            let mut least = f64::INFINITY;
+            for rj in j0..=j1 {
+                for ri in i0..=i1 {
+                    let c = &table.cells[rj * table.nx() + ri];
+                    let x = [c.x_km[0].max(gx[0]), c.x_km[1].min(gx[1])];
+                    let y = [c.y_km[0].max(gy[0]), c.y_km[1].min(gy[1])];
+                    least = least.min(c.plane.min_over(x, y, v_bar));
+                }
+            }
+            if least.is_finite() {
+                cost[j * nx + i] = dt * least.max(0.0);
+            }
+        }
+    }
+    cost
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::risk::DetectionModel;
+
+    fn table(s: &Scenario) -> RiskTable {
+        RiskTable::from_scenario(s, &DetectionModel::from_scenario(s))
+    }
+
+    /// The paper scenario's optimum (μ2 = 2.7e4), planned once for all tests here.
+    fn paper_optimum() -> &'static crate::Report {
+        static REPORT: std::sync::OnceLock<crate::Report> = std::sync::OnceLock::new();
+        REPORT.get_or_init(|| {
+            crate::plan(&Scenario::paper_fig6(), &crate::PlanOptions::default()).expect("plans")
+        })
+    }
+
+    /// The bound by arrival step never exceeds the linearised exposure of a solved optimum,
+    /// and is far above zero where every route passes the radar.
+    #[test]
+    fn the_arrival_bound_lies_below_the_optimum_and_near_it() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let bounds = PathBounds::of(&s, &t, &Reach::of(&s))
+            .expect("a small grid")
+            .by_arrival();
+        let report = paper_optimum();
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let bound = bounds[arrival].expect("the optimum's arrival step is reachable");
+        assert!(bound <= exposure * (1.0 + 1e-9), "{bound} > {exposure}");
+        assert!(
+            bound > 0.8 * exposure,
+            "{bound} is a weak bound on {exposure}"
+        );
+        assert!(
+            bounds[..5].iter().all(Option::is_none),
+            "no arrival in 4 steps"
+        );
+    }
+
+    /// The cell bounds at every step are at least the arrival bound, and F + H through the
+    /// cell the optimum actually flies through never exceeds the optimum's exposure.
+    #[test]
+    fn cell_bounds_hold_along_the_optimal_trajectory() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let paths = PathBounds::of(&s, &t, &Reach::of(&s)).expect("a small grid");
+        let report = paper_optimum();
+        let arrival = report.arrival_step().unwrap();
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let overall = paths.by_arrival()[arrival].unwrap();
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let lb = paths.through_cell(cell, k, arrival);
+            assert!(lb >= overall - 1e-12, "step {k}: {lb} < {overall}");
+            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
+        }
+    }
+
+    /// From rest the first step covers at most half a step length (v_1·Δt/2), so a target
+    /// 0.8 L away cannot be reached in one step; flying at v_max towards it, it can.
+    #[test]
+    fn the_first_hop_is_half_a_step_from_rest() {
+        let mut s = Scenario::paper_fig6();
+        s.obstacles.clear();
+        let step = s.time.dt_s * s.vehicle.v_max_kms();
+        let [x0, y0] = s.mission.start_km;
+        let tol = s.mission.target_tolerance_km;
+        s.mission.target_km = [x0 + 0.8 * step + tol, y0];
+        s.mission.start_velocity_kmh = [0.0, 0.0];
+        let t = table(&s);
+        let from_rest = PathBounds::of(&s, &t, &Reach::of(&s))
+            .expect("a small grid")
+            .by_arrival();
+        assert!(from_rest[1].is_none(), "{:?}", &from_rest[..3]);
+        assert!(from_rest[2].is_some());
+        s.mission.start_velocity_kmh = [s.vehicle.v_max_kmh, 0.0];
+        let flying = PathBounds::of(&s, &t, &Reach::of(&s))
+            .expect("a small grid")
+            .by_arrival();
+        assert!(flying[1].is_some(), "{:?}", &flying[..3]);
+    }
+
+    /// A long horizon over a large region would need more than the memory limit even on the
+    /// coarsest grid: no bounds then, rather than gigabytes of tables.
+    #[test]
+    fn too_large_a_grid_gives_no_bounds() {
+        let mut s = Scenario::paper_fig6();
+        s.time.horizon_steps = 2000;
+        s.region.x_km = [-1000.0, 1000.0];
+        s.region.y_km = [-1000.0, 1000.0];
+        assert!(PathBounds::of(&s, &table(&s), &Reach::of(&s)).is_none());
+        // The paper scenario itself fits.
+        let p = Scenario::paper_fig6();
+        assert!(PathBounds::of(&p, &table(&p), &Reach::of(&p)).is_some());
+    }
+}
