@@ -26,15 +26,18 @@ pub mod output;
 mod plan;
 pub mod receding;
 pub mod refine;
+mod report;
 pub mod risk;
 pub mod scenario;
+mod search;
 pub mod solution;
 pub mod solver;
 pub mod tradeoff;
 pub mod trajectory;
 pub mod verify;
 
-pub use plan::{PlanOptions, PlanStatus, Report, Subproblem, plan, plan_with};
+pub use plan::{PlanOptions, plan, plan_with};
+pub use report::{PlanStatus, Report, Subproblem};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{State, Trajectory};
 

@@ -69,11 +69,12 @@ use serde::Serialize;
 use crate::analysis::Analysis;
 use crate::analysis::reach::Interval;
 use crate::model::{self, BuildOptions, Built, Var};
-use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
+use crate::plan::PlanOptions;
+use crate::report::{PlanStatus, Report, Subproblem};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
 use crate::solution::{self, ModelSize};
-use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
+use crate::solver::{MilpSolver, Outcome, highs::Highs};
 use crate::trajectory::{State, Trajectory};
 use crate::verify;
 
@@ -794,16 +795,7 @@ pub fn plan_receding_with(
     let ctg_start = Instant::now();
     let ctg = receding.cost_to_go.then(|| CostToGo::of(s));
     let ctg_time = ctg_start.elapsed().as_secs_f64();
-    let base = SolveOptions {
-        time_limit_s: options.time_limit_s.unwrap_or(s.solver.time_limit_s),
-        mip_rel_gap: options.mip_rel_gap.unwrap_or(s.solver.mip_rel_gap),
-        threads: options.threads.max(1),
-        log: options.log,
-        initial_solution: None,
-        interrupt: options.interrupt.clone(),
-        random_seed: 0,
-        objective_cutoff: None,
-    };
+    let base = options.solve_options(s);
     let final_options = PlanOptions {
         formulation: Some(Formulation::Decomposed),
         ..options.clone()
@@ -1113,7 +1105,7 @@ mod tests {
     /// fixed r and β = 1 in a MILP of only those rows, against [`segment_crosses`].
     #[test]
     fn visibility_rows_are_exact_on_random_segments() {
-        use crate::solver::{MilpSolver, highs::Highs};
+        use crate::solver::{MilpSolver, SolveOptions, highs::Highs};
         let obstacles = vec![
             Obstacle {
                 x_km: [1.0, 2.0],

@@ -41,7 +41,8 @@
 
 use serde::Serialize;
 
-use crate::plan::{PlanOptions, PlanStatus, Report, plan};
+use crate::plan::{PlanOptions, plan};
+use crate::report::{PlanStatus, Report};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::MAX_CELLS_PER_AXIS;
 use crate::scenario::Scenario;

@@ -12,7 +12,8 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::plan::{PlanOptions, PlanStatus, Report, plan};
+use crate::plan::{PlanOptions, plan};
+use crate::report::{PlanStatus, Report};
 use crate::scenario::Scenario;
 
 /// One solve of a sweep or a front.

@@ -6,7 +6,7 @@
 
 use crate::geo::LocalFrame;
 use crate::output::json::trajectory_rows;
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// The CSV header.

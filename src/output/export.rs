@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::output::{csv, geojson, kml, qgc_plan, wpl};
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// An export format.

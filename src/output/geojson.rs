@@ -25,7 +25,7 @@ use serde_json::{Value, json};
 use crate::geo::{LatLon, LocalFrame};
 use crate::output::json::trajectory_rows;
 use crate::output::qgc_plan::{deg, metres};
-use crate::plan::Report;
+use crate::report::Report;
 use crate::risk::{DetectionModel, RiskTable};
 use crate::scenario::Scenario;
 

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::plan::{PlanStatus, Report, Subproblem};
+use crate::report::{PlanStatus, Report, Subproblem};
 use crate::scenario::Formulation;
 use crate::solution::ModelSize;
 use crate::verify::Verification;

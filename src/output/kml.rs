@@ -18,7 +18,7 @@ use std::fmt::Write;
 
 use crate::geo::{LatLon, LocalFrame};
 use crate::output::json::trajectory_rows;
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// The format's name in messages.

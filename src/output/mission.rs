@@ -23,7 +23,7 @@
 //!   reports it): set it to true for plans meant to be flown.
 
 use crate::geo::{LatLon, LocalFrame};
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// Samples closer than this to the previous waypoint are dropped, m.

@@ -30,7 +30,7 @@ use serde_json::{Value, json};
 
 use crate::geo::LocalFrame;
 use crate::output::mission::mission;
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// The format's name in messages.

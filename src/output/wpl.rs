@@ -16,7 +16,7 @@
 //! Latitude and longitude have 9 decimals (0.1 mm), altitudes and radii 3 (1 mm).
 
 use crate::output::mission::mission;
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// The format's name in messages.
