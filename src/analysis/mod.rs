@@ -9,12 +9,15 @@
 //! - lower bounds on the linearised exposure: per step from the boxes, and per arrival step
 //!   from the cheapest path over a grid of the free space (`path_bounds.rs`, on the hop
 //!   kernel of `hop_kernel.rs`);
-//! - the quick infeasibility checks built on them, in words (`diagnose.rs`).
+//! - the quick infeasibility checks built on them, in words (`diagnose.rs`);
+//! - for receding-horizon planning, exit points and their cost-to-go over the visibility
+//!   graph (`cost_to_go.rs`).
 //!
 //! Nothing here builds a MILP or calls a solver. The costlier facts (the free-space grid, the
 //! grid-path bounds) are computed on first use and kept, so a caller that never asks pays
 //! nothing and one that asks twice pays once.
 
+pub(crate) mod cost_to_go;
 pub(crate) mod diagnose;
 mod free_space;
 mod hop_kernel;

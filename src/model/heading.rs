@@ -33,7 +33,7 @@
 //! the column's M_e grow by Δt·max Δ so that they still void it after arrival. With one
 //! candidate cell the product is σ itself.
 
-use super::formulation::Builder;
+use super::builder::Builder;
 use super::milp::Var;
 use crate::risk::RiskTable;
 use crate::risk::heading::sector_edges;

@@ -1,5 +1,5 @@
 //! The paper's encoding of the cells (Eqn 11 and the lines after it), as an alternative to
-//! the disaggregated copies of [`super::formulation`]; everything else is the canonical model.
+//! the disaggregated copies of [`super::cells`]; everything else is the canonical model.
 //!
 //! With the risk box [l_x, u_x] × [l_y, u_y] and the velocity box [l_v, u_v] (the speed
 //! polygon's), the state is scaled to [0, 1]:
@@ -19,7 +19,7 @@
 //! against.
 
 use super::RiskLayout;
-use super::formulation::Builder;
+use super::builder::Builder;
 use super::milp::Var;
 use crate::risk::RiskTable;
 
@@ -32,7 +32,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
     let dt = b.dt();
     let (box_x, box_y) = table.bounds_km();
     let [vbx, vby] = b.s.vehicle.velocity_box_kms();
-    // Velocity columns hold km per step (see formulation.rs): scale their box likewise.
+    // Velocity columns hold km per step (see kinematics.rs): scale their box likewise.
     let ranges = [
         box_x,
         box_y,

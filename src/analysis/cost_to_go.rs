@@ -1,0 +1,198 @@
+//! The cost-to-go of receding-horizon planning (Bellingham, Richards & How 2002; see
+//! [`crate::receding`]): exit points at the obstacles' corners and their cost to the target
+//! over the visibility graph, and the cost rate of the last leg towards one. Facts about the
+//! scenario, computed once per run; the MILP rows that use them are `model/terminal.rs`.
+
+use crate::risk::{RiskFunction, RiskModel};
+use crate::scenario::Scenario;
+
+/// An exit point and its cost-to-go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExitPoint {
+    /// Position, km.
+    pub position_km: [f64; 2],
+    /// μ1·time + μ2·exposure of the cheapest visibility-graph path to the target.
+    pub cost: f64,
+}
+
+/// The exit points of a scenario with their cost-to-go (Bellingham et al. 2002).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostToGo {
+    /// Exit points connected to the target; the target itself (cost 0) is the last one.
+    pub points: Vec<ExitPoint>,
+}
+
+/// The cost per second of the last leg r_H → P_j: μ1 + μ2·D_floor, with D_floor a lower bound
+/// on the exact D anywhere in the region, Σ_radars σ·min(1, b/a) / R_max⁴ (R_max the largest
+/// slant range from the region to the radar; 0 with the radars' P_D models). Without the risk part a plan with μ2 > 0 would
+/// see every step towards the target cost exposure now and save none later, and hold back.
+pub fn leg_rate(s: &Scenario) -> f64 {
+    if !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
+        // P_D models: no closed-form floor here; 0 is a valid one.
+        return s.objective.mu_time;
+    }
+    let ratio = s.vehicle.rcs_axis_ratio.min(1.0);
+    let floor: f64 = s
+        .radars
+        .iter()
+        .map(|r| {
+            let h = s.vehicle.altitude_km - r.elevation_km;
+            let dx = (s.region.x_km[0] - r.position_km[0])
+                .abs()
+                .max((s.region.x_km[1] - r.position_km[0]).abs());
+            let dy = (s.region.y_km[0] - r.position_km[1])
+                .abs()
+                .max((s.region.y_km[1] - r.position_km[1]).abs());
+            let range_sq = dx * dx + dy * dy + h * h;
+            r.sigma * ratio / (range_sq * range_sq)
+        })
+        .sum();
+    s.objective.mu_time + s.objective.mu_risk * floor
+}
+
+/// True when the segment a → b passes through the open interior of the rectangle (shrunk by
+/// a hair, so that a segment along an edge or through a corner does not count).
+pub fn segment_crosses(a: [f64; 2], b: [f64; 2], o: &crate::scenario::Obstacle) -> bool {
+    crate::verify::segment_crosses(o, a, b, 1e-9)
+}
+
+impl CostToGo {
+    /// The exit points of a validated scenario and their cost-to-go by Dijkstra from the
+    /// target over the visibility graph.
+    pub fn of(s: &Scenario) -> CostToGo {
+        let v = s.vehicle.v_max_kms();
+        let step_km = v * s.time.dt_s;
+        let margin = (0.02 * step_km).max(0.01);
+        let inside_region = |p: [f64; 2]| {
+            p[0] >= s.region.x_km[0]
+                && p[0] <= s.region.x_km[1]
+                && p[1] >= s.region.y_km[0]
+                && p[1] <= s.region.y_km[1]
+        };
+        let mut nodes: Vec<[f64; 2]> = Vec::new();
+        for o in &s.obstacles {
+            for (x, dx) in [(o.x_km[0], -margin), (o.x_km[1], margin)] {
+                for (y, dy) in [(o.y_km[0], -margin), (o.y_km[1], margin)] {
+                    let p = [x + dx, y + dy];
+                    let free = s.obstacles.iter().all(|k| {
+                        !(p[0] >= k.x_km[0]
+                            && p[0] <= k.x_km[1]
+                            && p[1] >= k.y_km[0]
+                            && p[1] <= k.y_km[1])
+                    });
+                    if inside_region(p) && free {
+                        nodes.push(p);
+                    }
+                }
+            }
+        }
+        nodes.push(s.mission.target_km);
+        let detection = RiskFunction::from_scenario(s);
+        let (mu_time, mu_risk) = (s.objective.mu_time, s.objective.mu_risk);
+        let edge = |a: [f64; 2], b: [f64; 2]| -> Option<f64> {
+            if s.obstacles.iter().any(|o| segment_crosses(a, b, o)) {
+                return None;
+            }
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let time = len / v;
+            let mut cost = mu_time * time;
+            if mu_risk > 0.0 && len > 0.0 {
+                let n = (len / step_km).ceil().max(1.0) as usize;
+                let dt = time / n as f64;
+                let vel = [v * (b[0] - a[0]) / len, v * (b[1] - a[1]) / len];
+                let exposure: f64 = (0..n)
+                    .map(|i| {
+                        let f = (i as f64 + 0.5) / n as f64;
+                        let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+                        detection.value(p[0], p[1], vel[0], vel[1]) * dt
+                    })
+                    .sum();
+                cost += mu_risk * exposure;
+            }
+            Some(cost)
+        };
+        let n = nodes.len();
+        let target = n - 1;
+        let mut dist = vec![f64::INFINITY; n];
+        let mut done = vec![false; n];
+        dist[target] = 0.0;
+        for _ in 0..n {
+            let Some(u) = (0..n)
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+            else {
+                break;
+            };
+            done[u] = true;
+            for w in 0..n {
+                if !done[w]
+                    && let Some(c) = edge(nodes[u], nodes[w])
+                    && dist[u] + c < dist[w]
+                {
+                    dist[w] = dist[u] + c;
+                }
+            }
+        }
+        let mut points: Vec<ExitPoint> = (0..target)
+            .filter(|&i| dist[i].is_finite())
+            .map(|i| ExitPoint {
+                position_km: nodes[i],
+                cost: dist[i],
+            })
+            .collect();
+        points.push(ExitPoint {
+            position_km: s.mission.target_km,
+            cost: 0.0,
+        });
+        CostToGo { points }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Obstacle;
+
+    fn square() -> Obstacle {
+        Obstacle {
+            x_km: [0.0, 1.0],
+            y_km: [0.0, 1.0],
+        }
+    }
+
+    #[test]
+    fn segments_through_the_interior_cross_and_edges_do_not() {
+        let o = square();
+        assert!(segment_crosses([-1.0, 0.5], [2.0, 0.5], &o));
+        assert!(segment_crosses([-1.0, -1.0], [2.0, 2.0], &o));
+        // Along an edge, through a corner only, or outside: no crossing.
+        assert!(!segment_crosses([-1.0, 0.0], [2.0, 0.0], &o));
+        assert!(!segment_crosses([-1.0, 1.0], [1.0, -1.0], &o));
+        assert!(!segment_crosses([-1.0, 2.0], [2.0, 2.0], &o));
+        assert!(!segment_crosses([1.0, 0.0], [1.0, 1.0], &o));
+    }
+
+    #[test]
+    fn the_cost_to_go_goes_round_a_wall_between_a_corner_and_the_target() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.mu_risk = 0.0;
+        s.mission.target_km = [2.0, -5.5];
+        let ctg = CostToGo::of(&s);
+        let v = s.vehicle.v_max_kms();
+        // The target is the last point, at cost 0; the corner north-west of the obstacle
+        // (−1, −2) sees the target only round the obstacle's west side.
+        assert_eq!(ctg.points.last().map(|p| p.cost), Some(0.0));
+        let nw = ctg
+            .points
+            .iter()
+            .find(|p| p.position_km[0] < -1.0 && p.position_km[1] > -2.0)
+            .expect("the north-west corner is an exit point");
+        let straight = (nw.position_km[0] - 2.0).hypot(nw.position_km[1] + 5.5) / v;
+        assert!(nw.cost > straight * 1.05, "{} vs {straight}", nw.cost);
+        // Every cost is at least the straight-line time (triangle inequality).
+        for p in &ctg.points {
+            let d = (p.position_km[0] - 2.0).hypot(p.position_km[1] + 5.5) / v;
+            assert!(p.cost >= d - 1e-9);
+        }
+    }
+}

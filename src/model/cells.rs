@@ -1,0 +1,222 @@
+//! The risk cells in the disaggregated encoding (Eqn 11, disaggregated): per step t ≥ 1,
+//! Σ_i δ_{i,t} = 1, lo_i·δ_{i,t} ≤ x_{i,t} ≤ hi_i·δ_{i,t}, |x_t − Σ_i x_{i,t}| ≤ M·A_t (likewise
+//! y; the velocity ties need no relaxation since |v_t| ≤ v̄ always holds), and the exposure
+//! e_t ≥ Δt·Σ_i (a_i x_{i,t} + b_i y_{i,t} + c_i vx_{i,t} + d_i vy_{i,t} + e_i δ_{i,t}) − M_e·A_t,
+//! e_t ≥ 0, with the heading sectors' offsets ([`super::heading`]) where the table has them.
+//! The paper's own encoding of the same cells is [`super::paper`].
+
+use super::builder::Builder;
+use super::milp::Milp;
+use super::{RiskLayout, heading};
+use crate::analysis::reach::Interval;
+use crate::risk::RiskTable;
+
+const NEG: f64 = f64::NEG_INFINITY;
+const POS: f64 = f64::INFINITY;
+
+impl Builder<'_> {
+    pub(super) fn cells(&mut self, table: &RiskTable) {
+        let h = self.horizon;
+        let dt = self.dt();
+        let v_bar = self.s.vehicle.v_component_bound_kms();
+        let (box_x, box_y) = table.bounds_km();
+        let mu_risk = self.s.objective.mu_risk;
+        let mut layout = RiskLayout {
+            cell: vec![Vec::new(); h + 1],
+            fixed_cell: vec![None; h + 1],
+            exposure: vec![None; h + 1],
+            exposure_unit: 1.0,
+        };
+        for t in 1..=h {
+            let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
+            // Candidate cells: all, or (pruned) those the pre-arrival box meets.
+            let candidates: Vec<usize> = (0..table.cells.len())
+                .filter(|&i| {
+                    if !self.opts.prune {
+                        return true;
+                    }
+                    let c = &table.cells[i];
+                    !bx.is_empty()
+                        && !by.is_empty()
+                        && c.x_km[0] <= bx.hi
+                        && c.x_km[1] >= bx.lo
+                        && c.y_km[0] <= by.hi
+                        && c.y_km[1] >= by.lo
+                })
+                .collect();
+            let with_velocity = !self.opts.drop_zero_velocity_terms
+                || candidates
+                    .iter()
+                    .any(|&i| table.cells[i].plane.c != 0.0 || table.cells[i].plane.d != 0.0);
+            // Copies live in the cell cut by the pre-arrival box (the box only when pruning).
+            let cell_box = |i: usize| {
+                let c = &table.cells[i];
+                let (mut x, mut y) = (
+                    Interval {
+                        lo: c.x_km[0],
+                        hi: c.x_km[1],
+                    },
+                    Interval {
+                        lo: c.y_km[0],
+                        hi: c.y_km[1],
+                    },
+                );
+                if self.opts.prune {
+                    x = x.meet(bx);
+                    y = y.meet(by);
+                }
+                (x, y)
+            };
+            let d_max = candidates
+                .iter()
+                .map(|&i| {
+                    let (x, y) = cell_box(i);
+                    table.cells[i]
+                        .plane
+                        .max_over([x.lo, x.hi], [y.lo, y.hi], v_bar)
+                })
+                .fold(0.0, f64::max);
+            let m_exposure = dt * d_max;
+            let e = self
+                .milp
+                .continuous(format!("exposure[t={t}]"), 0.0, m_exposure);
+            self.milp.add_cost(e, mu_risk);
+            layout.exposure[t] = Some(e);
+            let mut exposure = vec![(e, 1.0)];
+            let mut exposure_rhs = 0.0;
+            let single = candidates.len() == 1;
+            if single && self.fixed() {
+                // One cell and no arrival to relax: the plane applies to r_t, v_t directly.
+                let i = candidates[0];
+                let p = table.cells[i].plane;
+                exposure.extend([
+                    (self.layout.x[t], -dt * p.a),
+                    (self.layout.y[t], -dt * p.b),
+                    // Δt·c·vx = c·(vx·Δt): the column holds km per step.
+                    (self.layout.vx[t], -p.c),
+                    (self.layout.vy[t], -p.d),
+                ]);
+                exposure_rhs = dt * p.e;
+                layout.fixed_cell[t] = Some(i);
+            } else {
+                let mut once = Vec::new();
+                let mut tie = [vec![(self.layout.x[t], 1.0)], vec![(self.layout.y[t], 1.0)]];
+                let mut tie_v = [
+                    vec![(self.layout.vx[t], 1.0)],
+                    vec![(self.layout.vy[t], 1.0)],
+                ];
+                for &i in &candidates {
+                    let (cx, cy) = cell_box(i);
+                    // With one candidate δ ≡ 1: the copies are plain columns in the cell.
+                    let delta =
+                        (!single).then(|| self.milp.binary(format!("cell[t={t}][cell={i}]")));
+                    if let Some(d) = delta {
+                        once.push((d, 1.0));
+                    }
+                    let copy = |m: &mut Milp, what: &str, r: Interval| match delta {
+                        Some(d) => {
+                            let v = m.continuous(
+                                format!("{what}[t={t}][cell={i}]"),
+                                r.lo.min(0.0),
+                                r.hi.max(0.0),
+                            );
+                            m.row(
+                                format!("{what}_lo[t={t}][cell={i}]"),
+                                0.0,
+                                vec![(v, 1.0), (d, -r.lo)],
+                                POS,
+                            );
+                            m.row(
+                                format!("{what}_hi[t={t}][cell={i}]"),
+                                NEG,
+                                vec![(v, 1.0), (d, -r.hi)],
+                                0.0,
+                            );
+                            v
+                        }
+                        None => m.continuous(format!("{what}[t={t}][cell={i}]"), r.lo, r.hi),
+                    };
+                    let p = table.cells[i].plane;
+                    let xc = copy(&mut self.milp, "cell_x", cx);
+                    let yc = copy(&mut self.milp, "cell_y", cy);
+                    tie[0].push((xc, -1.0));
+                    tie[1].push((yc, -1.0));
+                    exposure.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
+                    if with_velocity {
+                        let [vbx, vby] = self.s.vehicle.velocity_box_kms();
+                        let step = |b: [f64; 2]| Interval {
+                            lo: b[0] * dt,
+                            hi: b[1] * dt,
+                        };
+                        let vxc = copy(&mut self.milp, "cell_vx", step(vbx));
+                        let vyc = copy(&mut self.milp, "cell_vy", step(vby));
+                        tie_v[0].push((vxc, -1.0));
+                        tie_v[1].push((vyc, -1.0));
+                        exposure.extend([(vxc, -p.c), (vyc, -p.d)]);
+                    }
+                    match delta {
+                        Some(d) => {
+                            exposure.push((d, -dt * p.e));
+                            layout.cell[t].push((i, d));
+                        }
+                        None => {
+                            exposure_rhs += dt * p.e;
+                            layout.fixed_cell[t] = Some(i);
+                        }
+                    }
+                }
+                if !single {
+                    self.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
+                }
+                for (axis, label, bxx) in [(0, "x", box_x), (1, "y", box_y)] {
+                    let reach = self.reach_pos(axis, t);
+                    // r_t − Σ copies ∈ [reach.lo − box.hi, reach.hi − box.lo] once arrived, 0 before.
+                    let m_up = (reach.hi - bxx[0]).max(0.0);
+                    let m_dn = (bxx[1] - reach.lo).max(0.0);
+                    let mut up = tie[axis].clone();
+                    up.extend(self.arrived_before(t, -m_up));
+                    self.milp.row(
+                        format!("cell_tie[t={t}][axis={label}][side=hi]"),
+                        NEG,
+                        up,
+                        0.0,
+                    );
+                    let mut dn = tie[axis].clone();
+                    dn.extend(self.arrived_before(t, m_dn));
+                    self.milp.row(
+                        format!("cell_tie[t={t}][axis={label}][side=lo]"),
+                        0.0,
+                        dn,
+                        POS,
+                    );
+                }
+                if with_velocity {
+                    for (terms, label) in tie_v.into_iter().zip(["vx", "vy"]) {
+                        self.milp
+                            .row(format!("cell_tie[t={t}][axis={label}]"), 0.0, terms, 0.0);
+                    }
+                }
+            }
+            let cells_t = layout.cell[t].clone();
+            let sectors_m = heading::add_sectors(
+                self,
+                table,
+                t,
+                e,
+                &cells_t,
+                layout.fixed_cell[t],
+                &mut exposure,
+            );
+            // After arrival the plane may sit anywhere in its cell: M_e voids the row.
+            let m_after = if single && self.fixed() {
+                0.0
+            } else {
+                m_exposure + sectors_m
+            };
+            exposure.extend(self.arrived_before(t, m_after));
+            self.milp
+                .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
+        }
+        self.finish_risk(layout);
+    }
+}
