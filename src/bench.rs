@@ -305,7 +305,7 @@ fn row_from(
             row.milps_pruned = r
                 .subproblems
                 .iter()
-                .filter(|s| s.status == "pruned")
+                .filter(|s| s.status == crate::SubproblemStatus::Pruned)
                 .count();
             row.milps_solved = r.subproblems.len() - row.milps_pruned;
             row.nodes = r.nodes;

@@ -37,7 +37,7 @@ pub mod trajectory;
 pub mod verify;
 
 pub use plan::{PlanOptions, plan, plan_with};
-pub use report::{PlanStatus, Report, Subproblem};
+pub use report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{State, Trajectory};
 

@@ -70,7 +70,7 @@ use crate::analysis::Analysis;
 use crate::model::terminal::{self, Terminal};
 use crate::model::{self, BuildOptions, Built};
 use crate::plan::PlanOptions;
-use crate::report::{PlanStatus, Report, Subproblem};
+use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus, snake_case_words};
 use crate::risk::{RiskFunction, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
 use crate::solution::{self, ModelSize};
@@ -146,8 +146,32 @@ pub enum RecedingStatus {
     Error,
 }
 
+snake_case_words!(RecedingStatus {
+    Arrived => "arrived",
+    StepLimit => "step_limit",
+    Infeasible => "infeasible",
+    TimeLimit => "time_limit",
+    Interrupted => "interrupted",
+    Error => "error",
+});
+
+/// What a re-plan solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IterationKind {
+    /// An H-step plan with a terminal cost.
+    FreeEnd,
+    /// The exact planner to the target.
+    FinalLeg,
+}
+
+snake_case_words!(IterationKind {
+    FreeEnd => "free_end",
+    FinalLeg => "final_leg",
+});
+
 impl RecedingStatus {
-    /// The status in words.
+    /// The status in a phrase.
     pub fn word(self) -> &'static str {
         match self {
             RecedingStatus::Arrived => "arrived",
@@ -165,17 +189,16 @@ impl RecedingStatus {
 pub struct Iteration {
     /// 0, 1, …
     pub index: usize,
-    /// "free_end" (an H-step plan with terminal cost) or "final_leg" (the exact planner to
-    /// the target).
-    pub kind: &'static str,
+    /// A free-end plan or the final leg.
+    pub kind: IterationKind,
     /// The mission step the plan starts at.
     pub start_step: usize,
     /// Steps of the plan (H, or fewer near the step limit; the arrival step of a final leg).
     pub plan_steps: usize,
     /// Steps of it flown.
     pub steps_flown: usize,
-    /// "optimal", "time_limit", "infeasible", … (the solver's word).
-    pub status: String,
+    /// How its MILP (for a final leg, its search) ended.
+    pub status: SubproblemStatus,
     /// Solver time, seconds (all MILPs of a final leg).
     pub solve_time_s: f64,
     /// Model building time, seconds.
@@ -237,7 +260,7 @@ pub struct RecedingJson<'a> {
     pub execute_steps: usize,
     /// Visibility-graph cost-to-go (true) or straight-line time to the target (false).
     pub cost_to_go: bool,
-    /// "arrived", "step_limit", "infeasible", "time_limit", "interrupted" or "error".
+    /// How the run ended.
     pub status: RecedingStatus,
     /// Why, where the status needs it.
     pub message: Option<&'a str>,
@@ -405,20 +428,19 @@ pub fn plan_receding_with(
             let arrived = r.trajectory.as_ref();
             let it = Iteration {
                 index: iterations.len(),
-                kind: "final_leg",
+                kind: IterationKind::FinalLeg,
                 start_step: flown,
                 plan_steps: arrived.map_or(h, Trajectory::arrival_step),
                 steps_flown: arrived.map_or(0, Trajectory::arrival_step),
                 status: match r.status {
-                    PlanStatus::Optimal => "optimal",
-                    PlanStatus::TimeLimit => "time_limit",
-                    PlanStatus::Interrupted => "interrupted",
-                    PlanStatus::Infeasible => "infeasible",
-                    PlanStatus::Unbounded => "unbounded",
-                    PlanStatus::Error => "error",
-                    PlanStatus::Receding => "receding",
-                }
-                .to_string(),
+                    PlanStatus::Optimal => SubproblemStatus::Optimal,
+                    PlanStatus::TimeLimit => SubproblemStatus::TimeLimit,
+                    PlanStatus::Interrupted => SubproblemStatus::Interrupted,
+                    PlanStatus::Infeasible => SubproblemStatus::Infeasible,
+                    PlanStatus::Unbounded => SubproblemStatus::Unbounded,
+                    PlanStatus::Error => SubproblemStatus::Error,
+                    PlanStatus::Receding => unreachable!("plan_with never ends as receding"),
+                },
                 solve_time_s: r.solve_time_s,
                 build_time_s: r.build_time_s,
                 mip_gap: r.mip_gap,
@@ -472,11 +494,11 @@ pub fn plan_receding_with(
         let incumbent = result.outcome.incumbent().cloned();
         let mut it = Iteration {
             index: iterations.len(),
-            kind: "free_end",
+            kind: IterationKind::FreeEnd,
             start_step: flown,
             plan_steps: h,
             steps_flown: 0,
-            status: result.outcome.status_word().to_string(),
+            status: SubproblemStatus::from(&result.outcome),
             solve_time_s: result.stats.time_s,
             build_time_s,
             mip_gap: result.stats.mip_gap,
@@ -561,7 +583,7 @@ pub fn plan_receding_with(
         .iter()
         .map(|i| Subproblem {
             arrival_step: None,
-            status: i.status.clone(),
+            status: i.status,
             model: i.model,
             solve_time_s: i.solve_time_s,
             nodes: 0,
@@ -625,6 +647,15 @@ pub fn plan_receding_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn receding_words_are_the_json_names() {
+        use crate::report::tests::words_agree_with_serde;
+        words_agree_with_serde(RecedingStatus::ALL);
+        words_agree_with_serde(IterationKind::ALL);
+        assert_eq!(RecedingStatus::StepLimit.to_string(), "step_limit");
+        assert_eq!(IterationKind::FinalLeg.to_string(), "final_leg");
+    }
 
     #[test]
     fn bad_receding_arguments_say_what_is_expected() {

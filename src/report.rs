@@ -1,10 +1,40 @@
 //! What a planning run found: how it ended ([`PlanStatus`]), the MILPs solved on the way
 //! ([`Subproblem`]) and the [`Report`] that every output reads.
+//!
+//! Every status is an enum whose JSON name (serde `rename_all = "snake_case"`) and `Display`
+//! are the same word, written once in [`snake_case_words!`] and tested to agree.
+
+/// `ALL`, `as_str` and `Display` for a fieldless enum serialised with
+/// `rename_all = "snake_case"`: each variant's word is written here once, and the unit tests
+/// check it against serde's.
+macro_rules! snake_case_words {
+    ($ty:ident { $($variant:ident => $word:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every variant, in declaration order.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+
+            /// The variant's word, as in JSON.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $word),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+pub(crate) use snake_case_words;
 
 use serde::Serialize;
 
 use crate::scenario::{Formulation, Scenario};
 use crate::solution::{ExposureFigures, ModelSize};
+use crate::solver::Outcome;
 use crate::trajectory::Trajectory;
 use crate::verify::Verification;
 
@@ -30,8 +60,18 @@ pub enum PlanStatus {
     Receding,
 }
 
+snake_case_words!(PlanStatus {
+    Optimal => "optimal",
+    TimeLimit => "time_limit",
+    Interrupted => "interrupted",
+    Infeasible => "infeasible",
+    Unbounded => "unbounded",
+    Error => "error",
+    Receding => "receding",
+});
+
 impl PlanStatus {
-    /// The status in words for tables and legends ("time limit", "solver error", …).
+    /// The status in a phrase for tables and legends ("time limit", "solver error", …).
     pub fn word(self) -> &'static str {
         match self {
             PlanStatus::Optimal => "optimal",
@@ -128,18 +168,84 @@ impl Report {
     }
 }
 
+/// How one MILP of a search ended, or that the bounds spared it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SubproblemStatus {
+    /// Solved to optimality within the gap.
+    Optimal,
+    /// Proven infeasible (or cut off by the incumbent).
+    Infeasible,
+    /// Not solved: the bounds alone showed it cannot beat the incumbent or has no point.
+    Pruned,
+    /// Stopped at the time limit.
+    TimeLimit,
+    /// Stopped by an interrupt.
+    Interrupted,
+    /// Unbounded objective.
+    Unbounded,
+    /// The solver failed.
+    Error,
+}
+
+snake_case_words!(SubproblemStatus {
+    Optimal => "optimal",
+    Infeasible => "infeasible",
+    Pruned => "pruned",
+    TimeLimit => "time_limit",
+    Interrupted => "interrupted",
+    Unbounded => "unbounded",
+    Error => "error",
+});
+
+impl From<&Outcome> for SubproblemStatus {
+    fn from(outcome: &Outcome) -> SubproblemStatus {
+        match outcome {
+            Outcome::Optimal(_) => SubproblemStatus::Optimal,
+            Outcome::TimeLimit(_) => SubproblemStatus::TimeLimit,
+            Outcome::Interrupted(_) => SubproblemStatus::Interrupted,
+            Outcome::Infeasible => SubproblemStatus::Infeasible,
+            Outcome::Unbounded => SubproblemStatus::Unbounded,
+            Outcome::Failed(_) => SubproblemStatus::Error,
+        }
+    }
+}
+
 /// One MILP solved on the way (one per arrival step tried by the decomposition).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Subproblem {
     /// The fixed arrival step (`None` for the single canonical MILP).
     pub arrival_step: Option<usize>,
-    /// "optimal", "infeasible" (or cut off by the incumbent), "pruned" (bounds alone),
-    /// "time_limit", "interrupted", "unbounded" or "error".
-    pub status: String,
+    /// How it ended.
+    pub status: SubproblemStatus,
     /// Model size.
     pub model: ModelSize,
     /// Solver time in seconds.
     pub solve_time_s: f64,
     /// Branch-and-bound nodes.
     pub nodes: u64,
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// Every variant's `Display` is its JSON name.
+    pub(crate) fn words_agree_with_serde<T: Serialize + std::fmt::Display>(all: &[T]) {
+        assert!(!all.is_empty());
+        for v in all {
+            let json = serde_json::to_string(v).expect("serialises");
+            assert_eq!(json, format!("\"{v}\""));
+        }
+    }
+
+    #[test]
+    fn status_words_are_the_json_names() {
+        words_agree_with_serde(PlanStatus::ALL);
+        words_agree_with_serde(SubproblemStatus::ALL);
+        assert_eq!(PlanStatus::ALL.len(), 7);
+        assert_eq!(SubproblemStatus::ALL.len(), 7);
+        assert_eq!(PlanStatus::TimeLimit.to_string(), "time_limit");
+        assert_eq!(SubproblemStatus::Pruned.to_string(), "pruned");
+    }
 }

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use crate::analysis::{Analysis, diagnose};
 use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
-use crate::report::{PlanStatus, Report, Subproblem};
+use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
 use crate::solver::{MilpSolver, Outcome, SolveOptions};
 
@@ -78,7 +78,7 @@ impl Search {
         self.solve_time_s += result.stats.time_s;
         self.subproblems.push(Subproblem {
             arrival_step,
-            status: result.outcome.status_word().to_string(),
+            status: SubproblemStatus::from(&result.outcome),
             model: size,
             solve_time_s: result.stats.time_s,
             nodes: result.stats.nodes,
@@ -181,7 +181,7 @@ pub(crate) fn decomposed(
         if skip {
             search.subproblems.push(Subproblem {
                 arrival_step: Some(t),
-                status: "pruned".into(),
+                status: SubproblemStatus::Pruned,
                 model: ModelSize::default(),
                 solve_time_s: 0.0,
                 nodes: 0,
@@ -205,7 +205,7 @@ pub(crate) fn decomposed(
         match built {
             Err(ProvenInfeasible(_)) => search.subproblems.push(Subproblem {
                 arrival_step: Some(t),
-                status: "pruned".into(),
+                status: SubproblemStatus::Pruned,
                 model: ModelSize::default(),
                 solve_time_s: 0.0,
                 nodes: 0,
@@ -265,7 +265,10 @@ pub(crate) fn explain_infeasible(
     solver: &dyn MilpSolver,
     report: &mut Report,
 ) -> Result<String, crate::Error> {
-    let solved_any = report.subproblems.iter().any(|p| p.status != "pruned");
+    let solved_any = report
+        .subproblems
+        .iter()
+        .any(|p| p.status != SubproblemStatus::Pruned);
     if solved_any {
         return conflict_words(analysis, base, solver, report);
     }

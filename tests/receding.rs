@@ -5,11 +5,11 @@
 use std::process::Command;
 
 use uavmilp::model::Var;
-use uavmilp::receding::{self, CostToGo, RecedingOptions, RecedingStatus};
+use uavmilp::receding::{self, CostToGo, IterationKind, RecedingOptions, RecedingStatus};
 use uavmilp::risk::{RiskFunction, RiskTable};
 use uavmilp::solver::{MilpSolver, SolveOptions, highs::Highs};
 use uavmilp::verify::{self, ViolationKind};
-use uavmilp::{PlanOptions, PlanStatus, Scenario, State, plan};
+use uavmilp::{PlanOptions, PlanStatus, Scenario, State, SubproblemStatus, plan};
 
 fn richards_how() -> Scenario {
     Scenario::from_file(std::path::Path::new(
@@ -57,13 +57,13 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
     );
     // More than one plan, the last one the exact final leg; the steps add up.
     assert!(run.iterations.len() > 2);
-    assert_eq!(run.iterations.last().unwrap().kind, "final_leg");
+    assert_eq!(run.iterations.last().unwrap().kind, IterationKind::FinalLeg);
     let flown: usize = run.iterations.iter().map(|i| i.steps_flown).sum();
     assert_eq!(flown, tr.arrival_step());
     for it in &run.iterations[..run.iterations.len() - 1] {
-        assert_eq!(it.kind, "free_end");
+        assert_eq!(it.kind, IterationKind::FreeEnd);
         assert_eq!(it.steps_flown, 2);
-        assert_eq!(it.status, "optimal");
+        assert_eq!(it.status, SubproblemStatus::Optimal);
     }
 }
 

@@ -951,7 +951,7 @@ fn summary(s: &Scenario, r: &Report) -> String {
     let solved = r
         .subproblems
         .iter()
-        .filter(|p| p.status != "pruned")
+        .filter(|p| p.status != uavmilp::SubproblemStatus::Pruned)
         .count();
     line(
         "model",

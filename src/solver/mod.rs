@@ -85,18 +85,6 @@ impl Outcome {
             _ => None,
         }
     }
-
-    /// A short status word for reports and JSON.
-    pub fn status_word(&self) -> &'static str {
-        match self {
-            Outcome::Optimal(_) => "optimal",
-            Outcome::TimeLimit(_) => "time_limit",
-            Outcome::Interrupted(_) => "interrupted",
-            Outcome::Infeasible => "infeasible",
-            Outcome::Unbounded => "unbounded",
-            Outcome::Failed(_) => "error",
-        }
-    }
 }
 
 /// Figures of one solve.
