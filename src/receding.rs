@@ -1,6 +1,9 @@
 //! Receding-horizon planning for long missions (issue #6), with a cost-to-go after
 //! Bellingham, Richards & How (2002).
 //!
+//! (The driver loop is about 570 lines; the rest of the file's 720 are its unit tests. The
+//! cost-to-go lives in `analysis/cost_to_go.rs`, the terminal rows in `model/terminal.rs`.)
+//!
 //! A single MILP over a mission of hundreds of steps is out of reach, so the planner solves
 //! short ones: from the current state, an H-step *free-end* model
 //! ([`BuildOptions::free_end`]: dynamics, limits, region, obstacles, inter-step avoidance if
@@ -11,7 +14,7 @@
 //! into one [`Trajectory`] that the same independent verifier checks against the original
 //! scenario, whose `time.horizon_steps` is the mission's overall step limit.
 //!
-//! # Cost-to-go ([`CostToGo`])
+//! # Cost-to-go (`analysis/cost_to_go.rs`)
 //!
 //! Exit points P_j: every obstacle corner pushed out diagonally by a margin (kept when it
 //! lies in the region and outside every obstacle), and the target. Their cost-to-go c_j is a
@@ -22,7 +25,7 @@
 //!
 //!   c_j + rate·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
 //!
-//! with rate = [`leg_rate`] = μ1 + μ2·(a floor on D over the region), so that the last leg
+//! with rate = `leg_rate` = μ1 + μ2·(a floor on D over the region), so that the last leg
 //! r_H → P_j carries at least its least risk, and |·| bounded below by a 16-sided polygon
 //! (d ≥ n_k·(r_H − P_j) − M_j(1 − β_j), M_j the largest distance from P_j to the reachable box
 //! of r_H; the polygon underestimates the distance by at most 2 %).
@@ -34,7 +37,7 @@
 //! `visibility_rows`): per exit point and obstacle near the segment, up to four binaries
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
 //! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
-//! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
+//! the MILP small only the `MAX_EXIT_POINTS` (8) exit points with the smallest lower bound
 //! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
 //! of the end box are offered (the best visible one may be left out: a heuristic), plus a
 //! fallback choice (no exit point, cost: the largest c_j plus the region's diagonal at the
@@ -78,8 +81,7 @@ use crate::solver::{MilpSolver, Outcome, highs::Highs};
 use crate::trajectory::{State, Trajectory};
 use crate::verify;
 
-pub use crate::analysis::cost_to_go::{CostToGo, ExitPoint, leg_rate, segment_crosses};
-pub use crate::model::terminal::MAX_EXIT_POINTS;
+use crate::analysis::cost_to_go::CostToGo;
 
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
@@ -296,7 +298,7 @@ impl RecedingReport {
 /// state with `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends
 /// at rest (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice
 /// and its visibility rows; without, the straight-line time to the target).
-pub fn build_free_end(
+pub(crate) fn build_free_end(
     analysis: &Analysis,
     cost_to_go: Option<&CostToGo>,
     horizon: usize,
@@ -311,7 +313,7 @@ pub fn build_free_end(
 }
 
 /// The sub-scenario from a state with a horizon of `steps` (no `[receding]` table).
-pub fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
+pub(crate) fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
     let mut sub = s.clone();
     // A plan's end point may touch an obstacle's edge only up to the solver's tolerance
     // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
@@ -647,6 +649,57 @@ pub fn plan_receding_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Var;
+    use crate::solver::SolveOptions;
+    use crate::verify::ViolationKind;
+
+    #[test]
+    fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
+        let s = Scenario::from_file(std::path::Path::new(
+            "benches/scenarios/richards-how-3.toml",
+        ))
+        .unwrap();
+        let detection = RiskFunction::from_scenario(&s);
+        let table = RiskTable::from_scenario(&s, &detection);
+        let ctg = CostToGo::of(&s);
+        let h = 8;
+        let start = State {
+            position_km: s.mission.start_km,
+            velocity_kms: s.mission.start_velocity_kms(),
+        };
+        let sub = from_state(&s, &start, h);
+        let analysis = Analysis::of(&sub, &table);
+        let (built, terminal) = build_free_end(&analysis, Some(&ctg), h).unwrap();
+        // No arrival binaries; one exit choice per offered point plus the fallback.
+        assert!(built.layout.arrival.iter().all(Option::is_none));
+        assert!(terminal.choices.len() >= 2);
+        let result = Highs.solve(&built.milp, &SolveOptions::default()).unwrap();
+        let values = &result.outcome.incumbent().expect("a plan").values;
+        let tr = solution::extract(&built.layout, values, s.time.dt_s).trajectory;
+        assert_eq!(tr.arrival_step(), h);
+        let last = tr.states[h];
+        assert!(last.velocity_kms[0].abs() < 1e-12 && last.velocity_kms[1].abs() < 1e-12);
+        // Against the sub-scenario: everything holds but the arrival (the end is far from it).
+        let v = verify::verify(&sub, &tr);
+        let kinds: Vec<ViolationKind> = v.violations.iter().map(|x| x.kind).collect();
+        assert_eq!(kinds, vec![ViolationKind::Arrival], "{:?}", v.violations);
+        // Exactly one exit choice, and it is not the fallback: some corner is visible.
+        let chosen: Vec<&(Option<usize>, Var)> = terminal
+            .choices
+            .iter()
+            .filter(|(_, b)| values[b.0] > 0.5)
+            .collect();
+        assert_eq!(chosen.len(), 1);
+        let j = chosen[0].0.expect("a visible exit point");
+        let p = ctg.points[j].position_km;
+        assert!(
+            s.obstacles
+                .iter()
+                .all(|o| !crate::analysis::cost_to_go::segment_crosses(last.position_km, p, o)),
+            "the chosen exit point {p:?} must be visible from {:?}",
+            last.position_km
+        );
+    }
 
     #[test]
     fn receding_words_are_the_json_names() {

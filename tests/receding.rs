@@ -1,15 +1,13 @@
 //! Receding-horizon planning (issue #6): the stitched trajectory passes the verifier, the
 //! planner reaches the target, its cost is close to the full optimum with the cost-to-go and
-//! stalls without it, free-end plans end at rest, bad settings exit 2.
+//! stalls without it, bad settings exit 2. (That free-end plans end at rest is a unit test in
+//! src/receding.rs: it builds one free-end model, which is internal.)
 
 use std::process::Command;
 
-use uavmilp::model::Var;
-use uavmilp::receding::{self, CostToGo, IterationKind, RecedingOptions, RecedingStatus};
-use uavmilp::risk::{RiskFunction, RiskTable};
-use uavmilp::solver::{MilpSolver, SolveOptions, highs::Highs};
+use uavmilp::receding::{self, IterationKind, RecedingOptions, RecedingStatus};
 use uavmilp::verify::{self, ViolationKind};
-use uavmilp::{PlanOptions, PlanStatus, Scenario, State, SubproblemStatus, plan};
+use uavmilp::{PlanOptions, PlanStatus, Scenario, SubproblemStatus, plan};
 
 fn richards_how() -> Scenario {
     Scenario::from_file(std::path::Path::new(
@@ -87,51 +85,6 @@ fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
             .all(|x| x.kind == ViolationKind::Arrival),
         "{:?}",
         v.violations
-    );
-}
-
-#[test]
-fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
-    let s = richards_how();
-    let detection = RiskFunction::from_scenario(&s);
-    let table = RiskTable::from_scenario(&s, &detection);
-    let ctg = CostToGo::of(&s);
-    let h = 8;
-    let start = State {
-        position_km: s.mission.start_km,
-        velocity_kms: s.mission.start_velocity_kms(),
-    };
-    let sub = receding::from_state(&s, &start, h);
-    let analysis = uavmilp::analysis::Analysis::of(&sub, &table);
-    let (built, terminal) = receding::build_free_end(&analysis, Some(&ctg), h).unwrap();
-    // No arrival binaries; one exit choice per offered point plus the fallback.
-    assert!(built.layout.arrival.iter().all(Option::is_none));
-    assert!(terminal.choices.len() >= 2);
-    let result = Highs.solve(&built.milp, &SolveOptions::default()).unwrap();
-    let values = &result.outcome.incumbent().expect("a plan").values;
-    let tr = uavmilp::solution::extract(&built.layout, values, s.time.dt_s).trajectory;
-    assert_eq!(tr.arrival_step(), h);
-    let last = tr.states[h];
-    assert!(last.velocity_kms[0].abs() < 1e-12 && last.velocity_kms[1].abs() < 1e-12);
-    // Against the sub-scenario: everything holds but the arrival (the end is far from it).
-    let v = verify::verify(&sub, &tr);
-    let kinds: Vec<ViolationKind> = v.violations.iter().map(|x| x.kind).collect();
-    assert_eq!(kinds, vec![ViolationKind::Arrival], "{:?}", v.violations);
-    // Exactly one exit choice, and it is not the fallback: some corner is visible.
-    let chosen: Vec<&(Option<usize>, Var)> = terminal
-        .choices
-        .iter()
-        .filter(|(_, b)| values[b.0] > 0.5)
-        .collect();
-    assert_eq!(chosen.len(), 1);
-    let j = chosen[0].0.expect("a visible exit point");
-    let p = ctg.points[j].position_km;
-    assert!(
-        s.obstacles
-            .iter()
-            .all(|o| !receding::segment_crosses(last.position_km, p, o)),
-        "the chosen exit point {p:?} must be visible from {:?}",
-        last.position_km
     );
 }
 

@@ -8,8 +8,8 @@
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use uavmilp::model::path_cuts::PathBounds;
-use uavmilp::model::{self, BuildOptions, Milp, diagnose};
+use uavmilp::analysis::Analysis;
+use uavmilp::model::{self, BuildOptions, Milp};
 use uavmilp::risk::{DetectionModel, RiskTable};
 use uavmilp::scenario::{
     FitKind, Formulation, Mission, ModelOptions, Objective, Obstacle, Radar, Region, Risk,
@@ -263,10 +263,13 @@ fuzz_target!(|data: &[u8]| {
             "non-finite plane {p:?} on cell {cell:?}"
         );
     }
-    let _ = diagnose::obvious_infeasibility(&s, &table);
-    let _ = diagnose::earliest_arrival(&s);
-    let paths = PathBounds::of(&s, &table).expect("fuzz scenarios are small");
-    for (t, e) in paths.by_arrival(&s).iter().enumerate() {
+    let analysis = Analysis::of(&s, &table);
+    let _ = analysis.obvious_infeasibility();
+    let _ = analysis.earliest_arrival();
+    let floors = analysis
+        .exposure_floor_by_arrival()
+        .expect("fuzz scenarios are small");
+    for (t, e) in floors.iter().enumerate() {
         if let Some(e) = e {
             assert!(e.is_finite() && *e >= 0.0, "exposure bound {e} at arrival {t}");
         }
@@ -276,10 +279,10 @@ fuzz_target!(|data: &[u8]| {
     // A strengthened build may prove the model infeasible instead; that is not a defect.
     let arrivals = std::iter::once(None).chain((1..=s.time.horizon_steps as usize).map(Some));
     for t in arrivals {
-        if let Ok(mut built) = model::build_with(&s, &table, BuildOptions::strengthened(t)) {
+        if let Ok(mut built) = model::build_from(&analysis, BuildOptions::strengthened(t)) {
             check(&built.milp, &format!("strengthened({t:?})"));
             if let Some(t) = t {
-                paths.add_cuts(&mut built, t, None);
+                model::add_path_cuts(&mut built, &analysis, t, None);
                 check(&built.milp, &format!("strengthened({t}) with path cuts"));
             }
         }

@@ -111,6 +111,13 @@ impl<'a> Analysis<'a> {
             .as_ref()
     }
 
+    /// Per arrival step t = 0..=T, the grid-path lower bound on the linearised exposure of
+    /// every trajectory that arrives then (`None` at a step no hop path reaches the target);
+    /// `None` when the grid would exceed the work and memory limits.
+    pub fn exposure_floor_by_arrival(&self) -> Option<Vec<Option<f64>>> {
+        self.path_bounds().map(PathBounds::by_arrival)
+    }
+
     /// Per step t = 0..=T, a lower bound on Δt·max(0, D_L) for positions in `boxes` (cut by
     /// the region): the least plane value over the cells each box meets.
     pub(crate) fn exposure_rate_bounds(&self, boxes: &Reach) -> Vec<f64> {

@@ -154,6 +154,21 @@ pub fn build_from(analysis: &Analysis, options: BuildOptions) -> Result<Built, P
     assemble(analysis, options)
 }
 
+/// Adds the grid-path inequalities of `analysis` (`path_cuts.rs`) to a model built from it
+/// with the arrival fixed at `arrival`; with `exposure_cutoff`, also fixes to 0 the cells whose
+/// every route exposes more. Returns the number of rows added (0 when the analysis has no
+/// grid-path bounds). The optimum is unchanged.
+pub fn add_path_cuts(
+    built: &mut Built,
+    analysis: &Analysis,
+    arrival: usize,
+    exposure_cutoff: Option<f64>,
+) -> usize {
+    analysis.path_bounds().map_or(0, |p| {
+        path_cuts::add_path_cuts(built, p, arrival, exposure_cutoff)
+    })
+}
+
 /// Builds the model piece by piece; with a fixed arrival step, the bounds may prove it
 /// infeasible first.
 fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfeasible> {

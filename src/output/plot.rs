@@ -11,6 +11,10 @@
 //! Text is drawn with DejaVu Sans, embedded in the program (the `dejavu` crate), so that PNG
 //! rendering needs no system font. Every figure is drawn by one set of layer functions,
 //! generic over the `plotters` backend, so the SVG and the PNG show the same thing.
+//!
+//! One file of about 1 200 lines on purpose: the three figures share the layer functions, the
+//! colour scale and the backend plumbing, and splitting them would only spread one drawing
+//! style over several files (a split by figure is the natural one if a fourth arrives).
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

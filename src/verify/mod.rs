@@ -1,5 +1,8 @@
 //! Independent verification of a trajectory against its scenario.
 //!
+//! (One file, a little over 700 lines, on purpose: each check and its message sit side by side,
+//! and its tests are in `tests.rs`.)
+//!
 //! The verifier reads only the [`Scenario`] and the [`Trajectory`]; it never looks at the MILP or
 //! the solver, so a wrong model or a wrong extraction of the solution shows up here. It checks
 //! the constraints of MODEL.md ("Constraints"), each binding from step 1 up to and including the
