@@ -43,13 +43,26 @@
 //! reference.
 
 use map_3d::Ellipsoid;
-
-use crate::scenario::{Geo, Scenario};
+use serde::{Deserialize, Serialize};
 
 /// Largest distance from the `[geo]` origin to any corner of the region, the obstacles, the
 /// risk cells or a radar, km: there the tangent plane puts points 8.2 m too far out
 /// (d³/3R²) and its radial scale is off by 2.5e-4.
 pub const MAX_DISTANCE_KM: f64 = 100.0;
+
+/// The scenario's `[geo]` table: the geodetic origin of the local frame: x points east and y north, in km, in the plane
+/// tangent to the WGS-84 ellipsoid at this point (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geo {
+    /// WGS-84 latitude of the point (0, 0) km, degrees north, in [−90, 90].
+    pub origin_lat_deg: f64,
+    /// WGS-84 longitude of the point (0, 0) km, degrees east, in [−180, 180].
+    pub origin_lon_deg: f64,
+    /// Altitude of the scenario's ground level (0 km elevation) above mean sea level, m.
+    /// Flight altitudes are `origin_alt_m + 1000 · vehicle.altitude_km`.
+    pub origin_alt_m: f64,
+}
 
 /// A WGS-84 position: latitude and longitude in degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,12 +91,10 @@ impl LocalFrame {
         }
     }
 
-    /// The frame of a scenario, or an error naming the missing `[geo]` table for `format`.
-    pub fn of(scenario: &Scenario, format: &str) -> Result<LocalFrame, crate::Error> {
-        scenario
-            .geo
-            .as_ref()
-            .map(LocalFrame::new)
+    /// The frame of a scenario's `[geo]` table (`scenario.geo`), or an error naming the
+    /// missing table for `format`.
+    pub fn of(geo: Option<&Geo>, format: &str) -> Result<LocalFrame, crate::Error> {
+        geo.map(LocalFrame::new)
             .ok_or_else(|| crate::Error::Export {
                 format: format.to_string(),
                 message: MISSING_GEO.to_string(),

@@ -60,7 +60,7 @@ fn heading_deg(vx: f64, vy: f64) -> f64 {
 
 /// The GeoJSON text of a scenario and its report (error: no `[geo]`).
 pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate::Error> {
-    let frame = LocalFrame::of(scenario, FORMAT)?;
+    let frame = LocalFrame::of(scenario.geo.as_ref(), FORMAT)?;
     let flight_alt_m = frame.altitude_m(scenario.vehicle.altitude_km);
     let mut features = Vec::new();
 

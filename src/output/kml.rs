@@ -97,7 +97,7 @@ fn ring(frame: &LocalFrame, x_km: [f64; 2], y_km: [f64; 2], alt_m: f64) -> Strin
 
 /// The KML text of a scenario and its report (error: no `[geo]`).
 pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Error> {
-    let frame = LocalFrame::of(scenario, FORMAT)?;
+    let frame = LocalFrame::of(scenario.geo.as_ref(), FORMAT)?;
     let flight_alt_m = frame.altitude_m(scenario.vehicle.altitude_km);
     let name = scenario.display_name();
     let summary = match (report.arrival_time_s(), report.has_verified_trajectory()) {

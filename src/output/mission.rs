@@ -71,7 +71,7 @@ pub fn mission(
         format: format.to_string(),
         message,
     };
-    let frame = LocalFrame::of(scenario, format)?;
+    let frame = LocalFrame::of(scenario.geo.as_ref(), format)?;
     let trajectory = match (&report.trajectory, &report.verification) {
         (Some(tr), Some(v)) if v.passed => tr,
         (Some(_), _) => {

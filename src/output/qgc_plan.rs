@@ -61,7 +61,7 @@ pub(crate) fn metres(v: f64) -> f64 {
 /// The plan file of a verified trajectory (errors: no `[geo]`, no verified trajectory).
 pub fn to_qgc_plan(scenario: &Scenario, report: &Report) -> Result<String, crate::Error> {
     let m = mission(scenario, report, FORMAT)?;
-    let frame = LocalFrame::of(scenario, FORMAT)?;
+    let frame = LocalFrame::of(scenario.geo.as_ref(), FORMAT)?;
     let items: Vec<Value> = m
         .waypoints
         .iter()

@@ -12,12 +12,20 @@ mod latlon;
 mod parse;
 mod validate;
 
+pub use crate::geo::Geo;
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
 pub(crate) use validate::receding as validate_receding;
-pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS, validate};
+pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS};
 
 use serde::{Deserialize, Serialize};
+
+/// Checks every invariant of a parsed scenario, its radars' detection models last; the first
+/// failure is returned.
+pub fn validate(s: &Scenario) -> Result<(), validate::Issue> {
+    validate::checks(s)?;
+    detection::validate(s)
+}
 
 /// The built-in scenario of the paper's Figure 6, as reconstructed in MODEL.md.
 pub const PAPER_FIG6_TOML: &str = include_str!("../../scenarios/paper-fig6.toml");
@@ -84,20 +92,6 @@ pub struct RecedingSettings {
 
 fn yes() -> bool {
     true
-}
-
-/// The geodetic origin of the local frame: x points east and y north, in km, in the plane
-/// tangent to the WGS-84 ellipsoid at this point (see [`crate::geo`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Geo {
-    /// WGS-84 latitude of the point (0, 0) km, degrees north, in [−90, 90].
-    pub origin_lat_deg: f64,
-    /// WGS-84 longitude of the point (0, 0) km, degrees east, in [−180, 180].
-    pub origin_lon_deg: f64,
-    /// Altitude of the scenario's ground level (0 km elevation) above mean sea level, m.
-    /// Flight altitudes are `origin_alt_m + 1000 · vehicle.altitude_km`.
-    pub origin_alt_m: f64,
 }
 
 /// Vehicle limits (Eqn 2) and the ellipsoid's axis ratio (Eqn 9).

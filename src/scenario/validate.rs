@@ -183,8 +183,9 @@ fn in_region(s: &Scenario, field: &str, p: [f64; 2]) -> Check {
     Ok(())
 }
 
-/// Checks every invariant of a parsed scenario; the first failure is returned.
-pub fn validate(s: &Scenario) -> Result<(), Issue> {
+/// Checks every invariant of a parsed scenario but its radars' detection models
+/// (`detection.rs`, checked after these by [`super::validate`]); the first failure is returned.
+pub(super) fn checks(s: &Scenario) -> Result<(), Issue> {
     let v = &s.vehicle;
     positive("vehicle.v_max_kmh", v.v_max_kmh, MAX_SPEED_KMH)?;
     positive("vehicle.u_max_ms2", v.u_max_ms2, MAX_ACCELERATION_MS2)?;
@@ -351,7 +352,7 @@ pub fn validate(s: &Scenario) -> Result<(), Issue> {
     if let Some(g) = &s.geo {
         geo(s, g)?;
     }
-    super::detection::validate(s)
+    Ok(())
 }
 
 /// Largest |origin_alt_m| accepted, m.
