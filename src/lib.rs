@@ -2,10 +2,13 @@
 //!
 //! UAV trajectory planning with Mixed Integer Linear Programming under radar detection risk.
 //!
-//! The pipeline runs one way: a [`Scenario`] (TOML, validated) → a MILP built from the
-//! canonical model of MODEL.md ([`model`]) → the HiGHS solver behind a narrow interface
-//! ([`solver`]) → the trajectory and its figures ([`solution`]) → an independent check
-//! ([`verify`]) and outputs ([`output`]). [`plan`] runs the whole job.
+//! The pipeline runs one way: a [`Scenario`] (TOML, validated) → its fitted risk ([`risk`]) →
+//! the facts every trajectory obeys, computed once ([`analysis::Analysis`]) → MILPs built from
+//! the canonical model of MODEL.md ([`model`]) and solved by HiGHS behind a narrow interface
+//! ([`solver`]), one per arrival step or one for the whole horizon → the trajectory and its
+//! figures ([`solution`]) → an independent check ([`verify`]) → a [`Report`] and its outputs
+//! ([`output`]). [`plan`] runs the whole job; `docs/architecture.md` says which module does
+//! what.
 //!
 //! ```no_run
 //! use uavmilp::{PlanOptions, Scenario, plan};
