@@ -2,10 +2,13 @@
 //!
 //! UAV trajectory planning with Mixed Integer Linear Programming under radar detection risk.
 //!
-//! The pipeline runs one way: a [`Scenario`] (TOML, validated) → a MILP built from the
-//! model of `docs/model.md` ([`model`]) → the HiGHS solver behind a narrow interface
-//! ([`solver`]) → the trajectory and its figures ([`solution`]) → an independent check
-//! ([`verify`]) and outputs ([`output`]). [`plan`] runs the whole job.
+//! The pipeline runs one way: a [`Scenario`] (TOML, validated) → its fitted risk ([`risk`]) →
+//! the facts every trajectory obeys, computed once ([`analysis::Analysis`]) → MILPs built from
+//! the model of `docs/model.md` ([`model`]) and solved by HiGHS behind a narrow interface
+//! ([`solver`]), one per arrival step or one for the whole horizon → the trajectory and its
+//! figures ([`solution`]) → an independent check ([`verify`]) → a [`Report`] and its outputs
+//! ([`output`]). [`plan`] runs the whole job; `docs/architecture.md` says which module does
+//! what.
 //!
 //! ```
 //! use uavmilp::{PlanOptions, Scenario, plan};
@@ -23,6 +26,7 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod analysis;
 pub mod bench;
 pub mod geo;
 pub mod model;
@@ -30,15 +34,18 @@ pub mod output;
 mod plan;
 pub mod receding;
 pub mod refine;
+mod report;
 pub mod risk;
 pub mod scenario;
+mod search;
 pub mod solution;
 pub mod solver;
 pub mod tradeoff;
 pub mod trajectory;
 pub mod verify;
 
-pub use plan::{PlanOptions, PlanStatus, Report, Subproblem, plan, plan_with};
+pub use plan::{PlanOptions, plan, plan_with};
+pub use report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{State, Trajectory};
 

@@ -1,17 +1,20 @@
 //! Receding-horizon planning for long missions (issue #6), with a cost-to-go after
 //! Bellingham, Richards & How (2002).
 //!
+//! (The driver loop is about 570 lines; the rest of the file's 720 are its unit tests. The
+//! cost-to-go lives in `analysis/cost_to_go.rs`, the terminal rows in `model/terminal.rs`.)
+//!
 //! A single MILP over a mission of hundreds of steps is out of reach, so the planner solves
 //! short ones: from the current state, an H-step *free-end* model
 //! ([`BuildOptions::free_end`]: dynamics, limits, region, obstacles, inter-step avoidance if
 //! set, exposure; no arrival) plus a terminal cost that estimates the rest of the mission;
 //! it flies the first E steps and plans again. Once the target can be reached within H steps
-//! ([`diagnose::earliest_arrival`] of the sub-scenario from the current state), the ordinary
+//! ([`Analysis::earliest_arrival`] of the sub-scenario from the current state), the ordinary
 //! exact planner ([`crate::plan_with`]) plans the final leg. The executed pieces are stitched
 //! into one [`Trajectory`] that the same independent verifier checks against the original
 //! scenario, whose `time.horizon_steps` is the mission's overall step limit.
 //!
-//! # Cost-to-go ([`CostToGo`])
+//! # Cost-to-go (`analysis/cost_to_go.rs`)
 //!
 //! Exit points P_j: every obstacle corner pushed out diagonally by a margin (kept when it
 //! lies in the region and outside every obstacle), and the target. Their cost-to-go c_j is a
@@ -22,7 +25,7 @@
 //!
 //!   c_j + rate·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
 //!
-//! with rate = [`leg_rate`] = μ1 + μ2·(a floor on D over the region), so that the last leg
+//! with rate = `leg_rate` = μ1 + μ2·(a floor on D over the region), so that the last leg
 //! r_H → P_j carries at least its least risk, and |·| bounded below by a 16-sided polygon
 //! (d ≥ n_k·(r_H − P_j) − M_j(1 − β_j), M_j the largest distance from P_j to the reachable box
 //! of r_H; the polygon underestimates the distance by at most 2 %).
@@ -34,7 +37,7 @@
 //! `visibility_rows`): per exit point and obstacle near the segment, up to four binaries
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
 //! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
-//! the MILP small only the [`MAX_EXIT_POINTS`] exit points with the smallest lower bound
+//! the MILP small only the `MAX_EXIT_POINTS` (8) exit points with the smallest lower bound
 //! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
 //! of the end box are offered (the best visible one may be left out: a heuristic), plus a
 //! fallback choice (no exit point, cost: the largest c_j plus the region's diagonal at the
@@ -66,24 +69,22 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::model::bounds::Interval;
-use crate::model::{self, BuildOptions, Built, Var, diagnose};
-use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
-use crate::risk::{RiskFunction, RiskModel, RiskTable};
+use crate::analysis::Analysis;
+use crate::model::terminal::{self, Terminal};
+use crate::model::{self, BuildOptions, Built};
+use crate::plan::PlanOptions;
+use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus, snake_case_words};
+use crate::risk::{RiskFunction, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
 use crate::solution::{self, ModelSize};
-use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
+use crate::solver::{MilpSolver, Outcome, highs::Highs};
 use crate::trajectory::{State, Trajectory};
 use crate::verify;
 
-/// Most exit points offered to one MILP (those with the smallest lower bounds).
-pub const MAX_EXIT_POINTS: usize = 8;
+use crate::analysis::cost_to_go::CostToGo;
+
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
-/// Sample points per axis of the end box used to choose which exit points to offer.
-const VISIBILITY_SAMPLES: usize = 7;
-/// Sides of the polygon that bounds the Euclidean distance from below.
-const DISTANCE_SIDES: usize = 16;
 
 /// Receding-horizon settings (the `[receding]` table or `--receding H:E`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -147,8 +148,32 @@ pub enum RecedingStatus {
     Error,
 }
 
+snake_case_words!(RecedingStatus {
+    Arrived => "arrived",
+    StepLimit => "step_limit",
+    Infeasible => "infeasible",
+    TimeLimit => "time_limit",
+    Interrupted => "interrupted",
+    Error => "error",
+});
+
+/// What a re-plan solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IterationKind {
+    /// An H-step plan with a terminal cost.
+    FreeEnd,
+    /// The exact planner to the target.
+    FinalLeg,
+}
+
+snake_case_words!(IterationKind {
+    FreeEnd => "free_end",
+    FinalLeg => "final_leg",
+});
+
 impl RecedingStatus {
-    /// The status in words.
+    /// The status in a phrase.
     pub fn word(self) -> &'static str {
         match self {
             RecedingStatus::Arrived => "arrived",
@@ -166,17 +191,16 @@ impl RecedingStatus {
 pub struct Iteration {
     /// 0, 1, …
     pub index: usize,
-    /// "free_end" (an H-step plan with terminal cost) or "final_leg" (the exact planner to
-    /// the target).
-    pub kind: &'static str,
+    /// A free-end plan or the final leg.
+    pub kind: IterationKind,
     /// The mission step the plan starts at.
     pub start_step: usize,
     /// Steps of the plan (H, or fewer near the step limit; the arrival step of a final leg).
     pub plan_steps: usize,
     /// Steps of it flown.
     pub steps_flown: usize,
-    /// "optimal", "time_limit", "infeasible", … (the solver's word).
-    pub status: String,
+    /// How its MILP (for a final leg, its search) ended.
+    pub status: SubproblemStatus,
     /// Solver time, seconds (all MILPs of a final leg).
     pub solve_time_s: f64,
     /// Model building time, seconds.
@@ -238,7 +262,7 @@ pub struct RecedingJson<'a> {
     pub execute_steps: usize,
     /// Visibility-graph cost-to-go (true) or straight-line time to the target (false).
     pub cost_to_go: bool,
-    /// "arrived", "step_limit", "infeasible", "time_limit", "interrupted" or "error".
+    /// How the run ended.
     pub status: RecedingStatus,
     /// Why, where the status needs it.
     pub message: Option<&'a str>,
@@ -270,163 +294,12 @@ impl RecedingReport {
     }
 }
 
-/// An exit point and its cost-to-go.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExitPoint {
-    /// Position, km.
-    pub position_km: [f64; 2],
-    /// μ1·time + μ2·exposure of the cheapest visibility-graph path to the target.
-    pub cost: f64,
-}
-
-/// The exit points of a scenario with their cost-to-go (Bellingham et al. 2002).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CostToGo {
-    /// Exit points connected to the target; the target itself (cost 0) is the last one.
-    pub points: Vec<ExitPoint>,
-}
-
-/// The cost per second of the last leg r_H → P_j: μ1 + μ2·D_floor, with D_floor a lower bound
-/// on the exact D anywhere in the region, Σ_radars σ·min(1, b/a) / R_max⁴ (R_max the largest
-/// slant range from the region to the radar; 0 with the radars' P_D models). Without the risk part a plan with μ2 > 0 would
-/// see every step towards the target cost exposure now and save none later, and hold back.
-pub fn leg_rate(s: &Scenario) -> f64 {
-    if !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
-        // P_D models: no closed-form floor here; 0 is a valid one.
-        return s.objective.mu_time;
-    }
-    let ratio = s.vehicle.rcs_axis_ratio.min(1.0);
-    let floor: f64 = s
-        .radars
-        .iter()
-        .map(|r| {
-            let h = s.vehicle.altitude_km - r.elevation_km;
-            let dx = (s.region.x_km[0] - r.position_km[0])
-                .abs()
-                .max((s.region.x_km[1] - r.position_km[0]).abs());
-            let dy = (s.region.y_km[0] - r.position_km[1])
-                .abs()
-                .max((s.region.y_km[1] - r.position_km[1]).abs());
-            let range_sq = dx * dx + dy * dy + h * h;
-            r.sigma * ratio / (range_sq * range_sq)
-        })
-        .sum();
-    s.objective.mu_time + s.objective.mu_risk * floor
-}
-
-/// True when the segment a → b passes through the open interior of the rectangle (shrunk by
-/// a hair, so that a segment along an edge or through a corner does not count).
-pub fn segment_crosses(a: [f64; 2], b: [f64; 2], o: &crate::scenario::Obstacle) -> bool {
-    crate::verify::segment_crosses(o, a, b, 1e-9)
-}
-
-impl CostToGo {
-    /// The exit points of a validated scenario and their cost-to-go by Dijkstra from the
-    /// target over the visibility graph.
-    pub fn of(s: &Scenario) -> CostToGo {
-        let v = s.vehicle.v_max_kms();
-        let step_km = v * s.time.dt_s;
-        let margin = (0.02 * step_km).max(0.01);
-        let inside_region = |p: [f64; 2]| {
-            p[0] >= s.region.x_km[0]
-                && p[0] <= s.region.x_km[1]
-                && p[1] >= s.region.y_km[0]
-                && p[1] <= s.region.y_km[1]
-        };
-        let mut nodes: Vec<[f64; 2]> = Vec::new();
-        for o in &s.obstacles {
-            for (x, dx) in [(o.x_km[0], -margin), (o.x_km[1], margin)] {
-                for (y, dy) in [(o.y_km[0], -margin), (o.y_km[1], margin)] {
-                    let p = [x + dx, y + dy];
-                    let free = s.obstacles.iter().all(|k| {
-                        !(p[0] >= k.x_km[0]
-                            && p[0] <= k.x_km[1]
-                            && p[1] >= k.y_km[0]
-                            && p[1] <= k.y_km[1])
-                    });
-                    if inside_region(p) && free {
-                        nodes.push(p);
-                    }
-                }
-            }
-        }
-        nodes.push(s.mission.target_km);
-        let detection = RiskFunction::from_scenario(s);
-        let (mu_time, mu_risk) = (s.objective.mu_time, s.objective.mu_risk);
-        let edge = |a: [f64; 2], b: [f64; 2]| -> Option<f64> {
-            if s.obstacles.iter().any(|o| segment_crosses(a, b, o)) {
-                return None;
-            }
-            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-            let time = len / v;
-            let mut cost = mu_time * time;
-            if mu_risk > 0.0 && len > 0.0 {
-                let n = (len / step_km).ceil().max(1.0) as usize;
-                let dt = time / n as f64;
-                let vel = [v * (b[0] - a[0]) / len, v * (b[1] - a[1]) / len];
-                let exposure: f64 = (0..n)
-                    .map(|i| {
-                        let f = (i as f64 + 0.5) / n as f64;
-                        let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-                        detection.value(p[0], p[1], vel[0], vel[1]) * dt
-                    })
-                    .sum();
-                cost += mu_risk * exposure;
-            }
-            Some(cost)
-        };
-        let n = nodes.len();
-        let target = n - 1;
-        let mut dist = vec![f64::INFINITY; n];
-        let mut done = vec![false; n];
-        dist[target] = 0.0;
-        for _ in 0..n {
-            let Some(u) = (0..n)
-                .filter(|&i| !done[i] && dist[i].is_finite())
-                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
-            else {
-                break;
-            };
-            done[u] = true;
-            for w in 0..n {
-                if !done[w]
-                    && let Some(c) = edge(nodes[u], nodes[w])
-                    && dist[u] + c < dist[w]
-                {
-                    dist[w] = dist[u] + c;
-                }
-            }
-        }
-        let mut points: Vec<ExitPoint> = (0..target)
-            .filter(|&i| dist[i].is_finite())
-            .map(|i| ExitPoint {
-                position_km: nodes[i],
-                cost: dist[i],
-            })
-            .collect();
-        points.push(ExitPoint {
-            position_km: s.mission.target_km,
-            cost: 0.0,
-        });
-        CostToGo { points }
-    }
-}
-
-/// Where the terminal cost lives in a free-end model.
-#[derive(Debug, Clone)]
-pub struct Terminal {
-    /// Per offered exit point, its index in [`CostToGo::points`] (`None`: the fallback)
-    /// and its binary β (empty without cost-to-go).
-    pub choices: Vec<(Option<usize>, Var)>,
-}
-
-/// The free-end model of one re-plan: `s` is the sub-scenario from the current state with
-/// `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends at rest
-/// (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice and its
-/// visibility rows; without, the straight-line time to the target).
-pub fn build_free_end(
-    s: &Scenario,
-    table: &RiskTable,
+/// The free-end model of one re-plan: `analysis` is that of the sub-scenario from the current
+/// state with `time.horizon_steps` ≥ `horizon`; the model has [`BuildOptions::free_end`], ends
+/// at rest (v_H = 0) and carries the terminal cost (with `cost_to_go`, the exit-point choice
+/// and its visibility rows; without, the straight-line time to the target).
+pub(crate) fn build_free_end(
+    analysis: &Analysis,
     cost_to_go: Option<&CostToGo>,
     horizon: usize,
 ) -> Result<(Built, Terminal), model::ProvenInfeasible> {
@@ -434,13 +307,13 @@ pub fn build_free_end(
         free_end: true,
         ..BuildOptions::strengthened(Some(horizon))
     };
-    let mut built = model::build_with(s, table, opts)?;
-    let terminal = add_terminal(&mut built, s, cost_to_go, horizon);
+    let mut built = model::build_from(analysis, opts)?;
+    let terminal = terminal::add_terminal(&mut built, analysis.scenario(), cost_to_go, horizon);
     Ok((built, terminal))
 }
 
 /// The sub-scenario from a state with a horizon of `steps` (no `[receding]` table).
-pub fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
+pub(crate) fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
     let mut sub = s.clone();
     // A plan's end point may touch an obstacle's edge only up to the solver's tolerance
     // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
@@ -463,282 +336,6 @@ pub fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario {
     sub.time.horizon_steps = steps as u32;
     sub.receding = None;
     sub
-}
-
-/// Adds d ≥ n_k·(r_H − p) − m·(1 − β) for the polygon's directions (no β: m = 0).
-fn distance_rows(
-    milp: &mut model::Milp,
-    name: &str,
-    xy: (Var, Var),
-    d: Var,
-    p: [f64; 2],
-    beta: Option<(Var, f64)>,
-) {
-    for k in 0..DISTANCE_SIDES {
-        let phi = std::f64::consts::TAU * k as f64 / DISTANCE_SIDES as f64;
-        let (c, sn) = (phi.cos(), phi.sin());
-        // d − c·x − s·y (+ m·β ≥ … ) ≥ −c·p_x − s·p_y − m
-        let mut terms = vec![(d, 1.0), (xy.0, -c), (xy.1, -sn)];
-        let mut rhs = -c * p[0] - sn * p[1];
-        if let Some((b, m)) = beta {
-            terms.push((b, -m));
-            rhs -= m;
-        }
-        milp.row(format!("{name}[n={k}]"), rhs, terms, f64::INFINITY);
-    }
-}
-
-/// Adds the terminal cost (and its exit-point choice and visibility rows) to a free-end
-/// model of horizon h, and pins v_h = 0.
-fn add_terminal(built: &mut Built, sub: &Scenario, ctg: Option<&CostToGo>, h: usize) -> Terminal {
-    let milp = &mut built.milp;
-    let layout = &built.layout;
-    for v in [layout.vx[h], layout.vy[h]] {
-        milp.columns[v.0].lower = 0.0;
-        milp.columns[v.0].upper = 0.0;
-    }
-    let (xh, yh) = (layout.x[h], layout.y[h]);
-    let bx = Interval {
-        lo: milp.columns[xh.0].lower,
-        hi: milp.columns[xh.0].upper,
-    };
-    let by = Interval {
-        lo: milp.columns[yh.0].lower,
-        hi: milp.columns[yh.0].upper,
-    };
-    let v = sub.vehicle.v_max_kms();
-    let mu_time = leg_rate(sub);
-    let far = |p: [f64; 2]| {
-        let dx = bx.max_distance_from(p[0]);
-        let dy = by.max_distance_from(p[1]);
-        (dx * dx + dy * dy).sqrt()
-    };
-    let near = |p: [f64; 2]| {
-        let dx = (bx.lo - p[0]).max(p[0] - bx.hi).max(0.0);
-        let dy = (by.lo - p[1]).max(p[1] - by.hi).max(0.0);
-        (dx * dx + dy * dy).sqrt()
-    };
-    let target = sub.mission.target_km;
-    let Some(ctg) = ctg else {
-        let d = milp.continuous("terminal_distance".into(), 0.0, far(target));
-        milp.add_cost(d, mu_time / v);
-        distance_rows(milp, "terminal_distance", (xh, yh), d, target, None);
-        return Terminal {
-            choices: Vec::new(),
-        };
-    };
-    // Sample points of the end box (cut by the region, outside the obstacles): an exit point
-    // none of them sees is not offered.
-    let cut = |b: Interval, r: [f64; 2]| Interval {
-        lo: b.lo.max(r[0]),
-        hi: b.hi.min(r[1]),
-    };
-    let (sx, sy) = (cut(bx, sub.region.x_km), cut(by, sub.region.y_km));
-    let samples: Vec<[f64; 2]> = (0..VISIBILITY_SAMPLES)
-        .flat_map(|i| (0..VISIBILITY_SAMPLES).map(move |k| (i, k)))
-        .map(|(i, k)| {
-            let f = |n: usize| n as f64 / (VISIBILITY_SAMPLES - 1) as f64;
-            [
-                sx.lo + f(i) * (sx.hi - sx.lo),
-                sy.lo + f(k) * (sy.hi - sy.lo),
-            ]
-        })
-        .filter(|q| {
-            sub.obstacles
-                .iter()
-                .all(|o| !o.contains_strictly(q[0], q[1], 0.0))
-        })
-        .collect();
-    let seen = |p: [f64; 2]| {
-        samples
-            .iter()
-            .any(|&q| sub.obstacles.iter().all(|o| !segment_crosses(q, p, o)))
-    };
-    let mut order: Vec<(f64, usize)> = ctg
-        .points
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| seen(p.position_km))
-        .map(|(j, p)| (p.cost + mu_time * near(p.position_km) / v, j))
-        .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    order.truncate(MAX_EXIT_POINTS);
-    let width = |r: [f64; 2]| r[1] - r[0];
-    let region_diagonal = width(sub.region.x_km).hypot(width(sub.region.y_km));
-    let worst = ctg.points.iter().map(|p| p.cost).fold(0.0, f64::max);
-    let d_max = ctg
-        .points
-        .iter()
-        .map(|p| far(p.position_km))
-        .fold(0.0, f64::max);
-    let d = milp.continuous("terminal_distance".into(), 0.0, d_max);
-    milp.add_cost(d, mu_time / v);
-    let mut choices = Vec::new();
-    let mut once = Vec::new();
-    for &(_, j) in &order {
-        let p = ctg.points[j];
-        let beta = milp.binary(format!("exit[point={j}]"));
-        milp.add_cost(beta, p.cost);
-        once.push((beta, 1.0));
-        choices.push((Some(j), beta));
-        let m = far(p.position_km);
-        distance_rows(
-            milp,
-            &format!("terminal_distance[point={j}]"),
-            (xh, yh),
-            d,
-            p.position_km,
-            Some((beta, m)),
-        );
-        visibility_rows(
-            milp,
-            j,
-            beta,
-            p.position_km,
-            (bx, by),
-            (xh, yh),
-            &sub.obstacles,
-        );
-    }
-    // The fallback keeps the model feasible when no offered exit point is visible.
-    let fallback = milp.binary("exit[none]".into());
-    milp.add_cost(fallback, worst + mu_time * region_diagonal / v);
-    once.push((fallback, 1.0));
-    choices.push((None, fallback));
-    milp.row("exit_once".into(), 1.0, once, 1.0);
-    Terminal { choices }
-}
-
-/// When β = 1, the segment r_H → P misses every obstacle's open interior. By the separating
-/// axis theorem a segment and an open rectangle are disjoint exactly when one of these
-/// holds: both ends left of it (r_x ≤ x_min, possible only when P_x ≤ x_min), right, below,
-/// above, or all four corners c on one side of the line through r_H and P, i.e.
-/// f_c(r) = (P − r) × (c − r) ≥ 0 for every c, or ≤ 0 for every c. The product's r_x·r_y terms
-/// cancel, so f_c is linear in r: f_c(r) = P_x c_y − P_y c_x + r_x (P_y − c_y) + r_y (c_x − P_x).
-/// One binary γ per condition, Σ γ ≥ β, big-M from the box of r_H; obstacles outside the
-/// bounding box of (box ∪ {P}), or certainly separated over the box, need no rows.
-fn visibility_rows(
-    milp: &mut model::Milp,
-    j: usize,
-    beta: Var,
-    p: [f64; 2],
-    (bx, by): (Interval, Interval),
-    (xh, yh): (Var, Var),
-    obstacles: &[crate::scenario::Obstacle],
-) {
-    let (neg, pos) = (f64::NEG_INFINITY, f64::INFINITY);
-    let hull_x = Interval {
-        lo: bx.lo.min(p[0]),
-        hi: bx.hi.max(p[0]),
-    };
-    let hull_y = Interval {
-        lo: by.lo.min(p[1]),
-        hi: by.hi.max(p[1]),
-    };
-    for (k, o) in obstacles.iter().enumerate() {
-        if o.x_km[1] <= hull_x.lo
-            || o.x_km[0] >= hull_x.hi
-            || o.y_km[1] <= hull_y.lo
-            || o.y_km[0] >= hull_y.hi
-        {
-            continue;
-        }
-        let corners = [
-            [o.x_km[0], o.y_km[0]],
-            [o.x_km[1], o.y_km[0]],
-            [o.x_km[0], o.y_km[1]],
-            [o.x_km[1], o.y_km[1]],
-        ];
-        // f_c(r) = a·r_x + b·r_y + k0, and its range over the box.
-        let planes: Vec<(f64, f64, f64, f64, f64)> = corners
-            .iter()
-            .map(|c| {
-                let (a, b, k0) = (p[1] - c[1], c[0] - p[0], p[0] * c[1] - p[1] * c[0]);
-                let ends = |i: Interval, w: f64| {
-                    let (u, v) = (w * i.lo, w * i.hi);
-                    (u.min(v), u.max(v))
-                };
-                let (ax0, ax1) = ends(bx, a);
-                let (by0, by1) = ends(by, b);
-                (a, b, k0, ax0 + by0 + k0, ax1 + by1 + k0)
-            })
-            .collect();
-        // Axis conditions that P allows: (axis, below, certain over the box).
-        let mut axis = Vec::new();
-        if p[0] <= o.x_km[0] {
-            axis.push((0, true, bx.hi <= o.x_km[0]));
-        }
-        if p[0] >= o.x_km[1] {
-            axis.push((0, false, bx.lo >= o.x_km[1]));
-        }
-        if p[1] <= o.y_km[0] {
-            axis.push((1, true, by.hi <= o.y_km[0]));
-        }
-        if p[1] >= o.y_km[1] {
-            axis.push((1, false, by.lo >= o.y_km[1]));
-        }
-        let left_certain = planes.iter().all(|f| f.3 >= 0.0);
-        let right_certain = planes.iter().all(|f| f.4 <= 0.0);
-        if left_certain || right_certain || axis.iter().any(|a| a.2) {
-            continue;
-        }
-        let name = format!("visible[point={j}][obstacle={k}]");
-        let mut any = vec![(beta, -1.0)];
-        for &(ax, below, _) in &axis {
-            let gamma = milp.binary(format!("{name}[axis={ax}][below={below}]"));
-            any.push((gamma, 1.0));
-            let (col, box_, range) = if ax == 0 {
-                (xh, bx, o.x_km)
-            } else {
-                (yh, by, o.y_km)
-            };
-            if below {
-                let m = (box_.hi - range[0]).max(0.0);
-                milp.row(
-                    format!("{name}[axis={ax}][below=true]"),
-                    neg,
-                    vec![(col, 1.0), (gamma, m)],
-                    range[0] + m,
-                );
-            } else {
-                let m = (range[1] - box_.lo).max(0.0);
-                milp.row(
-                    format!("{name}[axis={ax}][below=false]"),
-                    range[1] - m,
-                    vec![(col, 1.0), (gamma, -m)],
-                    pos,
-                );
-            }
-        }
-        // The two sides of the line: every f_c ≥ 0, or every f_c ≤ 0.
-        for (side, sign) in [("left", 1.0), ("right", -1.0)] {
-            let possible = planes
-                .iter()
-                .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
-            if !possible {
-                continue;
-            }
-            let gamma = milp.binary(format!("{name}[line={side}]"));
-            any.push((gamma, 1.0));
-            for (c, f) in planes.iter().enumerate() {
-                // sign·f_c(r) ≥ −M(1 − γ), M = max(0, −min over the box of sign·f_c).
-                let least = if sign > 0.0 { f.3 } else { -f.4 };
-                let m = (-least).max(0.0);
-                milp.row(
-                    format!("{name}[line={side}][corner={c}]"),
-                    -sign * f.2 - m,
-                    vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
-                    pos,
-                );
-            }
-        }
-        if any.len() == 1 {
-            // No condition can hold: P is never visible from the box past this obstacle.
-            milp.columns[beta.0].upper = 0.0;
-        } else {
-            milp.row(format!("{name}[some_axis]"), 0.0, any, pos);
-        }
-    }
 }
 
 /// Plans a validated scenario by receding horizon with the default solver.
@@ -794,16 +391,7 @@ pub fn plan_receding_with(
     let ctg_start = Instant::now();
     let ctg = receding.cost_to_go.then(|| CostToGo::of(s));
     let ctg_time = ctg_start.elapsed().as_secs_f64();
-    let base = SolveOptions {
-        time_limit_s: options.time_limit_s.unwrap_or(s.solver.time_limit_s),
-        mip_rel_gap: options.mip_rel_gap.unwrap_or(s.solver.mip_rel_gap),
-        threads: options.threads.max(1),
-        log: options.log,
-        initial_solution: None,
-        interrupt: options.interrupt.clone(),
-        random_seed: 0,
-        objective_cutoff: None,
-    };
+    let base = options.solve_options(s);
     let final_options = PlanOptions {
         formulation: Some(Formulation::Decomposed),
         ..options.clone()
@@ -835,26 +423,26 @@ pub fn plan_receding_with(
         let h = h_max.min(left);
         let here = states[flown];
         let sub = from_state(s, &here, h);
+        let analysis = Analysis::of(&sub, &table);
         // Final leg: the exact planner, once the target may be reachable within h steps.
-        if diagnose::earliest_arrival(&sub) <= h {
+        if analysis.earliest_arrival() <= h {
             let r = crate::plan::plan_with(&sub, &final_options, solver)?;
             let arrived = r.trajectory.as_ref();
             let it = Iteration {
                 index: iterations.len(),
-                kind: "final_leg",
+                kind: IterationKind::FinalLeg,
                 start_step: flown,
                 plan_steps: arrived.map_or(h, Trajectory::arrival_step),
                 steps_flown: arrived.map_or(0, Trajectory::arrival_step),
                 status: match r.status {
-                    PlanStatus::Optimal => "optimal",
-                    PlanStatus::TimeLimit => "time_limit",
-                    PlanStatus::Interrupted => "interrupted",
-                    PlanStatus::Infeasible => "infeasible",
-                    PlanStatus::Unbounded => "unbounded",
-                    PlanStatus::Error => "error",
-                    PlanStatus::Receding => "receding",
-                }
-                .to_string(),
+                    PlanStatus::Optimal => SubproblemStatus::Optimal,
+                    PlanStatus::TimeLimit => SubproblemStatus::TimeLimit,
+                    PlanStatus::Interrupted => SubproblemStatus::Interrupted,
+                    PlanStatus::Infeasible => SubproblemStatus::Infeasible,
+                    PlanStatus::Unbounded => SubproblemStatus::Unbounded,
+                    PlanStatus::Error => SubproblemStatus::Error,
+                    PlanStatus::Receding => unreachable!("plan_with never ends as receding"),
+                },
                 solve_time_s: r.solve_time_s,
                 build_time_s: r.build_time_s,
                 mip_gap: r.mip_gap,
@@ -892,7 +480,7 @@ pub fn plan_receding_with(
             }
         }
         let build_start = Instant::now();
-        let (built, terminal) = match build_free_end(&sub, &table, ctg.as_ref(), h) {
+        let (built, terminal) = match build_free_end(&analysis, ctg.as_ref(), h) {
             Ok(b) => b,
             Err(model::ProvenInfeasible(why)) => {
                 status = RecedingStatus::Infeasible;
@@ -908,11 +496,11 @@ pub fn plan_receding_with(
         let incumbent = result.outcome.incumbent().cloned();
         let mut it = Iteration {
             index: iterations.len(),
-            kind: "free_end",
+            kind: IterationKind::FreeEnd,
             start_step: flown,
             plan_steps: h,
             steps_flown: 0,
-            status: result.outcome.status_word().to_string(),
+            status: SubproblemStatus::from(&result.outcome),
             solve_time_s: result.stats.time_s,
             build_time_s,
             mip_gap: result.stats.mip_gap,
@@ -997,7 +585,7 @@ pub fn plan_receding_with(
         .iter()
         .map(|i| Subproblem {
             arrival_step: None,
-            status: i.status.clone(),
+            status: i.status,
             model: i.model,
             solve_time_s: i.solve_time_s,
             nodes: 0,
@@ -1058,112 +646,68 @@ pub fn plan_receding_with(
         report,
     })
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Milp;
-    use crate::scenario::Obstacle;
-
-    fn square() -> Obstacle {
-        Obstacle {
-            x_km: [0.0, 1.0],
-            y_km: [0.0, 1.0],
-        }
-    }
+    use crate::model::Var;
+    use crate::solver::SolveOptions;
+    use crate::verify::ViolationKind;
 
     #[test]
-    fn segments_through_the_interior_cross_and_edges_do_not() {
-        let o = square();
-        assert!(segment_crosses([-1.0, 0.5], [2.0, 0.5], &o));
-        assert!(segment_crosses([-1.0, -1.0], [2.0, 2.0], &o));
-        // Along an edge, through a corner only, or outside: no crossing.
-        assert!(!segment_crosses([-1.0, 0.0], [2.0, 0.0], &o));
-        assert!(!segment_crosses([-1.0, 1.0], [1.0, -1.0], &o));
-        assert!(!segment_crosses([-1.0, 2.0], [2.0, 2.0], &o));
-        assert!(!segment_crosses([1.0, 0.0], [1.0, 1.0], &o));
-    }
-
-    #[test]
-    fn the_cost_to_go_goes_round_a_wall_between_a_corner_and_the_target() {
-        let mut s = Scenario::paper_fig6();
-        s.objective.mu_risk = 0.0;
-        s.mission.target_km = [2.0, -5.5];
+    fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
+        let s = Scenario::from_file(std::path::Path::new(
+            "benches/scenarios/richards-how-3.toml",
+        ))
+        .unwrap();
+        let detection = RiskFunction::from_scenario(&s);
+        let table = RiskTable::from_scenario(&s, &detection);
         let ctg = CostToGo::of(&s);
-        let v = s.vehicle.v_max_kms();
-        // The target is the last point, at cost 0; the corner north-west of the obstacle
-        // (−1, −2) sees the target only round the obstacle's west side.
-        assert_eq!(ctg.points.last().map(|p| p.cost), Some(0.0));
-        let nw = ctg
-            .points
+        let h = 8;
+        let start = State {
+            position_km: s.mission.start_km,
+            velocity_kms: s.mission.start_velocity_kms(),
+        };
+        let sub = from_state(&s, &start, h);
+        let analysis = Analysis::of(&sub, &table);
+        let (built, terminal) = build_free_end(&analysis, Some(&ctg), h).unwrap();
+        // No arrival binaries; one exit choice per offered point plus the fallback.
+        assert!(built.layout.arrival.iter().all(Option::is_none));
+        assert!(terminal.choices.len() >= 2);
+        let result = Highs.solve(&built.milp, &SolveOptions::default()).unwrap();
+        let values = &result.outcome.incumbent().expect("a plan").values;
+        let tr = solution::extract(&built.layout, values, s.time.dt_s).trajectory;
+        assert_eq!(tr.arrival_step(), h);
+        let last = tr.states[h];
+        assert!(last.velocity_kms[0].abs() < 1e-12 && last.velocity_kms[1].abs() < 1e-12);
+        // Against the sub-scenario: everything holds but the arrival (the end is far from it).
+        let v = verify::verify(&sub, &tr);
+        let kinds: Vec<ViolationKind> = v.violations.iter().map(|x| x.kind).collect();
+        assert_eq!(kinds, vec![ViolationKind::Arrival], "{:?}", v.violations);
+        // Exactly one exit choice, and it is not the fallback: some corner is visible.
+        let chosen: Vec<&(Option<usize>, Var)> = terminal
+            .choices
             .iter()
-            .find(|p| p.position_km[0] < -1.0 && p.position_km[1] > -2.0)
-            .expect("the north-west corner is an exit point");
-        let straight = (nw.position_km[0] - 2.0).hypot(nw.position_km[1] + 5.5) / v;
-        assert!(nw.cost > straight * 1.05, "{} vs {straight}", nw.cost);
-        // Every cost is at least the straight-line time (triangle inequality).
-        for p in &ctg.points {
-            let d = (p.position_km[0] - 2.0).hypot(p.position_km[1] + 5.5) / v;
-            assert!(p.cost >= d - 1e-9);
-        }
+            .filter(|(_, b)| values[b.0] > 0.5)
+            .collect();
+        assert_eq!(chosen.len(), 1);
+        let j = chosen[0].0.expect("a visible exit point");
+        let p = ctg.points[j].position_km;
+        assert!(
+            s.obstacles
+                .iter()
+                .all(|o| !crate::analysis::cost_to_go::segment_crosses(last.position_km, p, o)),
+            "the chosen exit point {p:?} must be visible from {:?}",
+            last.position_km
+        );
     }
 
-    /// The visibility rows admit r exactly when the segment r → P misses the obstacles: a
-    /// fixed r and β = 1 in a MILP of only those rows, against [`segment_crosses`].
     #[test]
-    fn visibility_rows_are_exact_on_random_segments() {
-        use crate::solver::{MilpSolver, highs::Highs};
-        let obstacles = vec![
-            Obstacle {
-                x_km: [1.0, 2.0],
-                y_km: [0.0, 3.0],
-            },
-            Obstacle {
-                x_km: [3.0, 5.0],
-                y_km: [1.0, 1.5],
-            },
-        ];
-        // A small deterministic generator (no extra dependency).
-        let mut seed = 12345u64;
-        let mut next = |lo: f64, hi: f64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-        };
-        let (mut seen, mut hidden) = (0, 0);
-        for case in 0..120 {
-            let free = |q: [f64; 2]| {
-                obstacles
-                    .iter()
-                    .all(|o| !o.contains_strictly(q[0], q[1], 0.0))
-            };
-            let (r, p) = loop {
-                let r = [next(-1.0, 6.0), next(-1.0, 4.0)];
-                let p = [next(-1.0, 6.0), next(-1.0, 4.0)];
-                if free(r) && free(p) {
-                    break (r, p);
-                }
-            };
-            let mut milp = Milp::default();
-            let box_x = Interval { lo: -1.0, hi: 6.0 };
-            let box_y = Interval { lo: -1.0, hi: 4.0 };
-            let x = milp.continuous("x".into(), r[0], r[0]);
-            let y = milp.continuous("y".into(), r[1], r[1]);
-            let beta = milp.binary("beta".into());
-            milp.columns[beta.0].lower = 1.0;
-            visibility_rows(&mut milp, 0, beta, p, (box_x, box_y), (x, y), &obstacles);
-            let result = Highs.solve(&milp, &SolveOptions::default()).unwrap();
-            let feasible = result.outcome.incumbent().is_some();
-            let visible = obstacles.iter().all(|o| !segment_crosses(r, p, o));
-            assert_eq!(feasible, visible, "case {case}: r = {r:?}, P = {p:?}");
-            if visible {
-                seen += 1;
-            } else {
-                hidden += 1;
-            }
-        }
-        assert!(seen > 20 && hidden > 20, "{seen} visible, {hidden} hidden");
+    fn receding_words_are_the_json_names() {
+        use crate::report::tests::words_agree_with_serde;
+        words_agree_with_serde(RecedingStatus::ALL);
+        words_agree_with_serde(IterationKind::ALL);
+        assert_eq!(RecedingStatus::StepLimit.to_string(), "step_limit");
+        assert_eq!(IterationKind::FinalLeg.to_string(), "final_leg");
     }
 
     #[test]

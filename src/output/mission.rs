@@ -23,7 +23,7 @@
 //!   reports it): set it to true for plans meant to be flown.
 
 use crate::geo::{LatLon, LocalFrame};
-use crate::plan::Report;
+use crate::report::Report;
 use crate::scenario::Scenario;
 
 /// Samples closer than this to the previous waypoint are dropped, m.
@@ -71,7 +71,7 @@ pub fn mission(
         format: format.to_string(),
         message,
     };
-    let frame = LocalFrame::of(scenario, format)?;
+    let frame = LocalFrame::of(scenario.geo.as_ref(), format)?;
     let trajectory = match (&report.trajectory, &report.verification) {
         (Some(tr), Some(v)) if v.passed => tr,
         (Some(_), _) => {
