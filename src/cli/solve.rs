@@ -1,0 +1,279 @@
+//! `uavmilp solve`: one plan (or a refinement, or a receding-horizon run) and its outputs,
+//! all rendered before any is written; Ctrl-C stops the solver and keeps its incumbent.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context;
+
+use uavmilp::output::export::Format;
+use uavmilp::output::plot::{self, Track};
+use uavmilp::output::{self, csv, json};
+use uavmilp::{PlanOptions, Scenario, model, refine, risk};
+
+use super::args::{SolveArgs, load};
+use super::{exit_code, progress, summary};
+
+pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
+    let mut scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    if let Some(mu) = args.mu_risk {
+        anyhow::ensure!(
+            mu.is_finite() && mu >= 0.0,
+            "--mu-risk {mu}: expected a finite number ≥ 0"
+        );
+        scenario.objective.mu_risk = mu;
+    }
+    let base = args.solver.options()?;
+    if let Some(path) = &args.plot {
+        plot::check_picture_path(path).context("--plot")?;
+    }
+    let receding = receding_options(&args, &scenario)?;
+    let exports = export_formats(&args.export, &scenario)?;
+    let others = [&args.json, &args.csv, &args.plot];
+    for (k, path) in args.export.iter().enumerate() {
+        anyhow::ensure!(
+            !args.export[..k].contains(path) && !others.iter().any(|o| o.as_ref() == Some(path)),
+            "--export {}: that file is already an output of this run",
+            path.display()
+        );
+    }
+    if let Some(path) = &args.write_lp {
+        let detection = risk::RiskFunction::from_scenario(&scenario);
+        let table = risk::RiskTable::from_scenario(&scenario, &detection);
+        let built = model::build(&scenario, &table);
+        output::write_atomic(path, built.milp.to_lp_string().as_bytes())
+            .with_context(|| "--write-lp".to_string())?;
+    }
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A second Ctrl-C ends the process at once.
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let options = PlanOptions {
+        threads: args.threads,
+        log: args.log,
+        interrupt: Some(interrupt),
+        ..base
+    };
+    let mut refinement = None;
+    let (scenario, report, receding_run) = match (receding, args.refine) {
+        (None, None) => {
+            let report = uavmilp::plan(&scenario, &options)?;
+            (scenario, report, None)
+        }
+        (None, Some(tol)) => {
+            let r = refine_rounds(&scenario, &options, tol, args.refine_on.into(), args.quiet)?;
+            let pair = (r.scenario.clone(), r.report.clone());
+            refinement = Some(r);
+            (pair.0, pair.1, None)
+        }
+        (Some(r), _) => {
+            let limit = scenario.time.horizon_steps as usize;
+            let bar = progress::receding(limit);
+            let run = uavmilp::receding::plan_receding(&scenario, &r, &options, &|it, flown| {
+                bar.set_position(flown as u64);
+                bar.set_message(format!(
+                    "re-plan {}: {:.1} km to go, last solve {:.2} s",
+                    it.index + 1,
+                    it.distance_to_go_km,
+                    it.solve_time_s
+                ));
+            })?;
+            bar.finish_and_clear();
+            (scenario, run.report.clone(), Some(run))
+        }
+    };
+    // Every output is rendered before any is written, then all are written together, or none.
+    let mut files = Vec::new();
+    if let Some(path) = &args.json {
+        let text = match (&receding_run, &refinement) {
+            (Some(run), _) => json::to_json_receding(run),
+            (None, Some(r)) => json::to_json_refined(r),
+            (None, None) => json::to_json(&report),
+        };
+        files.push((path.clone(), text.into_bytes()));
+    }
+    if let Some(path) = &args.csv {
+        files.push((
+            path.clone(),
+            csv::to_csv_for(&scenario, &report).into_bytes(),
+        ));
+    }
+    let mut refused = Vec::new();
+    for (path, format) in &exports {
+        match format.render(&scenario, &report) {
+            Ok(text) => files.push((path.clone(), text.into_bytes())),
+            Err(e) => refused.push(format!("{}: {e}", path.display())),
+        }
+    }
+    if !refused.is_empty() {
+        for why in &refused {
+            eprintln!("uavmilp: {why}");
+        }
+        eprintln!("uavmilp: nothing written: a run writes all its outputs or none");
+        if !args.quiet {
+            print!("{}", summary::summary(&scenario, &report));
+        }
+        return Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY));
+    }
+    if let Some(path) = &args.plot {
+        let label = match &receding_run {
+            Some(run) => format!(
+                "receding {}:{}{}, μ2 = {}",
+                run.options.horizon_steps,
+                run.options.execute_steps,
+                if run.options.cost_to_go {
+                    ""
+                } else {
+                    " without cost-to-go"
+                },
+                scenario.objective.mu_risk
+            ),
+            None => format!("μ2 = {}", scenario.objective.mu_risk),
+        };
+        let track = Track {
+            label,
+            report: &report,
+        };
+        files.push((
+            path.clone(),
+            plot::render_trajectories(&scenario, &[track], path)?,
+        ));
+    }
+    output::write_all_atomic(&files)?;
+    if !args.quiet {
+        print!("{}", summary::summary(&scenario, &report));
+        if let Some(run) = &receding_run {
+            print!("{}", summary::receding(run));
+        }
+    }
+    Ok(exit_code(report.has_verified_trajectory()))
+}
+
+/// The receding-horizon settings of a solve: `--receding H:E` (cost-to-go unless
+/// `--no-cost-to-go`), else the scenario's `[receding]` table; checked before solving.
+fn receding_options(
+    args: &SolveArgs,
+    scenario: &Scenario,
+) -> anyhow::Result<Option<uavmilp::receding::RecedingOptions>> {
+    let mut options = match &args.receding {
+        Some(text) => {
+            Some(uavmilp::receding::RecedingOptions::parse(text).map_err(|e| anyhow::anyhow!(e))?)
+        }
+        None => scenario.receding.map(Into::into),
+    };
+    match &mut options {
+        Some(o) => {
+            if args.no_cost_to_go {
+                o.cost_to_go = false;
+            }
+            anyhow::ensure!(
+                args.refine.is_none(),
+                "--refine: not with receding-horizon planning (--receding or [receding]) yet"
+            );
+            anyhow::ensure!(
+                scenario.mission.waypoints.is_empty(),
+                "receding-horizon planning: the scenario has {} mission.waypoints: \
+                 waypoints are not supported with --receding or [receding] yet",
+                scenario.mission.waypoints.len()
+            );
+        }
+        None => anyhow::ensure!(
+            !args.no_cost_to_go,
+            "--no-cost-to-go: only with --receding H:E or a [receding] table"
+        ),
+    }
+    Ok(options)
+}
+
+/// The format of every `--export` path, checked before solving: a known extension, and a
+/// `[geo]` table for the formats that place the plan on the Earth.
+fn export_formats(
+    paths: &[PathBuf],
+    scenario: &Scenario,
+) -> anyhow::Result<Vec<(PathBuf, Format)>> {
+    paths
+        .iter()
+        .map(|path| {
+            let format = Format::of_path(path).ok_or_else(|| {
+                let ext = path.extension().map_or("no extension".to_string(), |e| {
+                    format!("unknown extension `.{}`", e.to_string_lossy())
+                });
+                anyhow::anyhow!(
+                    "--export {}: {ext}: expected one of {}",
+                    path.display(),
+                    Format::EXTENSIONS.join(", ")
+                )
+            })?;
+            anyhow::ensure!(
+                !format.needs_geo() || scenario.geo.is_some(),
+                "--export {}: {} export: {}",
+                path.display(),
+                format.name(),
+                uavmilp::geo::MISSING_GEO
+            );
+            Ok((path.clone(), format))
+        })
+        .collect()
+}
+
+/// `solve --refine TOL`: plans round after round, printing each, and returns the refinement.
+fn refine_rounds(
+    scenario: &Scenario,
+    options: &PlanOptions,
+    tol: f64,
+    criterion: refine::RefineCriterion,
+    quiet: bool,
+) -> anyhow::Result<refine::Refinement> {
+    anyhow::ensure!(
+        tol.is_finite() && tol > 0.0,
+        "--refine {tol}: expected a positive relative error such as 0.1"
+    );
+    let probability = criterion == refine::RefineCriterion::Probability;
+    let show = |r: &refine::Round| {
+        if quiet {
+            return;
+        }
+        let pct = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{:.2} %", 100.0 * e));
+        let num = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{e:.4e}"));
+        let p = match (r.detection_probability, probability) {
+            (None, _) => String::new(),
+            (Some(p), false) => format!("  P_detect {:.4} %", 100.0 * p),
+            (Some(p), true) => format!(
+                "  P_detect {:.4} % (linearised {}, off by {})",
+                100.0 * p,
+                pct(r.detection_probability_linear),
+                pct(r.probability_rel_error)
+            ),
+        };
+        println!(
+            "round {:<2} {:>3} × {:<3} cells  {:<10}  error on path {:>9}  exposure linear {} / true {}{}  {} binaries  solve {:.2} s",
+            r.round,
+            r.cells[0],
+            r.cells[1],
+            r.status.word(),
+            pct(r.max_rel_error),
+            num(r.exposure_linear),
+            num(r.exposure_true),
+            p,
+            r.binaries,
+            r.solve_time_s
+        );
+    };
+    let opts = refine::RefineOptions {
+        criterion,
+        ..refine::RefineOptions::new(tol)
+    };
+    let result = refine::refine(scenario, options, &opts, &show)?;
+    if !quiet {
+        println!("refinement: {}", result.stop);
+    }
+    Ok(result)
+}

@@ -1,0 +1,166 @@
+//! The human summaries printed on stdout: what a plan achieved, its receding-horizon run and
+//! the fit's error per cell.
+
+use uavmilp::{PlanStatus, Report, Scenario, receding, risk, solution};
+
+/// The status of a plan in words, keeping "not proven optimal" apart from "optimal".
+fn status_line(r: &Report) -> String {
+    let gap = r
+        .mip_gap
+        .map_or(String::new(), |g| format!(", gap {:.2e}", g));
+    match r.status {
+        PlanStatus::Optimal => format!("optimal{gap}, {} nodes", r.nodes),
+        PlanStatus::TimeLimit if r.trajectory.is_some() => {
+            format!(
+                "time limit reached — best trajectory found, NOT proven optimal{gap}, {} nodes",
+                r.nodes
+            )
+        }
+        PlanStatus::TimeLimit => "time limit reached without any trajectory".into(),
+        PlanStatus::Interrupted if r.trajectory.is_some() => {
+            format!("interrupted — best trajectory found, NOT proven optimal{gap}")
+        }
+        PlanStatus::Interrupted => "interrupted without any trajectory".into(),
+        PlanStatus::Infeasible => "infeasible".into(),
+        PlanStatus::Unbounded => "unbounded".into(),
+        PlanStatus::Error => "solver error".into(),
+        PlanStatus::Receding if r.has_verified_trajectory() => format!(
+            "receding horizon — arrived; stitched from {} plan(s), NOT proven optimal for the whole mission",
+            r.subproblems.len()
+        ),
+        PlanStatus::Receding => "receding horizon — did not arrive".into(),
+    }
+}
+
+/// The short human summary printed on stdout.
+pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
+    let mut out = String::new();
+    let mut line = |k: &str, v: String| out.push_str(&format!("{k:<11} {v}\n"));
+    line("scenario", solution::scenario_line(s));
+    line("status", status_line(r));
+    if let Some(m) = &r.message {
+        line("why", m.clone());
+    }
+    if let (Some(step), Some(t)) = (r.arrival_step(), r.arrival_time_s()) {
+        line("arrival", format!("step {step}, {t} s"));
+    }
+    if let Some(j) = r.objective {
+        let bound = r
+            .best_bound
+            .map_or(String::new(), |b| format!(" (bound {b:.6})"));
+        line("objective", format!("{j:.6}{bound}"));
+    }
+    if let Some(e) = &r.exposure {
+        let err = e
+            .max_rel_linearization_error
+            .map_or("n/a (no radar)".into(), |x| format!("{:.2} %", 100.0 * x));
+        line(
+            "exposure",
+            format!(
+                "linearised {:.6e}, true {:.6e} D·s; largest linearisation error along the trajectory {err}",
+                e.exposure_linear, e.exposure_true
+            ),
+        );
+        if let Some(p) = e.detection_probability {
+            line(
+                "detection",
+                format!(
+                    "P_detect {:.4} % along the trajectory (exact, 1 − Π(1 − p_t)); exposure above is Σ g_t = −ln(1 − P_detect)",
+                    100.0 * p
+                ),
+            );
+        }
+    }
+    let solved = r
+        .subproblems
+        .iter()
+        .filter(|p| p.status != "pruned")
+        .count();
+    line(
+        "model",
+        format!(
+            "{} rows, {} columns, {} binaries ({:?} formulation, {} MILP(s) solved); risk fit error up to {:.2} % over the grid",
+            r.model.rows,
+            r.model.columns,
+            r.model.binaries,
+            r.formulation,
+            solved,
+            100.0 * r.fit_max_rel_error
+        ),
+    );
+    line(
+        "time",
+        format!(
+            "build {:.3} s, solve {:.3} s",
+            r.build_time_s, r.solve_time_s
+        ),
+    );
+    match &r.verification {
+        Some(v) if v.passed => {
+            let crossings = if v.segment_crossings.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; note: {} segment(s) between samples cut an obstacle (set model.interstep_avoidance = true to forbid)",
+                    v.segment_crossings.len()
+                )
+            };
+            line("verifier", format!("passed{crossings}"));
+        }
+        Some(v) => {
+            line(
+                "verifier",
+                format!(
+                    "FAILED — {} violation(s); do not fly this trajectory",
+                    v.violations.len()
+                ),
+            );
+            for violation in v.violations.iter().take(10) {
+                line("", format!("- {}", violation.message));
+            }
+        }
+        None => {}
+    }
+    out
+}
+
+/// The per-cell largest relative error as a grid, north at the top.
+pub(crate) fn fit_grid(table: &risk::RiskTable, per_cell: &[f64]) -> String {
+    let mut out = String::from("largest relative error per cell (%), rows from north to south:\n");
+    for iy in (0..table.ny()).rev() {
+        let row: Vec<String> = (0..table.nx())
+            .map(|ix| format!("{:6.2}", 100.0 * per_cell[ix + table.nx() * iy]))
+            .collect();
+        out.push_str(&row.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+/// The receding-horizon lines of the summary: settings, outcome, per-iteration solve times.
+pub(crate) fn receding(run: &receding::RecedingReport) -> String {
+    let (median, max) = run.solve_time_median_max_s();
+    let flown: usize = run.iterations.iter().map(|i| i.steps_flown).sum();
+    let dt = run.report.trajectory.as_ref().map_or(0.0, |t| t.dt_s);
+    let mut out = format!(
+        "{:<11} H = {}, E = {}, {}; {}: {} re-plan(s), {} steps flown; solve per re-plan median {:.3} s, max {:.3} s (Δt = {} s)\n",
+        "receding",
+        run.options.horizon_steps,
+        run.options.execute_steps,
+        if run.options.cost_to_go {
+            "cost-to-go"
+        } else {
+            "no cost-to-go"
+        },
+        run.status.word(),
+        run.iterations.len(),
+        flown,
+        median,
+        max,
+        dt
+    );
+    if let Some(m) = &run.message {
+        out.push_str(&format!("{:<11} {m}\n", ""));
+    }
+    out
+}

@@ -1,0 +1,62 @@
+//! `uavmilp sweep`: one solve per risk weight, in parallel, as a table, JSON and a picture
+//! of the trajectories overlaid (the paper's Figure 6).
+
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use uavmilp::output::plot::{self, Track};
+use uavmilp::output::{self, json};
+use uavmilp::tradeoff;
+
+use super::args::{SweepArgs, load};
+use super::{exit_code, progress};
+
+pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    for &mu in &args.mu_risk {
+        anyhow::ensure!(
+            mu.is_finite() && mu >= 0.0,
+            "--mu-risk {mu}: expected finite weights ≥ 0"
+        );
+    }
+    let options = args.solver.options()?;
+    if let Some(path) = &args.plot {
+        plot::check_picture_path(path).context("--plot")?;
+    }
+    let bar = progress::counter(args.mu_risk.len(), "sweep");
+    let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let rows: Vec<tradeoff::Row> = points
+        .iter()
+        .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
+        .collect();
+    print!("{}", tradeoff::table("μ2", &rows));
+    let mut files = Vec::new();
+    if let Some(path) = &args.json {
+        let entries: Vec<serde_json::Value> = points
+            .iter()
+            .map(|p| serde_json::json!({"mu_risk": p.parameter, "report": json::JsonReport::of(&p.report)}))
+            .collect();
+        files.push((
+            path.clone(),
+            serde_json::to_string_pretty(&entries)?.into_bytes(),
+        ));
+    }
+    if let Some(path) = &args.plot {
+        let tracks: Vec<Track> = points
+            .iter()
+            .map(|p| Track {
+                label: format!("μ2 = {}", p.parameter),
+                report: &p.report,
+            })
+            .collect();
+        files.push((
+            path.clone(),
+            plot::render_trajectories(&scenario, &tracks, path)?,
+        ));
+    }
+    output::write_all_atomic(&files)?;
+    let all = points.iter().all(|p| p.report.has_verified_trajectory());
+    Ok(exit_code(all))
+}
