@@ -3,7 +3,7 @@
 
 use uavmilp::{Scenario, ScenarioError};
 
-const BASE: &str = include_str!("../scenarios/paper-fig6.toml");
+const BASE: &str = include_str!("../../scenarios/paper-fig6.toml");
 
 /// Replaces `from` (which must occur) by `to` in the built-in scenario and parses it.
 fn parse_with(from: &str, to: &str) -> ScenarioError {

@@ -2,8 +2,7 @@
 //! planner reaches the target, its cost is close to the full optimum with the cost-to-go and
 //! stalls without it, free-end plans end at rest, bad settings exit 2.
 
-use std::process::Command;
-
+use crate::common::uavmilp;
 use uavmilp::model::Var;
 use uavmilp::receding::{self, CostToGo, RecedingOptions, RecedingStatus};
 use uavmilp::risk::{RiskFunction, RiskTable};
@@ -134,13 +133,6 @@ fn free_end_plans_end_at_rest_outside_the_obstacles_and_need_not_arrive() {
     );
 }
 
-fn uavmilp(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn bad_receding_settings_are_exit_2_with_what_was_expected() {
     for bad in ["8", "2:8", "0:0", "x:y", "8:0"] {
@@ -217,11 +209,45 @@ fn the_json_report_has_per_iteration_solve_times_and_gaps() {
     assert_eq!(r["status"], "arrived");
     let its = r["iterations"].as_array().unwrap();
     assert!(its.len() > 2);
-    for it in its {
-        assert!(it["solve_time_s"].as_f64().unwrap() >= 0.0);
-        assert!(it.get("mip_gap").is_some());
-    }
-    assert!(r["solve_time_max_s"].as_f64().unwrap() >= r["solve_time_median_s"].as_f64().unwrap());
+    let mut times_s: Vec<f64> = its
+        .iter()
+        .map(|it| {
+            assert!(it.get("mip_gap").is_some());
+            it["solve_time_s"].as_f64().unwrap()
+        })
+        .collect();
+    // Every re-plan ran the solver, and the summary figures are those of the iterations.
+    assert!(
+        times_s.iter().all(|t| t.is_finite() && *t > 0.0),
+        "{times_s:?}"
+    );
+    let total_s: f64 = times_s.iter().sum();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+    let reported_total_s = json["solve_time_s"].as_f64().unwrap();
+    assert!(
+        close(reported_total_s, total_s),
+        "{reported_total_s} vs {total_s}"
+    );
+    times_s.sort_by(f64::total_cmp);
+    let n = times_s.len();
+    let median_s = if n % 2 == 1 {
+        times_s[n / 2]
+    } else {
+        0.5 * (times_s[n / 2 - 1] + times_s[n / 2])
+    };
+    let (median, max) = (
+        r["solve_time_median_s"].as_f64(),
+        r["solve_time_max_s"].as_f64(),
+    );
+    assert!(
+        close(median.unwrap(), median_s),
+        "median {median:?} vs {median_s}"
+    );
+    assert!(
+        close(max.unwrap(), times_s[n - 1]),
+        "max {max:?} vs {}",
+        times_s[n - 1]
+    );
     // The ordinary report has no receding section.
     let out = uavmilp(&[
         "solve",

@@ -1,8 +1,6 @@
 //! Feasible cases with answers worked out by hand; every trajectory must pass the verifier.
 
-mod common;
-
-use common::{radar_with_waypoint, scenario, solve, straight_line, wall};
+use crate::common::{radar_with_waypoint, scenario, solve, straight_line, wall};
 use uavmilp::PlanStatus;
 
 /// From rest with u = 2 m/s², Δt = 5 s, v_max = 20 m/s: the speed is 10 m/s after one step and

@@ -17,8 +17,11 @@
 use std::collections::BTreeSet;
 use std::f64::consts::PI;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use proptest::prelude::*;
 use proptest::test_runner::Config;
+use proptest::test_runner::TestRunner;
 
 use uavmilp::model::{self, BuildOptions, Milp};
 use uavmilp::risk::fit::{FIVE_POINTS, five_point};
@@ -227,11 +230,23 @@ fn without_obstacles(s: &Scenario) -> Scenario {
     s
 }
 
-proptest! {
-    #![proptest_config(Config { cases: 24, ..Config::default() })]
+/// Cases of the planning property; at least `MIN_DECIDED_PERCENT` of them must end decided
+/// (optimal or infeasible) for the cross-checks to have tested anything: one that stops at
+/// the time limit is accepted but checks little.
+const PLANNING_CASES: u32 = 24;
+const MIN_DECIDED_PERCENT: usize = 75;
 
-    #[test]
-    fn planned_trajectories_verify_or_infeasibility_holds_up(p in small()) {
+#[test]
+fn planned_trajectories_verify_or_infeasibility_holds_up() {
+    // Counted over the cases that passed; a failing case fails the test anyway.
+    let cases = AtomicUsize::new(0);
+    let decided_cases = AtomicUsize::new(0);
+    let mut runner = TestRunner::new(Config {
+        cases: PLANNING_CASES,
+        source_file: Some(file!()),
+        ..Config::default()
+    });
+    let outcome = runner.run(&small(), |p| {
         let s = p.scenario();
         let r = run(&s, None);
         let objective = check_report(&s, &r, "decomposed")?;
@@ -241,19 +256,32 @@ proptest! {
         let canonical_objective = check_report(&s, &canonical, "canonical")?;
         let decided = |st| matches!(st, PlanStatus::Optimal | PlanStatus::Infeasible);
         if decided(r.status) && decided(canonical.status) {
-            prop_assert_eq!(r.status, canonical.status, "decomposed and canonical disagree");
+            prop_assert_eq!(
+                r.status,
+                canonical.status,
+                "decomposed and canonical disagree"
+            );
         }
         if let (Some(a), Some(b)) = (objective, canonical_objective) {
             prop_assert!(
                 no_worse(a, b) && no_worse(b, a),
-                "optimum: decomposed {} vs canonical {}", a, b
+                "optimum: decomposed {} vs canonical {}",
+                a,
+                b
             );
         }
 
         // Without the obstacles the problem is a relaxation.
         let relaxed_s = without_obstacles(&s);
-        let relaxed = if s.obstacles.is_empty() { r.clone() } else { run(&relaxed_s, None) };
+        let relaxed = if s.obstacles.is_empty() {
+            r.clone()
+        } else {
+            run(&relaxed_s, None)
+        };
         let relaxed_objective = check_report(&relaxed_s, &relaxed, "obstacle-free")?;
+        if decided(r.status) {
+            decided_cases.fetch_add(1, Ordering::Relaxed);
+        }
         match r.status {
             PlanStatus::Optimal => {
                 prop_assert!(
@@ -266,10 +294,15 @@ proptest! {
                 // A longer horizon only adds choices.
                 let longer_s = with_horizon(&s, s.time.horizon_steps + 3);
                 let longer = run(&longer_s, None);
-                if let (Some(j), Some(jl)) = (objective, check_report(&longer_s, &longer, "longer")?) {
+                if let (Some(j), Some(jl)) =
+                    (objective, check_report(&longer_s, &longer, "longer")?)
+                {
                     prop_assert!(no_worse(jl, j), "horizon +3: {} worse than {}", jl, j);
                 }
-                prop_assert!(longer.status != PlanStatus::Infeasible, "longer horizon infeasible");
+                prop_assert!(
+                    longer.status != PlanStatus::Infeasible,
+                    "longer horizon infeasible"
+                );
             }
             PlanStatus::Infeasible => {
                 // The relaxation's optimum, where it exists, must break the original scenario.
@@ -285,13 +318,26 @@ proptest! {
                     let shorter = run(&with_horizon(&s, s.time.horizon_steps - 1), None);
                     prop_assert!(
                         shorter.status != PlanStatus::Optimal,
-                        "infeasible at T = {} but optimal at T − 1", s.time.horizon_steps
+                        "infeasible at T = {} but optimal at T − 1",
+                        s.time.horizon_steps
                     );
                 }
             }
             _ => {}
         }
+        cases.fetch_add(1, Ordering::Relaxed);
+        Ok(())
+    });
+    if let Err(e) = outcome {
+        panic!("{e}");
     }
+    let (cases, decided) = (cases.into_inner(), decided_cases.into_inner());
+    eprintln!("planning property: {decided} of {cases} cases decided (optimal or infeasible)");
+    assert!(
+        100 * decided >= MIN_DECIDED_PERCENT * cases,
+        "only {decided} of {cases} cases were decided within the time limit: the property \
+         checked too little (at least {MIN_DECIDED_PERCENT} % must be)"
+    );
 }
 
 // ---------------------------------------------------------------------------------------

@@ -2,10 +2,7 @@
 //! detection probability and its budget, bad tables and bad `[detection]` fields, the
 //! conservative fit's guarantee, and the refinement.
 
-mod common;
-
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use uavmilp::refine::{RefineOptions, refine};
 use uavmilp::risk::conservative::{Sampling, conservative};
@@ -379,7 +376,7 @@ fn detection_fields_are_checked_with_the_field_named() {
 
 #[test]
 fn a_probability_budget_needs_probability_models() {
-    let text = include_str!("../scenarios/paper-fig6.toml").replace(
+    let text = include_str!("../../scenarios/paper-fig6.toml").replace(
         "mu_risk = 2.7e4",
         "mu_risk = 2.7e4\ndetection_probability_max = 0.05",
     );
@@ -388,7 +385,7 @@ fn a_probability_budget_needs_probability_models() {
         "objective.detection_probability_max",
         &["P_D models", "not a probability"],
     );
-    let text = include_str!("../scenarios/paper-fig6.toml").replace(
+    let text = include_str!("../../scenarios/paper-fig6.toml").replace(
         "[risk]",
         "[detection]\nrcs_table = \"tables/rcs-example.csv\"\n[risk]",
     );
@@ -480,7 +477,7 @@ fn json_carries_detection_probability_or_null() {
     let dir = std::env::temp_dir().join(format!("uavmilp-radar-json-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let run = |args: &[&str], out: &PathBuf| {
-        let status = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        let status = crate::common::command()
             .args(args)
             .arg("--json")
             .arg(out)
@@ -647,8 +644,8 @@ fn with_sectors(mut s: Scenario, k: u32) -> Scenario {
 #[test]
 fn heading_sectors_are_encoded_alike_by_every_formulation() {
     use uavmilp::scenario::Formulation;
-    // One radar under a 1 km flight past a waypoint (tests/common's radar-waypoint case).
-    let mut s = common::scenario(&common::radar_with_waypoint(10.0, None));
+    // One radar under a 1 km flight past a waypoint (the radar-waypoint case of tests/it/common.rs).
+    let mut s = crate::common::scenario(&crate::common::radar_with_waypoint(10.0, None));
     s.risk.heading_sectors = Some(4);
     let solve = |f: Formulation| {
         let r = optimal_with(&s, f, &format!("{f:?}"));
@@ -691,7 +688,7 @@ fn heading_sectors_let_refinement_past_the_heading_floor() {
 
 #[test]
 fn heading_sector_fields_are_checked() {
-    let b = include_str!("../scenarios/paper-fig6.toml");
+    let b = include_str!("../../scenarios/paper-fig6.toml");
     assert_says(
         &bad(&b.replace(
             "fit = \"least-squares\"",
@@ -715,7 +712,7 @@ fn heading_sector_fields_are_checked() {
 fn probe(k: u32, r1: [f64; 2], v1_kms: [f64; 2]) -> Scenario {
     let dt = 30.0;
     let r0 = [r1[0] - 0.5 * v1_kms[0] * dt, r1[1] - 0.5 * v1_kms[1] * dt];
-    common::scenario(&format!(
+    crate::common::scenario(&format!(
         r#"
 name = "sector-probe"
 [vehicle]
@@ -893,7 +890,7 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
     assert!(last.max_rel_error.unwrap() > 0.5, "{last:?}");
     // The JSON carries the same rounds in its refinement section.
     let out = std::env::temp_dir().join(format!("uavmilp-refine-p-{}.json", std::process::id()));
-    let status = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+    let status = crate::common::command()
         .args([
             "solve",
             "scenarios/radar-probability.toml",
@@ -939,7 +936,7 @@ fn refinement_on_the_detection_probability_needs_p_d_models() {
     assert!(text.contains("--refine-on probability"), "{text}");
     assert!(text.contains("no P_D model"), "{text}");
     // The command line says the same, with exit code 2, before solving.
-    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+    let out = crate::common::command()
         .args(["solve", "--refine", "0.1", "--refine-on", "probability"])
         .output()
         .unwrap();
@@ -947,7 +944,7 @@ fn refinement_on_the_detection_probability_needs_p_d_models() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--refine-on probability"), "{stderr}");
     // And --refine-on needs --refine.
-    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+    let out = crate::common::command()
         .args(["solve", "--refine-on", "probability"])
         .output()
         .unwrap();

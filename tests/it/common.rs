@@ -1,9 +1,59 @@
-//! Small scenarios for the end-to-end tests, written out in full so that each case can be
-//! solved by hand.
+//! What the integration tests share: small scenarios written out in full so that each case
+//! can be solved by hand, running the `uavmilp` binary, and scratch folders.
 
-#![allow(dead_code)]
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use uavmilp::{PlanOptions, Report, Scenario, plan};
+
+/// The `uavmilp` binary of this build, ready for arguments.
+pub fn command() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+}
+
+/// Runs the `uavmilp` binary with `args` and waits for it.
+pub fn uavmilp<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    command().args(args).output().expect("the binary runs")
+}
+
+/// A fresh empty folder for one test, removed when the value is dropped (test passed or not).
+pub struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+/// A fresh scratch folder named after `name`; a counter keeps folders of the tests of this
+/// binary apart (they run in parallel in one process).
+pub fn scratch(name: &str) -> Scratch {
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("uavmilp-{}-{n}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a scratch folder can be made");
+    Scratch(dir)
+}
+
+/// The names of the entries of `dir`, sorted.
+pub fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("readable")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
 
 /// A scenario with no obstacle and no radar: start (0, 0) at rest, target (`target_x`, 0),
 /// v_max = 72 km/h (20 m/s), u_max = 2 m/s², Δt = 5 s, N = 8, region x ∈ [−1, 3], y ∈ [−2, 2].

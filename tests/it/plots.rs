@@ -1,9 +1,10 @@
 //! The pictures: trajectory plots and risk maps in SVG and PNG, checked by parsing what was
 //! written (XML for SVG, a decoded image for PNG).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
+use crate::common::{names_in, scratch};
 use uavmilp::output::plot::{Track, plot_risk_maps, plot_trajectories, track_colour};
 use uavmilp::{PlanOptions, Report, Scenario, plan};
 
@@ -22,38 +23,6 @@ fn report() -> &'static Report {
         assert!(r.has_verified_trajectory(), "{:?}", r.status);
         r
     })
-}
-
-/// A fresh empty folder for one test, removed when the value is dropped (test passed or not).
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("uavmilp-plots-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 fn hex((r, g, b): (u8, u8, u8)) -> String {
@@ -152,7 +121,7 @@ fn svg_of_one_track_has_its_polyline_labels_and_title() {
         has("linearised") && has("true"),
         "title names both exposures"
     );
-    assert_eq!(files_in(&dir), ["trajectory.svg"], "no temporary left");
+    assert_eq!(names_in(&dir), ["trajectory.svg"], "no temporary left");
 }
 
 #[test]
@@ -287,7 +256,7 @@ fn a_bad_extension_is_an_error_naming_the_path_and_writes_nothing() {
         }
         other => panic!("{other:?}"),
     }
-    assert!(files_in(&dir).is_empty(), "{:?}", files_in(&dir));
+    assert!(names_in(&dir).is_empty(), "{:?}", names_in(&dir));
 }
 
 #[test]
@@ -305,7 +274,7 @@ fn risk_maps_write_three_svg_files_with_the_cell_errors() {
         ["detection.svg", "linearised.svg", "relative-error.svg"]
     );
     assert_eq!(
-        files_in(&dir),
+        names_in(&dir),
         ["detection.svg", "linearised.svg", "relative-error.svg"]
     );
     let cells = (s.x_breaks_km().len() - 1) * (s.y_breaks_km().len() - 1);
@@ -343,31 +312,4 @@ fn risk_maps_write_three_png_files() {
     }
     assert_ne!(pictures[0], pictures[1], "D and D_L differ");
     assert_ne!(pictures[1], pictures[2]);
-}
-
-/// Writes the pictures for a person to look at: `PLOT_CHECK_DIR` or /tmp/plot-check. Solves
-/// the paper scenario at μ2 = 0 and at its own μ2 (a few seconds).
-#[test]
-#[ignore]
-fn write_pictures_for_review() {
-    let dir = PathBuf::from(
-        std::env::var("PLOT_CHECK_DIR").unwrap_or_else(|_| "/tmp/plot-check".to_string()),
-    );
-    std::fs::create_dir_all(&dir).unwrap();
-    let paper = Scenario::paper_fig6();
-    let risky = plan(&paper, &PlanOptions::default()).unwrap();
-    let tracks = [
-        Track {
-            label: "μ2 = 0".into(),
-            report: report(),
-        },
-        Track {
-            label: format!("μ2 = {:.1e}", paper.objective.mu_risk),
-            report: &risky,
-        },
-    ];
-    plot_trajectories(&paper, &tracks, &dir.join("paper-both.png")).unwrap();
-    plot_trajectories(&paper, &tracks[1..], &dir.join("paper-risk.png")).unwrap();
-    plot_trajectories(&paper, &tracks[1..], &dir.join("paper-risk.svg")).unwrap();
-    plot_risk_maps(&paper, &dir, "png").unwrap();
 }

@@ -7,9 +7,9 @@
 //! latitude and longitude to 1e-9°, 0.1 mm), heights within 1 mm.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
+use crate::common::{names_in, scratch, uavmilp};
 use geographiclib_rs::{Geodesic, InverseGeodesic};
 use serde_json::Value;
 use uavmilp::geo::LocalFrame;
@@ -902,32 +902,9 @@ fn geo_regions_far_from_the_origin_across_a_pole_or_the_antimeridian_are_rejecte
 
 // ---------------------------------------------------------------- command line
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("uavmilp-export-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn uavmilp(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
 #[test]
 fn cli_writes_every_export_of_a_verified_plan() {
-    let dir = temp_dir("all");
+    let dir = scratch("export-all");
     let paths: Vec<PathBuf> = [
         "m.plan",
         "m.geojson",
@@ -966,7 +943,7 @@ fn cli_writes_every_export_of_a_verified_plan() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_eq!(
-        entries(&dir),
+        names_in(&dir),
         [
             "m.csv",
             "m.geojson",
@@ -994,12 +971,11 @@ fn cli_writes_every_export_of_a_verified_plan() {
             .unwrap()
             .ends_with(",lat_deg,lon_deg,alt_m")
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn cli_rejects_an_unknown_extension_or_missing_geo_before_solving() {
-    let dir = temp_dir("bad");
+    let dir = scratch("export-bad");
     let good = dir.join("ok.geojson");
     let bad = dir.join("route.gpx");
     let out = uavmilp(&[
@@ -1030,7 +1006,7 @@ fn cli_rejects_an_unknown_extension_or_missing_geo_before_solving() {
         "{err}"
     );
     assert!(out.stdout.is_empty(), "nothing solved");
-    assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+    assert!(names_in(&dir).is_empty(), "{:?}", names_in(&dir));
 
     // The same file twice in one run.
     let csv = dir.join("t.csv");
@@ -1045,13 +1021,12 @@ fn cli_rejects_an_unknown_extension_or_missing_geo_before_solving() {
         assert!(err.contains("already an output of this run"), "{err}");
         assert!(out.stdout.is_empty(), "nothing solved");
     }
-    assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(names_in(&dir).is_empty(), "{:?}", names_in(&dir));
 }
 
 #[test]
 fn cli_without_a_verified_trajectory_writes_nothing() {
-    let dir = temp_dir("none");
+    let dir = scratch("export-none");
     let scenario = dir.join("short.toml");
     let text = std::fs::read_to_string(GEO_SCENARIO).unwrap().replacen(
         "horizon_steps = 24",
@@ -1076,8 +1051,7 @@ fn cli_without_a_verified_trajectory_writes_nothing() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no trajectory to fly"), "{err}");
     assert!(err.contains("nothing written"), "{err}");
-    assert_eq!(entries(&dir), ["short.toml"], "all outputs or none");
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(names_in(&dir), ["short.toml"], "all outputs or none");
 }
 
 // ---------------------------------------------------------------- points in degrees

@@ -1,9 +1,7 @@
 //! The built-in paper scenario (Figure 6) and the exactness of the formulations: every
 //! encoding must reach the same optimal objective.
 
-mod common;
-
-use common::{radar_with_waypoint, scenario, wall};
+use crate::common::{radar_with_waypoint, scenario, wall};
 use uavmilp::scenario::Formulation;
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, plan};
 

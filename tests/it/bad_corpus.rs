@@ -13,7 +13,7 @@
 //! message); they are fixed and stay here as regression cases.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use uavmilp::Scenario;
 
@@ -44,7 +44,7 @@ fn json_out(file: &str, command: &str) -> PathBuf {
 }
 
 fn run(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+    crate::common::command()
         .args(args)
         // A panic would print its backtrace; the test looks for that text.
         .env("RUST_BACKTRACE", "1")

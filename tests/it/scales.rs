@@ -123,7 +123,7 @@ y_km = [0.04, 0.06]
 /// threshold if the exposure were not rescaled) to 1e6.
 #[test]
 fn tiny_and_huge_risk_values_give_the_same_trajectory() {
-    let base = scenario(include_str!("data/low-altitude-small.toml"));
+    let base = scenario(include_str!("../data/low-altitude-small.toml"));
     let reference = solved(&base);
     let e_ref = reference.exposure.as_ref().unwrap().exposure_linear;
     for k in [1e-9, 1e6] {
@@ -151,7 +151,7 @@ fn tiny_and_huge_risk_values_give_the_same_trajectory() {
 /// A budget expressed at a tiny scale still binds: the ε-constraint at k = 1e-9.
 #[test]
 fn a_tiny_budget_binds_like_its_unscaled_twin() {
-    let mut base = scenario(include_str!("data/low-altitude-small.toml"));
+    let mut base = scenario(include_str!("../data/low-altitude-small.toml"));
     base.objective.mu_risk = 0.0;
     let fastest = solved(&base);
     let e_fast = fastest.exposure.as_ref().unwrap().exposure_linear;

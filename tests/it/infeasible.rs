@@ -1,18 +1,7 @@
 //! Infeasible cases: reported as such, with the cause where the tool can tell, and exit 1.
 
-mod common;
-
-use std::process::Command;
-
-use common::{radar_with_waypoint, scenario, solve, straight_line, wall};
+use crate::common::{radar_with_waypoint, scenario, solve, straight_line, uavmilp, wall};
 use uavmilp::PlanStatus;
-
-fn run_cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("uavmilp-infeasible-{}", std::process::id()));
@@ -60,7 +49,7 @@ fn a_budget_too_tight_is_infeasible_and_exits_1() {
 
     let path = temp_file("tight.toml", &text);
     let json = path.with_extension("json");
-    let out = run_cli(&[
+    let out = uavmilp(&[
         "solve",
         path.to_str().unwrap(),
         "--json",
@@ -83,7 +72,7 @@ fn a_budget_too_tight_is_infeasible_and_exits_1() {
 fn bad_input_exits_2_with_one_message_and_writes_nothing() {
     let path = temp_file("bad.toml", &straight_line(1.0, 0));
     let json = path.with_extension("json");
-    let out = run_cli(&[
+    let out = uavmilp(&[
         "solve",
         path.to_str().unwrap(),
         "--json",
@@ -97,9 +86,9 @@ fn bad_input_exits_2_with_one_message_and_writes_nothing() {
     );
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(!json.exists());
-    let out = run_cli(&["solve", "/nonexistent/scenario.toml"]);
+    let out = uavmilp(&["solve", "/nonexistent/scenario.toml"]);
     assert_eq!(out.status.code(), Some(2));
-    let out = run_cli(&["solve", "--bogus-flag"]);
+    let out = uavmilp(&["solve", "--bogus-flag"]);
     assert_eq!(out.status.code(), Some(2));
 }
 

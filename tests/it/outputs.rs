@@ -2,39 +2,7 @@
 //! that fails while writing leaves no partial file, no temporary, and every output that
 //! existed before untouched; a bad output name is refused before any solving.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("uavmilp-outputs-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    Scratch(dir)
-}
-
-fn run(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn names_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("readable")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
+use crate::common::{names_in, scratch, uavmilp};
 
 /// The built-in scenario at μ2 = 0 solves in well under a second.
 fn solve_args<'a>(extra: &'a [&'a std::ffi::OsStr]) -> Vec<&'a std::ffi::OsStr> {
@@ -46,12 +14,12 @@ fn solve_args<'a>(extra: &'a [&'a std::ffi::OsStr]) -> Vec<&'a std::ffi::OsStr> 
 #[test]
 fn a_run_that_fails_while_writing_keeps_the_old_outputs_and_leaves_no_temporary() {
     let dir = scratch("fail-writing");
-    let json = dir.0.join("report.json");
-    let csv = dir.0.join("trajectory.csv");
+    let json = dir.join("report.json");
+    let csv = dir.join("trajectory.csv");
     std::fs::write(&json, "old report").unwrap();
     // The picture's folder does not exist: its write fails after the solve.
-    let plot = dir.0.join("missing").join("plot.svg");
-    let out = run(&solve_args(&[
+    let plot = dir.join("missing").join("plot.svg");
+    let out = uavmilp(&solve_args(&[
         "--json".as_ref(),
         json.as_os_str(),
         "--csv".as_ref(),
@@ -66,15 +34,15 @@ fn a_run_that_fails_while_writing_keeps_the_old_outputs_and_leaves_no_temporary(
         "{stderr}"
     );
     assert_eq!(std::fs::read_to_string(&json).unwrap(), "old report");
-    assert_eq!(names_in(&dir.0), vec!["report.json".to_string()]);
+    assert_eq!(names_in(&dir), vec!["report.json".to_string()]);
 }
 
 #[test]
 fn a_bad_picture_name_is_refused_before_solving_and_writes_nothing() {
     let dir = scratch("bad-name");
-    let json = dir.0.join("report.json");
-    let plot = dir.0.join("plot.txt");
-    let out = run(&solve_args(&[
+    let json = dir.join("report.json");
+    let plot = dir.join("plot.txt");
+    let out = uavmilp(&solve_args(&[
         "--json".as_ref(),
         json.as_os_str(),
         "--plot".as_ref(),
@@ -86,17 +54,17 @@ fn a_bad_picture_name_is_refused_before_solving_and_writes_nothing() {
         stderr.contains("--plot") && stderr.contains("plot.txt") && stderr.contains(".svg"),
         "{stderr}"
     );
-    assert!(names_in(&dir.0).is_empty());
+    assert!(names_in(&dir).is_empty());
 }
 
 #[test]
 fn a_successful_run_writes_every_output_whole() {
     let dir = scratch("success");
-    let json = dir.0.join("report.json");
-    let csv = dir.0.join("trajectory.csv");
-    let plot = dir.0.join("plot.svg");
+    let json = dir.join("report.json");
+    let csv = dir.join("trajectory.csv");
+    let plot = dir.join("plot.svg");
     std::fs::write(&json, "old report").unwrap();
-    let out = run(&solve_args(&[
+    let out = uavmilp(&solve_args(&[
         "--json".as_ref(),
         json.as_os_str(),
         "--csv".as_ref(),
@@ -118,7 +86,7 @@ fn a_successful_run_writes_every_output_whole() {
     let svg = std::fs::read_to_string(&plot).unwrap();
     roxmltree::Document::parse(&svg).expect("well-formed SVG");
     assert_eq!(
-        names_in(&dir.0),
+        names_in(&dir),
         vec!["plot.svg", "report.json", "trajectory.csv"]
     );
 }

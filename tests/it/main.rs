@@ -1,0 +1,20 @@
+//! The integration tests, one module per class of case, gathered in one test binary so that
+//! the library and HiGHS are linked once rather than once per file. Shared helpers (the
+//! small scenarios, running the binary, scratch folders) live in [`common`].
+
+mod common;
+
+mod bad_corpus;
+mod bad_input;
+mod export;
+mod feasible;
+mod infeasible;
+mod limits;
+mod outputs;
+mod paper;
+mod plots;
+mod properties;
+mod radar_models;
+mod receding;
+mod scales;
+mod tradeoff;
