@@ -14,7 +14,7 @@
 //! use uavmilp::Scenario;
 //! use uavmilp::bench::{self, BenchOptions};
 //! let scenario = Scenario::from_file("benches/scenarios/paper-mu0.toml".as_ref())?;
-//! let rows = bench::run(&[scenario], &BenchOptions::default(), |line| eprintln!("{line}"));
+//! let rows = bench::run(&[scenario], &BenchOptions::default(), &uavmilp::observe::Quiet);
 //! assert!(bench::check_agreement(&rows).is_empty());
 //! println!("{}", bench::markdown(&rows, &BenchOptions::default()));
 //! # Ok::<_, uavmilp::Error>(())
@@ -28,6 +28,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::model::Milp;
+use crate::observe::Observer;
 use crate::scenario::{Formulation, Scenario};
 use crate::solution::ModelSize;
 use crate::solver::highs::Highs;
@@ -331,22 +332,25 @@ fn describe(m: &Measured) -> String {
 }
 
 /// Runs every formulation on every scenario, interleaved within each scenario, one thread
-/// each; `progress` receives a line after every run. Rows come per scenario, in the order of
+/// each. Each run is an iteration of `observer`, numbered in the order they run, and
+/// finishes with a line that says what it gave. Rows come per scenario, in the order of
 /// `options.formulations`.
 pub fn run(
     scenarios: &[Scenario],
     options: &BenchOptions,
-    mut progress: impl FnMut(&str),
+    observer: &dyn Observer<str>,
 ) -> Vec<BenchRow> {
     let repeats = options.repeats.max(1);
     let mut rows = Vec::new();
+    let mut index = 0;
     for (i, scenario) in scenarios.iter().enumerate() {
         let mut runs: Vec<Vec<Measured>> =
             options.formulations.iter().map(|_| Vec::new()).collect();
         for r in 0..repeats {
             for (k, &formulation) in options.formulations.iter().enumerate() {
+                observer.started(index);
                 let m = measure(scenario, formulation, options.time_limit_s);
-                progress(&format!(
+                let line = format!(
                     "[{}/{}] {} {} (repeat {}/{}): {}",
                     i + 1,
                     scenarios.len(),
@@ -355,7 +359,9 @@ pub fn run(
                     r + 1,
                     repeats,
                     describe(&m)
-                ));
+                );
+                observer.finished(index, &line);
+                index += 1;
                 runs[k].push(m);
             }
         }
@@ -1025,10 +1031,32 @@ mod tests {
             .join("benches/scenarios/paper-mu0.toml");
         let scenario = Scenario::from_file(&path).unwrap();
         let options = BenchOptions::default();
-        let mut lines = Vec::new();
-        let rows = run(&[scenario], &options, |l| lines.push(l.to_string()));
+        /// Every event, in order.
+        #[derive(Default)]
+        struct Events(std::sync::Mutex<Vec<String>>);
+        impl Observer<str> for Events {
+            fn started(&self, index: usize) {
+                self.0.lock().unwrap().push(format!("started {index}"));
+            }
+            fn finished(&self, index: usize, line: &str) {
+                self.0
+                    .lock()
+                    .unwrap()
+                    .push(format!("finished {index}: {line}"));
+            }
+        }
+        let events = Events::default();
+        let rows = run(&[scenario], &options, &events);
         assert_eq!(rows.len(), 3);
-        assert_eq!(lines.len(), 3);
+        let lines = events.0.into_inner().unwrap();
+        assert_eq!(lines.len(), 6, "{lines:?}");
+        for (k, pair) in lines.chunks(2).enumerate() {
+            assert_eq!(pair[0], format!("started {k}"));
+            assert!(
+                pair[1].starts_with(&format!("finished {k}: [1/1] ")),
+                "{pair:?}"
+            );
+        }
         let issues = check_agreement(&rows);
         assert!(issues.is_empty(), "{issues:?}");
         let decomposed = &rows[0];

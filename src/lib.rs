@@ -21,6 +21,7 @@
 pub mod bench;
 pub mod geo;
 pub mod model;
+pub mod observe;
 pub mod output;
 mod plan;
 pub mod receding;

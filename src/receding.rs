@@ -68,6 +68,7 @@ use serde::Serialize;
 
 use crate::model::bounds::Interval;
 use crate::model::{self, BuildOptions, Built, Var, diagnose};
+use crate::observe::Observer;
 use crate::plan::{PlanOptions, PlanStatus, Report, Subproblem};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::{Formulation, RecedingSettings, Scenario};
@@ -746,19 +747,20 @@ pub fn plan_receding(
     scenario: &Scenario,
     receding: &RecedingOptions,
     options: &PlanOptions,
-    progress: &dyn Fn(&Iteration, usize),
+    observer: &dyn Observer<Iteration>,
 ) -> Result<RecedingReport, crate::Error> {
-    plan_receding_with(scenario, receding, options, &Highs, progress)
+    plan_receding_with(scenario, receding, options, &Highs, observer)
 }
 
-/// Plans a validated scenario by receding horizon with a given solver. `progress` is called
-/// after every iteration with it and the steps flown so far.
+/// Plans a validated scenario by receding horizon with a given solver. Iteration k of
+/// `observer` is `iterations[k]` of the result (the steps flown so far are the sum of the
+/// finished iterations' `steps_flown`).
 pub fn plan_receding_with(
     scenario: &Scenario,
     receding: &RecedingOptions,
     options: &PlanOptions,
     solver: &dyn MilpSolver,
-    progress: &dyn Fn(&Iteration, usize),
+    observer: &dyn Observer<Iteration>,
 ) -> Result<RecedingReport, crate::Error> {
     let s = scenario;
     let settings = RecedingSettings {
@@ -837,6 +839,7 @@ pub fn plan_receding_with(
         let sub = from_state(s, &here, h);
         // Final leg: the exact planner, once the target may be reachable within h steps.
         if diagnose::earliest_arrival(&sub) <= h {
+            observer.started(iterations.len());
             let r = crate::plan::plan_with(&sub, &final_options, solver)?;
             let arrived = r.trajectory.as_ref();
             let it = Iteration {
@@ -870,12 +873,12 @@ pub fn plan_receding_with(
                 all_optimal &= r.status == PlanStatus::Optimal;
                 states.extend_from_slice(&tr.states[1..]);
                 controls.extend_from_slice(&tr.controls_kms2);
-                progress(&it, states.len() - 1);
+                observer.finished(it.index, &it);
                 iterations.push(it);
                 status = RecedingStatus::Arrived;
                 break;
             }
-            progress(&it, flown);
+            observer.finished(it.index, &it);
             iterations.push(it);
             match r.status {
                 PlanStatus::Interrupted => {
@@ -904,6 +907,7 @@ pub fn plan_receding_with(
             }
         };
         let build_time_s = build_start.elapsed().as_secs_f64();
+        observer.started(iterations.len());
         let result = solver.solve(&built.milp, &base)?;
         let incumbent = result.outcome.incumbent().cloned();
         let mut it = Iteration {
@@ -940,14 +944,14 @@ pub fn plan_receding_with(
                     status.word()
                 ),
             });
-            progress(&it, flown);
+            observer.finished(it.index, &it);
             iterations.push(it);
             break;
         };
         if matches!(result.outcome, Outcome::Interrupted(_)) {
             // Ctrl-C: stop here rather than fly a plan cut short.
             status = RecedingStatus::Interrupted;
-            progress(&it, flown);
+            observer.finished(it.index, &it);
             iterations.push(it);
             break;
         }
@@ -976,7 +980,7 @@ pub fn plan_receding_with(
             .and_then(|(j, _)| {
                 j.map(|j| ctg.as_ref().map_or([0.0; 2], |c| c.points[j].position_km))
             });
-        progress(&it, states.len() - 1);
+        observer.finished(it.index, &it);
         iterations.push(it);
     }
     let trajectory = Trajectory {

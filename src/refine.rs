@@ -41,6 +41,7 @@
 
 use serde::Serialize;
 
+use crate::observe::Observer;
 use crate::plan::{PlanOptions, PlanStatus, Report, plan};
 use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::MAX_CELLS_PER_AXIS;
@@ -165,7 +166,7 @@ pub struct Refinement {
 }
 
 /// Refines the cells along the trajectory until the criterion's figure is at most the
-/// tolerance (module docs); `on_round` sees each round as it ends.
+/// tolerance (module docs); iteration k of `observer` is round k.
 ///
 /// # Errors
 ///
@@ -175,7 +176,7 @@ pub fn refine(
     scenario: &Scenario,
     plan_options: &PlanOptions,
     options: &RefineOptions,
-    on_round: &dyn Fn(&Round),
+    observer: &dyn Observer<Round>,
 ) -> Result<Refinement, crate::Error> {
     if options.criterion == RefineCriterion::Probability
         && !RiskFunction::from_scenario(scenario).has_probability()
@@ -193,9 +194,10 @@ pub fn refine(
     // The last round that gave a trajectory, kept in case a finer grid gives none.
     let mut last_good: Option<(Report, Scenario)> = None;
     loop {
+        observer.started(rounds.len());
         let report = plan(&s, plan_options)?;
         let round = Round::of(rounds.len(), &s, &report);
-        on_round(&round);
+        observer.finished(round.round, &round);
         rounds.push(round);
         match next_grid(
             &s,

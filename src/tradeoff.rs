@@ -12,6 +12,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::observe::Observer;
 use crate::plan::{PlanOptions, PlanStatus, Report, plan};
 use crate::scenario::Scenario;
 
@@ -25,24 +26,28 @@ pub struct Point {
 }
 
 /// Solves the scenario once per risk weight, in parallel (one solver thread each).
-/// `progress` is called after each solve. Results come back in the order of `weights`.
+/// Iteration k of `observer` is the solve of `weights[k]`; they run in parallel, so they may
+/// end in any order. Results come back in the order of `weights`.
 pub fn sweep(
     scenario: &Scenario,
     weights: &[f64],
     options: &PlanOptions,
-    progress: &(dyn Fn() + Sync),
+    observer: &dyn Observer<Point>,
 ) -> Result<Vec<Point>, crate::Error> {
     weights
         .par_iter()
-        .map(|&mu| {
+        .enumerate()
+        .map(|(index, &mu)| {
+            observer.started(index);
             let mut s = scenario.clone();
             s.objective.mu_risk = mu;
             let report = plan(&s, options)?;
-            progress();
-            Ok(Point {
+            let point = Point {
                 parameter: mu,
                 report,
-            })
+            };
+            observer.finished(index, &point);
+            Ok(point)
         })
         .collect()
 }
@@ -140,40 +145,47 @@ fn point(budget: Option<f64>, report: Report) -> FrontPoint {
 
 /// The Pareto front of arrival time against linearised exposure with `inner` budgets spread
 /// evenly between the two extremes (plus the extremes). Points are sorted by arrival time,
-/// duplicates removed; `progress` is called after each Pareto point.
+/// duplicates removed. Iterations of `observer`: 0 the fastest extreme, 1 the least-exposure
+/// extreme, then one per inner budget (in parallel); a finished point is not yet marked
+/// `supported` (that needs the whole front).
 pub fn front(
     scenario: &Scenario,
     inner: usize,
     options: &PlanOptions,
-    progress: &(dyn Fn() + Sync),
+    observer: &dyn Observer<FrontPoint>,
 ) -> Result<Vec<FrontPoint>, FrontError> {
     let dt = scenario.time.dt_s;
     let steps = |r: &Report| r.arrival_step().expect("optimal reports have a trajectory");
     // Fastest, then the least exposure among the fastest.
+    observer.started(0);
     let fastest = fastest_within_none(scenario, options)?;
-    let fast = least_exposure_by(scenario, steps(&fastest), options)?;
-    progress();
+    let fast = point(None, least_exposure_by(scenario, steps(&fastest), options)?);
+    observer.finished(0, &fast);
     // Least exposure within the horizon, then the earliest arrival with that exposure.
+    observer.started(1);
     let calm = least_exposure_by(scenario, scenario.time.horizon_steps as usize, options)?;
     let e_min = calm.exposure.expect("optimal").exposure_linear;
     let calm = fastest_within(scenario, e_min * (1.0 + 1e-7) + 1e-15, options)?;
-    let calm = least_exposure_by(scenario, steps(&calm), options)?;
-    progress();
-    let e_max = fast.exposure.expect("optimal").exposure_linear;
+    let calm = point(None, least_exposure_by(scenario, steps(&calm), options)?);
+    observer.finished(1, &calm);
+    let e_max = fast.exposure_linear;
     let budgets: Vec<f64> = (1..=inner)
         .map(|k| e_min + (e_max - e_min) * k as f64 / (inner + 1) as f64)
         .filter(|b| *b > e_min && *b < e_max)
         .collect();
     let inner_points: Vec<Result<FrontPoint, FrontError>> = budgets
         .par_iter()
-        .map(|&b| {
+        .enumerate()
+        .map(|(k, &b)| {
+            observer.started(2 + k);
             let r = fastest_within(scenario, b, options)?;
             let r = least_exposure_by(scenario, steps(&r), options)?;
-            progress();
-            Ok(point(Some(b), r))
+            let p = point(Some(b), r);
+            observer.finished(2 + k, &p);
+            Ok(p)
         })
         .collect();
-    let mut points = vec![point(None, fast), point(None, calm)];
+    let mut points = vec![fast, calm];
     for p in inner_points {
         points.push(p?);
     }

@@ -11,7 +11,7 @@ use uavmilp::output;
 use uavmilp::scenario::{Formulation, Scenario};
 
 use super::args::BenchArgs;
-use super::exit_code;
+use super::{exit_code, progress};
 
 pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
@@ -37,7 +37,7 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         repeats: args.repeats.max(1),
         time_limit_s: args.time_limit,
     };
-    let rows = bench::run(&scenarios, &options, |line| eprintln!("{line}"));
+    let rows = bench::run(&scenarios, &options, &progress::Lines);
     let table = bench::markdown(&rows, &options);
     print!("{table}");
     if let Some(path) = &args.out {

@@ -23,16 +23,16 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
             plot::check_picture_path(path).context(flag)?;
         }
     }
-    let bar = progress::counter(args.points + 2, "front");
-    let points = match tradeoff::front(&scenario, args.points, &options, &|| bar.inc(1)) {
+    let bar = progress::Counter::new(args.points + 2, "front");
+    let points = match tradeoff::front(&scenario, args.points, &options, &bar) {
         Ok(points) => points,
         Err(e) => {
-            bar.finish_and_clear();
+            bar.finish();
             eprintln!("uavmilp: no front: {e}");
             return Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY));
         }
     };
-    bar.finish_and_clear();
+    bar.finish();
     let rows: Vec<tradeoff::Row> = points
         .iter()
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))

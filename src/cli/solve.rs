@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 
+use uavmilp::observe::{Observer, Quiet};
 use uavmilp::output::export::Format;
 use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
@@ -76,17 +77,9 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         }
         (Some(r), _) => {
             let limit = scenario.time.horizon_steps as usize;
-            let bar = progress::receding(limit);
-            let run = uavmilp::receding::plan_receding(&scenario, &r, &options, &|it, flown| {
-                bar.set_position(flown as u64);
-                bar.set_message(format!(
-                    "re-plan {}: {:.1} km to go, last solve {:.2} s",
-                    it.index + 1,
-                    it.distance_to_go_km,
-                    it.solve_time_s
-                ));
-            })?;
-            bar.finish_and_clear();
+            let bar = progress::Receding::new(limit);
+            let run = uavmilp::receding::plan_receding(&scenario, &r, &options, &bar)?;
+            bar.finish();
             (scenario, run.report.clone(), Some(run))
         }
     };
@@ -236,14 +229,35 @@ fn refine_rounds(
         tol.is_finite() && tol > 0.0,
         "--refine {tol}: expected a positive relative error such as 0.1"
     );
-    let probability = criterion == refine::RefineCriterion::Probability;
-    let show = |r: &refine::Round| {
-        if quiet {
-            return;
-        }
+    let rounds = Rounds {
+        probability: criterion == refine::RefineCriterion::Probability,
+    };
+    let opts = refine::RefineOptions {
+        criterion,
+        ..refine::RefineOptions::new(tol)
+    };
+    let result = if quiet {
+        refine::refine(scenario, options, &opts, &Quiet)?
+    } else {
+        refine::refine(scenario, options, &opts, &rounds)?
+    };
+    if !quiet {
+        println!("refinement: {}", result.stop);
+    }
+    Ok(result)
+}
+
+/// Prints each round of a refinement on stdout as it ends.
+struct Rounds {
+    /// The rounds drive the detection probability's error (else the largest error of D_L).
+    probability: bool,
+}
+
+impl Observer<refine::Round> for Rounds {
+    fn finished(&self, _index: usize, r: &refine::Round) {
         let pct = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{:.2} %", 100.0 * e));
         let num = |e: Option<f64>| e.map_or("n/a".into(), |e| format!("{e:.4e}"));
-        let p = match (r.detection_probability, probability) {
+        let p = match (r.detection_probability, self.probability) {
             (None, _) => String::new(),
             (Some(p), false) => format!("  P_detect {:.4} %", 100.0 * p),
             (Some(p), true) => format!(
@@ -266,14 +280,5 @@ fn refine_rounds(
             r.binaries,
             r.solve_time_s
         );
-    };
-    let opts = refine::RefineOptions {
-        criterion,
-        ..refine::RefineOptions::new(tol)
-    };
-    let result = refine::refine(scenario, options, &opts, &show)?;
-    if !quiet {
-        println!("refinement: {}", result.stop);
     }
-    Ok(result)
 }

@@ -24,9 +24,9 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.plot {
         plot::check_picture_path(path).context("--plot")?;
     }
-    let bar = progress::counter(args.mu_risk.len(), "sweep");
-    let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let bar = progress::Counter::new(args.mu_risk.len(), "sweep");
+    let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &bar)?;
+    bar.finish();
     let rows: Vec<tradeoff::Row> = points
         .iter()
         .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))

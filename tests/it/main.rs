@@ -10,6 +10,7 @@ mod export;
 mod feasible;
 mod infeasible;
 mod limits;
+mod observe;
 mod outputs;
 mod paper;
 mod plots;

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use uavmilp::observe::Quiet;
 use uavmilp::refine::{RefineOptions, refine};
 use uavmilp::risk::conservative::{Sampling, conservative};
 use uavmilp::risk::radar_equation::RadarEquation;
@@ -599,7 +600,7 @@ fn low_altitude_fig6(mu_risk: f64) -> Scenario {
 #[test]
 fn refinement_converges_on_the_built_in_scenario_at_low_altitude() {
     let s = low_altitude_fig6(25.0);
-    let r = refine(&s, &options(), &RefineOptions::new(0.25), &|_| {}).unwrap();
+    let r = refine(&s, &options(), &RefineOptions::new(0.25), &Quiet).unwrap();
     assert!(r.converged, "{}", r.stop);
     let first = r.rounds[0].max_rel_error.unwrap();
     let last = r.rounds.last().unwrap().max_rel_error.unwrap();
@@ -616,7 +617,7 @@ fn refinement_converges_on_the_built_in_scenario_at_low_altitude() {
 #[test]
 fn refinement_says_why_it_cannot_reach_a_tolerance_below_the_heading_error() {
     let s = low_altitude_fig6(0.0);
-    let r = refine(&s, &options(), &RefineOptions::new(0.05), &|_| {}).unwrap();
+    let r = refine(&s, &options(), &RefineOptions::new(0.05), &Quiet).unwrap();
     assert!(!r.converged);
     assert!(r.stop.contains("cannot reach 5.00 %"), "{}", r.stop);
     assert!(r.stop.contains("shrunk to a point"), "{}", r.stop);
@@ -629,7 +630,7 @@ fn refinement_says_why_it_cannot_reach_a_tolerance_below_the_heading_error() {
         max_rounds: 1,
         ..RefineOptions::new(0.05)
     };
-    let r = refine(&s, &options(), &capped, &|_| {}).unwrap();
+    let r = refine(&s, &options(), &capped, &Quiet).unwrap();
     assert_eq!(r.rounds.len(), 1);
     assert!(r.stop.contains("cap of 1 rounds"), "{}", r.stop);
 }
@@ -678,10 +679,10 @@ fn heading_sectors_are_encoded_alike_by_every_formulation() {
 fn heading_sectors_let_refinement_past_the_heading_floor() {
     let s = low_altitude_fig6(0.0);
     let tol = RefineOptions::new(0.1);
-    let blind = refine(&s, &options(), &tol, &|_| {}).unwrap();
+    let blind = refine(&s, &options(), &tol, &Quiet).unwrap();
     assert!(!blind.converged, "{}", blind.stop);
     assert!(blind.stop.contains("shrunk to a point"), "{}", blind.stop);
-    let aware = refine(&with_sectors(s, 8), &options(), &tol, &|_| {}).unwrap();
+    let aware = refine(&with_sectors(s, 8), &options(), &tol, &Quiet).unwrap();
     assert!(aware.converged, "{}", aware.stop);
     assert!(aware.rounds.last().unwrap().max_rel_error.unwrap() <= 0.1);
 }
@@ -868,7 +869,7 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
         criterion: RefineCriterion::Probability,
         ..RefineOptions::new(0.5)
     };
-    let r = refine(&s, &options(), &opts, &|_| {}).unwrap();
+    let r = refine(&s, &options(), &opts, &Quiet).unwrap();
     assert!(r.converged, "{}", r.stop);
     assert!(r.stop.contains("detection probability"), "{}", r.stop);
     assert!(r.report.has_verified_trajectory());
@@ -930,8 +931,7 @@ fn refinement_on_the_detection_probability_needs_p_d_models() {
         criterion: RefineCriterion::Probability,
         ..RefineOptions::new(0.1)
     };
-    let err =
-        refine(&Scenario::paper_fig6(), &options(), &opts, &|_| {}).expect_err("no P_D model");
+    let err = refine(&Scenario::paper_fig6(), &options(), &opts, &Quiet).expect_err("no P_D model");
     let text = err.to_string();
     assert!(text.contains("--refine-on probability"), "{text}");
     assert!(text.contains("no P_D model"), "{text}");

@@ -4,6 +4,7 @@
 
 use crate::common::uavmilp;
 use uavmilp::model::Var;
+use uavmilp::observe::Quiet;
 use uavmilp::receding::{self, CostToGo, RecedingOptions, RecedingStatus};
 use uavmilp::risk::{RiskFunction, RiskTable};
 use uavmilp::solver::{MilpSolver, SolveOptions, highs::Highs};
@@ -35,13 +36,8 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
     let full = plan(&s, &PlanOptions::default()).unwrap();
     assert_eq!(full.status, PlanStatus::Optimal);
     let optimum = full.objective.unwrap();
-    let run = receding::plan_receding(
-        &s,
-        &options(8, 2, true),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run =
+        receding::plan_receding(&s, &options(8, 2, true), &PlanOptions::default(), &Quiet).unwrap();
     assert_eq!(run.status, RecedingStatus::Arrived, "{:?}", run.message);
     let tr = run.report.trajectory.as_ref().unwrap();
     // The verifier, run again here on the stitched trajectory against the original scenario.
@@ -69,13 +65,8 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
 #[test]
 fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
     let s = richards_how();
-    let run = receding::plan_receding(
-        &s,
-        &options(8, 2, false),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
+        .unwrap();
     assert_eq!(run.status, RecedingStatus::StepLimit);
     assert!(!run.report.has_verified_trajectory());
     // Every executed step still obeys the scenario: only the arrival is missing.
@@ -174,7 +165,7 @@ fn bad_receding_settings_are_exit_2_with_what_was_expected() {
         &budgeted,
         &options(8, 2, true),
         &PlanOptions::default(),
-        &|_, _| {},
+        &Quiet,
     )
     .unwrap_err()
     .to_string();
@@ -272,13 +263,8 @@ fn paper_fig6_receding_cost_is_within_five_percent_of_the_full_optimum() {
         .unwrap()
         .objective
         .unwrap();
-    let run = receding::plan_receding(
-        &s,
-        &options(6, 2, true),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run =
+        receding::plan_receding(&s, &options(6, 2, true), &PlanOptions::default(), &Quiet).unwrap();
     assert!(run.report.has_verified_trajectory());
     let cost = run.report.objective.unwrap();
     assert!(cost <= 1.05 * optimum, "{cost} vs {optimum}");
@@ -295,7 +281,7 @@ fn long_missions_arrive_and_replan_faster_than_real_time() {
     ] {
         let s = Scenario::from_file(std::path::Path::new(file)).unwrap();
         let opts = RecedingOptions::from(s.receding.unwrap());
-        let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &|_, _| {}).unwrap();
+        let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &Quiet).unwrap();
         assert_eq!(run.status, RecedingStatus::Arrived, "{file}");
         assert!(run.report.has_verified_trajectory(), "{file}");
         let (_, max) = run.solve_time_median_max_s();

@@ -1,6 +1,7 @@
 //! The trade-off where it is real (low altitude): the weight sweep is monotone and the
 //! ε-constraint front is monotone, holds both extremes and finds a point no weight finds.
 
+use uavmilp::observe::Quiet;
 use uavmilp::tradeoff::{front, sweep};
 use uavmilp::{PlanOptions, PlanStatus, Scenario};
 
@@ -18,7 +19,7 @@ fn options() -> PlanOptions {
 #[test]
 fn more_weight_on_risk_never_arrives_earlier_nor_flies_more_exposed() {
     let s = low_altitude();
-    let points = sweep(&s, &[0.0, 10.0, 30.0], &options(), &|| {}).unwrap();
+    let points = sweep(&s, &[0.0, 10.0, 30.0], &options(), &Quiet).unwrap();
     for p in &points {
         assert_eq!(p.report.status, PlanStatus::Optimal, "μ2 = {}", p.parameter);
         assert!(p.report.has_verified_trajectory());
@@ -51,7 +52,7 @@ fn more_weight_on_risk_never_arrives_earlier_nor_flies_more_exposed() {
 #[test]
 fn the_front_is_monotone_and_spans_both_extremes() {
     let s = low_altitude();
-    let pts = front(&s, 2, &options(), &|| {}).unwrap();
+    let pts = front(&s, 2, &options(), &Quiet).unwrap();
     assert!(pts.len() >= 3, "{} points", pts.len());
     for w in pts.windows(2) {
         assert!(w[0].arrival_time_s < w[1].arrival_time_s);
@@ -61,7 +62,7 @@ fn the_front_is_monotone_and_spans_both_extremes() {
         );
     }
     // The extremes: the fastest arrival (as with μ2 = 0) and the least exposure of all.
-    let fastest = sweep(&s, &[0.0], &options(), &|| {}).unwrap();
+    let fastest = sweep(&s, &[0.0], &options(), &Quiet).unwrap();
     assert!((pts[0].arrival_time_s - fastest[0].report.arrival_time_s().unwrap()).abs() < 1e-9);
     assert!(pts.first().unwrap().supported && pts.last().unwrap().supported);
     for p in &pts {
