@@ -18,7 +18,6 @@
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
 
-pub mod bench;
 pub mod geo;
 pub mod model;
 pub mod observe;

@@ -1,12 +1,13 @@
 //! `uavmilp bench`: every formulation on every scenario, interleaved, as a Markdown table
 //! and JSON rows; exit 1 when the formulations disagree on an optimum.
 
+mod harness;
+
 use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Context;
 
-use uavmilp::bench;
 use uavmilp::output;
 use uavmilp::scenario::{Formulation, Scenario};
 
@@ -20,7 +21,7 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         args.time_limit
     );
     let files = if args.scenarios.is_empty() {
-        bench::scenario_files(Path::new("benches/scenarios")).context("benches/scenarios")?
+        harness::scenario_files(Path::new("benches/scenarios")).context("benches/scenarios")?
     } else {
         args.scenarios.clone()
     };
@@ -28,7 +29,7 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|f| Scenario::from_file(f))
         .collect::<Result<Vec<_>, _>>()?;
-    let options = bench::BenchOptions {
+    let options = harness::BenchOptions {
         formulations: args
             .formulations
             .iter()
@@ -37,16 +38,16 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         repeats: args.repeats.max(1),
         time_limit_s: args.time_limit,
     };
-    let rows = bench::run(&scenarios, &options, &progress::Lines);
-    let table = bench::markdown(&rows, &options);
+    let rows = harness::run(&scenarios, &options, &progress::Lines);
+    let table = harness::markdown(&rows, &options);
     print!("{table}");
     if let Some(path) = &args.out {
         output::write_atomic(path, table.as_bytes())?;
     }
     if let Some(path) = &args.json {
-        output::write_atomic(path, bench::json(&rows).as_bytes())?;
+        output::write_atomic(path, harness::json(&rows).as_bytes())?;
     }
-    let disagreements = bench::check_agreement(&rows);
+    let disagreements = harness::check_agreement(&rows);
     for d in &disagreements {
         eprintln!("uavmilp: formulations disagree: {d}");
     }

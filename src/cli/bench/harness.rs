@@ -10,15 +10,9 @@
 //! solves), the *build time* is fitting the risk planes and building the model(s); they are
 //! kept apart. A run stopped by the time limit counts at the limit.
 //!
-//! ```no_run
-//! use uavmilp::Scenario;
-//! use uavmilp::bench::{self, BenchOptions};
-//! let scenario = Scenario::from_file("benches/scenarios/paper-mu0.toml".as_ref())?;
-//! let rows = bench::run(&[scenario], &BenchOptions::default(), &uavmilp::observe::Quiet);
-//! assert!(bench::check_agreement(&rows).is_empty());
-//! println!("{}", bench::markdown(&rows, &BenchOptions::default()));
-//! # Ok::<_, uavmilp::Error>(())
-//! ```
+//! It is part of the `uavmilp` command rather than of the library (it reads `/proc/cpuinfo`
+//! and formats dates for its tables, which a library user does not need), and uses only the
+//! library's public planning API: [`uavmilp::plan_with`] with a recording solver.
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
@@ -27,13 +21,13 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::model::Milp;
-use crate::observe::Observer;
-use crate::scenario::{Formulation, Scenario};
-use crate::solution::ModelSize;
-use crate::solver::highs::Highs;
-use crate::solver::{MilpSolver, SolveOptions, SolveResult, SolverError};
-use crate::{PlanOptions, PlanStatus, Report, plan_with};
+use uavmilp::model::Milp;
+use uavmilp::observe::Observer;
+use uavmilp::scenario::{Formulation, Scenario};
+use uavmilp::solution::ModelSize;
+use uavmilp::solver::highs::Highs;
+use uavmilp::solver::{MilpSolver, SolveOptions, SolveResult, SolverError};
+use uavmilp::{PlanOptions, PlanStatus, Report, plan_with};
 
 /// Relative tolerance within which two optimal objectives agree (the default MIP gap).
 pub const AGREEMENT_REL_TOL: f64 = 1e-6;
