@@ -13,6 +13,9 @@
 //! It is part of the `uavmilp` command rather than of the library (it reads `/proc/cpuinfo`
 //! and formats dates for its tables, which a library user does not need), and uses only the
 //! library's public planning API: [`uavmilp::plan_with`] with a recording solver.
+//!
+//! Longer than 700 lines on purpose: one job (measure, check agreement, tabulate) whose
+//! parts share the row type and its formatting; its tests are the last 230 lines.
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
