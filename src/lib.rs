@@ -27,9 +27,9 @@
 pub struct ReadmeDoctests;
 
 pub mod analysis;
-pub mod bench;
 pub mod geo;
 pub mod model;
+pub mod observe;
 pub mod output;
 mod plan;
 pub mod receding;

@@ -3,8 +3,8 @@
 //! stalls without it, bad settings exit 2. (That free-end plans end at rest is a unit test in
 //! src/receding.rs: it builds one free-end model, which is internal.)
 
-use std::process::Command;
-
+use crate::common::uavmilp;
+use uavmilp::observe::Quiet;
 use uavmilp::receding::{self, IterationKind, RecedingOptions, RecedingStatus};
 use uavmilp::verify::{self, ViolationKind};
 use uavmilp::{PlanOptions, PlanStatus, Scenario, SubproblemStatus, plan};
@@ -34,13 +34,8 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
     let full = plan(&s, &PlanOptions::default()).unwrap();
     assert_eq!(full.status, PlanStatus::Optimal);
     let optimum = full.objective.unwrap();
-    let run = receding::plan_receding(
-        &s,
-        &options(8, 2, true),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run =
+        receding::plan_receding(&s, &options(8, 2, true), &PlanOptions::default(), &Quiet).unwrap();
     assert_eq!(run.status, RecedingStatus::Arrived, "{:?}", run.message);
     let tr = run.report.trajectory.as_ref().unwrap();
     // The verifier, run again here on the stitched trajectory against the original scenario.
@@ -68,13 +63,8 @@ fn with_cost_to_go_the_stitched_mission_arrives_near_the_optimum_and_passes_the_
 #[test]
 fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
     let s = richards_how();
-    let run = receding::plan_receding(
-        &s,
-        &options(8, 2, false),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
+        .unwrap();
     assert_eq!(run.status, RecedingStatus::StepLimit);
     assert!(!run.report.has_verified_trajectory());
     // Every executed step still obeys the scenario: only the arrival is missing.
@@ -86,13 +76,6 @@ fn without_cost_to_go_the_same_mission_stalls_behind_an_obstacle() {
         "{:?}",
         v.violations
     );
-}
-
-fn uavmilp(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_uavmilp"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]
@@ -136,7 +119,7 @@ fn bad_receding_settings_are_exit_2_with_what_was_expected() {
         &budgeted,
         &options(8, 2, true),
         &PlanOptions::default(),
-        &|_, _| {},
+        &Quiet,
     )
     .unwrap_err()
     .to_string();
@@ -171,11 +154,45 @@ fn the_json_report_has_per_iteration_solve_times_and_gaps() {
     assert_eq!(r["status"], "arrived");
     let its = r["iterations"].as_array().unwrap();
     assert!(its.len() > 2);
-    for it in its {
-        assert!(it["solve_time_s"].as_f64().unwrap() >= 0.0);
-        assert!(it.get("mip_gap").is_some());
-    }
-    assert!(r["solve_time_max_s"].as_f64().unwrap() >= r["solve_time_median_s"].as_f64().unwrap());
+    let mut times_s: Vec<f64> = its
+        .iter()
+        .map(|it| {
+            assert!(it.get("mip_gap").is_some());
+            it["solve_time_s"].as_f64().unwrap()
+        })
+        .collect();
+    // Every re-plan ran the solver, and the summary figures are those of the iterations.
+    assert!(
+        times_s.iter().all(|t| t.is_finite() && *t > 0.0),
+        "{times_s:?}"
+    );
+    let total_s: f64 = times_s.iter().sum();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+    let reported_total_s = json["solve_time_s"].as_f64().unwrap();
+    assert!(
+        close(reported_total_s, total_s),
+        "{reported_total_s} vs {total_s}"
+    );
+    times_s.sort_by(f64::total_cmp);
+    let n = times_s.len();
+    let median_s = if n % 2 == 1 {
+        times_s[n / 2]
+    } else {
+        0.5 * (times_s[n / 2 - 1] + times_s[n / 2])
+    };
+    let (median, max) = (
+        r["solve_time_median_s"].as_f64(),
+        r["solve_time_max_s"].as_f64(),
+    );
+    assert!(
+        close(median.unwrap(), median_s),
+        "median {median:?} vs {median_s}"
+    );
+    assert!(
+        close(max.unwrap(), times_s[n - 1]),
+        "max {max:?} vs {}",
+        times_s[n - 1]
+    );
     // The ordinary report has no receding section.
     let out = uavmilp(&[
         "solve",
@@ -200,13 +217,8 @@ fn paper_fig6_receding_cost_is_within_five_percent_of_the_full_optimum() {
         .unwrap()
         .objective
         .unwrap();
-    let run = receding::plan_receding(
-        &s,
-        &options(6, 2, true),
-        &PlanOptions::default(),
-        &|_, _| {},
-    )
-    .unwrap();
+    let run =
+        receding::plan_receding(&s, &options(6, 2, true), &PlanOptions::default(), &Quiet).unwrap();
     assert!(run.report.has_verified_trajectory());
     let cost = run.report.objective.unwrap();
     assert!(cost <= 1.05 * optimum, "{cost} vs {optimum}");
@@ -223,7 +235,7 @@ fn long_missions_arrive_and_replan_faster_than_real_time() {
     ] {
         let s = Scenario::from_file(std::path::Path::new(file)).unwrap();
         let opts = RecedingOptions::from(s.receding.unwrap());
-        let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &|_, _| {}).unwrap();
+        let run = receding::plan_receding(&s, &opts, &PlanOptions::default(), &Quiet).unwrap();
         assert_eq!(run.status, RecedingStatus::Arrived, "{file}");
         assert!(run.report.has_verified_trajectory(), "{file}");
         let (_, max) = run.solve_time_median_max_s();
