@@ -71,33 +71,82 @@ pub struct FrontPoint {
     pub report: Report,
 }
 
-/// Why a front could not be computed.
+/// The Pareto front as far as it was computed: its points, sorted by arrival time, and one
+/// note per solve that gave no trajectory (a limit without an incumbent, an infeasible budget)
+/// or only one not proven optimal.
+#[derive(Debug, Clone)]
+pub struct Front {
+    /// The points found, each with its report (status and gap included); a point from a solve
+    /// stopped at a limit is a verified trajectory, not a proven Pareto point.
+    pub points: Vec<FrontPoint>,
+    /// What did not end optimal, in words (e.g. "the least exposure by step 24 solve stopped
+    /// at the time limit (gap 3.2 %)").
+    pub notes: Vec<String>,
+}
+
+impl Front {
+    /// True when every solve ended optimal: the points are then proven Pareto-optimal.
+    pub fn is_complete(&self) -> bool {
+        self.notes.is_empty()
+    }
+}
+
+/// Why a front could not be computed at all.
 #[derive(Debug, thiserror::Error)]
 pub enum FrontError {
-    /// One of the solves did not end optimal.
-    #[error("the {what} solve ended {status:?}: {message}")]
-    NotOptimal {
-        /// Which solve.
-        what: String,
-        /// Its status.
-        status: PlanStatus,
-        /// Its message.
-        message: String,
+    /// Not one solve gave a verified trajectory.
+    #[error("no point of the front was found: {}", notes.join("; "))]
+    NoPoint {
+        /// What each solve that failed said.
+        notes: Vec<String>,
     },
     /// Planning failed.
     #[error(transparent)]
     Plan(#[from] crate::Error),
 }
 
-fn optimal(what: &str, r: Report) -> Result<Report, FrontError> {
-    if r.status == PlanStatus::Optimal && r.has_verified_trajectory() {
-        Ok(r)
+/// Relative slack on a budget set to the least exposure found, for the re-solve that looks for
+/// the earliest arrival at that exposure. The least exposure is proven only within the MIP gap
+/// (1e-6 by default) and the re-solve's rows hold within HiGHS's feasibility tolerance (1e-7
+/// per row on rows of order one, up to ~1e-6 of a mission's total); a budget at the value
+/// itself is then infeasible by round-off. Ten times the sum keeps the re-solve feasible and
+/// costs nothing a plot or a table shows.
+const LEAST_EXPOSURE_BUDGET_SLACK: f64 = 2e-5;
+
+/// One solve of the front: a verified trajectory (optimal, or the best found at a limit, with
+/// a note saying so), or the note of why there is none.
+fn solve(
+    what: &str,
+    q: &Scenario,
+    options: &PlanOptions,
+    notes: &mut Vec<String>,
+) -> Result<Option<Report>, crate::Error> {
+    let r = plan(q, options)?;
+    let gap = r
+        .mip_gap
+        .filter(|g| g.is_finite())
+        .map(|g| format!(" (gap {:.2} %)", 100.0 * g))
+        .unwrap_or_default();
+    let why = r
+        .message
+        .as_deref()
+        .filter(|m| !m.is_empty())
+        .map(|m| format!(": {m}"))
+        .unwrap_or_default();
+    if r.has_verified_trajectory() {
+        if r.status != PlanStatus::Optimal {
+            notes.push(format!(
+                "the {what} solve ended {}{gap}; its point is kept but not proven",
+                r.status.word()
+            ));
+        }
+        Ok(Some(r))
     } else {
-        Err(FrontError::NotOptimal {
-            what: what.to_string(),
-            status: r.status,
-            message: r.message.clone().unwrap_or_default(),
-        })
+        notes.push(format!(
+            "the {what} solve ended {}{gap}{why}",
+            r.status.word()
+        ));
+        Ok(None)
     }
 }
 
@@ -106,34 +155,63 @@ fn least_exposure_by(
     s: &Scenario,
     arrival: usize,
     options: &PlanOptions,
-) -> Result<Report, FrontError> {
+    notes: &mut Vec<String>,
+) -> Result<Option<Report>, crate::Error> {
     let mut q = s.clone();
     q.time.horizon_steps = arrival as u32;
     q.objective.mu_time = 0.0;
     q.objective.mu_risk = 1.0;
     q.objective.exposure_budget = None;
-    optimal(
+    solve(
         &format!("least exposure by step {arrival}"),
-        plan(&q, options)?,
+        &q,
+        options,
+        notes,
     )
 }
 
-/// Earliest arrival among trajectories whose linearised exposure is at most `budget`.
-fn fastest_within(s: &Scenario, budget: f64, options: &PlanOptions) -> Result<Report, FrontError> {
+/// Earliest arrival among trajectories whose linearised exposure is at most `budget` (`None`:
+/// no budget, the fastest trajectory).
+fn fastest_within(
+    s: &Scenario,
+    budget: Option<f64>,
+    options: &PlanOptions,
+    notes: &mut Vec<String>,
+) -> Result<Option<Report>, crate::Error> {
     let mut q = s.clone();
     q.objective.mu_time = 1.0;
     q.objective.mu_risk = 0.0;
-    q.objective.exposure_budget = Some(budget);
-    optimal(
-        &format!("fastest within budget {budget:e}"),
-        plan(&q, options)?,
-    )
+    q.objective.exposure_budget = budget;
+    let what = budget.map_or("fastest".to_string(), |b| {
+        format!("fastest within budget {b:e}")
+    });
+    solve(&what, &q, options, notes)
+}
+
+/// The point of the earliest arrival within `budget`, with the least exposure at that arrival
+/// (the two ε-constraint solves); `None` where the first found nothing. When the second finds
+/// nothing the first's trajectory stands for the point.
+fn pareto_point(
+    s: &Scenario,
+    budget: Option<f64>,
+    options: &PlanOptions,
+    notes: &mut Vec<String>,
+) -> Result<Option<Report>, crate::Error> {
+    let Some(first) = fastest_within(s, budget, options, notes)? else {
+        return Ok(None);
+    };
+    let arrival = first
+        .arrival_step()
+        .expect("a verified report has a trajectory");
+    Ok(Some(
+        least_exposure_by(s, arrival, options, notes)?.unwrap_or(first),
+    ))
 }
 
 fn point(budget: Option<f64>, report: Report) -> FrontPoint {
     let e = report
         .exposure
-        .expect("an optimal report has exposure figures");
+        .expect("a verified report has exposure figures");
     FrontPoint {
         budget,
         arrival_time_s: report.arrival_time_s().unwrap_or(f64::NAN),
@@ -149,60 +227,74 @@ fn point(budget: Option<f64>, report: Report) -> FrontPoint {
 /// duplicates removed. Iterations of `observer`: 0 the fastest extreme, 1 the least-exposure
 /// extreme, then one per inner budget (in parallel); a finished point is not yet marked
 /// `supported` (that needs the whole front).
+///
+/// A solve that ends without a trajectory (a time limit with no incumbent, say) costs its point,
+/// not the front: the points found are returned with a note per solve that did not end optimal.
+/// The inner budgets need both extremes; without one of them only the other is returned.
 pub fn front(
     scenario: &Scenario,
     inner: usize,
     options: &PlanOptions,
     observer: &dyn Observer<FrontPoint>,
-) -> Result<Vec<FrontPoint>, FrontError> {
+) -> Result<Front, FrontError> {
     let dt = scenario.time.dt_s;
-    let steps = |r: &Report| r.arrival_step().expect("optimal reports have a trajectory");
+    let mut notes = Vec::new();
     // Fastest, then the least exposure among the fastest.
     observer.started(0);
-    let fastest = fastest_within_none(scenario, options)?;
-    let fast = point(None, least_exposure_by(scenario, steps(&fastest), options)?);
-    observer.finished(0, &fast);
+    let fast = pareto_point(scenario, None, options, &mut notes)?.map(|r| point(None, r));
+    if let Some(p) = &fast {
+        observer.finished(0, p);
+    }
     // Least exposure within the horizon, then the earliest arrival with that exposure.
     observer.started(1);
-    let calm = least_exposure_by(scenario, scenario.time.horizon_steps as usize, options)?;
-    let e_min = calm.exposure.expect("optimal").exposure_linear;
-    let calm = fastest_within(scenario, e_min * (1.0 + 1e-7) + 1e-15, options)?;
-    let calm = point(None, least_exposure_by(scenario, steps(&calm), options)?);
-    observer.finished(1, &calm);
-    let e_max = fast.exposure_linear;
-    let budgets: Vec<f64> = (1..=inner)
-        .map(|k| e_min + (e_max - e_min) * k as f64 / (inner + 1) as f64)
-        .filter(|b| *b > e_min && *b < e_max)
-        .collect();
-    let inner_points: Vec<Result<FrontPoint, FrontError>> = budgets
-        .par_iter()
-        .enumerate()
-        .map(|(k, &b)| {
-            observer.started(2 + k);
-            let r = fastest_within(scenario, b, options)?;
-            let r = least_exposure_by(scenario, steps(&r), options)?;
-            let p = point(Some(b), r);
-            observer.finished(2 + k, &p);
-            Ok(p)
-        })
-        .collect();
-    let mut points = vec![fast, calm];
-    for p in inner_points {
-        points.push(p?);
+    let horizon = scenario.time.horizon_steps as usize;
+    let calm = match least_exposure_by(scenario, horizon, options, &mut notes)? {
+        None => None,
+        Some(least) => {
+            let e_min = least.exposure.as_ref().expect("verified").exposure_linear;
+            let budget = e_min * (1.0 + LEAST_EXPOSURE_BUDGET_SLACK);
+            Some(pareto_point(scenario, Some(budget), options, &mut notes)?.unwrap_or(least))
+        }
+    }
+    .map(|r| point(None, r));
+    if let Some(p) = &calm {
+        observer.finished(1, p);
+    }
+    let mut points: Vec<FrontPoint> = fast.iter().chain(calm.iter()).cloned().collect();
+    if let (Some(fast), Some(calm)) = (&fast, &calm) {
+        let (e_min, e_max) = (calm.exposure_linear, fast.exposure_linear);
+        let budgets: Vec<f64> = (1..=inner)
+            .map(|k| e_min + (e_max - e_min) * k as f64 / (inner + 1) as f64)
+            .filter(|b| *b > e_min && *b < e_max)
+            .collect();
+        let inner_points: Vec<Result<(Option<FrontPoint>, Vec<String>), crate::Error>> = budgets
+            .par_iter()
+            .enumerate()
+            .map(|(k, &b)| {
+                observer.started(2 + k);
+                let mut notes = Vec::new();
+                let p = pareto_point(scenario, Some(b), options, &mut notes)?
+                    .map(|r| point(Some(b), r));
+                if let Some(p) = &p {
+                    observer.finished(2 + k, p);
+                }
+                Ok((p, notes))
+            })
+            .collect();
+        for result in inner_points {
+            let (p, more) = result?;
+            points.extend(p);
+            notes.extend(more);
+        }
+    }
+    if points.is_empty() {
+        return Err(FrontError::NoPoint { notes });
     }
     points.sort_by(|a, b| a.arrival_time_s.total_cmp(&b.arrival_time_s));
     // Two budgets can land on the same point: keep one per arrival time.
     points.dedup_by(|b, a| (a.arrival_time_s - b.arrival_time_s).abs() < 0.5 * dt);
     mark_supported(&mut points);
-    Ok(points)
-}
-
-fn fastest_within_none(s: &Scenario, options: &PlanOptions) -> Result<Report, FrontError> {
-    let mut q = s.clone();
-    q.objective.mu_time = 1.0;
-    q.objective.mu_risk = 0.0;
-    q.objective.exposure_budget = None;
-    optimal("fastest", plan(&q, options)?)
+    Ok(Front { points, notes })
 }
 
 /// Marks the points on the lower convex hull of (arrival time, exposure): exactly those a
@@ -245,6 +337,8 @@ pub struct Row {
     pub exposure_true: Option<f64>,
     /// Largest relative linearisation error along the trajectory.
     pub max_rel_linearization_error: Option<f64>,
+    /// Relative MIP gap where the solve stopped before proving optimality.
+    pub mip_gap: Option<f64>,
     /// Solver time in seconds.
     pub solve_time_s: f64,
     /// Front only: a weighted-sum optimum as well.
@@ -262,6 +356,7 @@ impl Row {
             exposure_linear: e.map(|e| e.exposure_linear),
             exposure_true: e.map(|e| e.exposure_true),
             max_rel_linearization_error: e.and_then(|e| e.max_rel_linearization_error),
+            mip_gap: r.mip_gap.filter(|_| r.status != PlanStatus::Optimal),
             solve_time_s: r.solve_time_s,
             supported,
         }
@@ -272,7 +367,7 @@ impl Row {
 pub fn table(parameter: &str, rows: &[Row]) -> String {
     let fmt = |v: Option<f64>, p: &dyn Fn(f64) -> String| v.map_or("—".to_string(), p);
     let mut out = format!(
-        "{parameter:>10}  {:<11} {:>9} {:>13} {:>13} {:>9} {:>8}{}\n",
+        "{parameter:>10}  {:<16} {:>9} {:>13} {:>13} {:>9} {:>8}{}\n",
         "status",
         "arrival",
         "E linear",
@@ -287,9 +382,12 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
     );
     for r in rows {
         out.push_str(&format!(
-            "{:>10}  {:<11} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
+            "{:>10}  {:<16} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
             fmt(r.parameter, &|v| format!("{v:.4e}")),
-            r.status.word(),
+            match r.mip_gap.filter(|g| g.is_finite()) {
+                Some(gap) => format!("{} {:.2}%", r.status.word(), 100.0 * gap),
+                None => r.status.word().to_string(),
+            },
             fmt(r.arrival_time_s, &|v| format!("{v:.0} s")),
             fmt(r.exposure_linear, &|v| format!("{v:.6e}")),
             fmt(r.exposure_true, &|v| format!("{v:.6e}")),

@@ -18,6 +18,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use uavmilp::observe::Quiet;
 use uavmilp::output::{export::Format, json, plot};
 use uavmilp::scenario::Formulation;
 use uavmilp::{PlanOptions, Report, Scenario, ScenarioError as LibScenarioError, tradeoff};
@@ -827,7 +828,7 @@ fn sweep(
     }
     let job_scenario = s.clone();
     let points = interruptible(py, move |flag| {
-        tradeoff::sweep(&job_scenario, &mu_risk, &options(1, false, flag), &|| {})
+        tradeoff::sweep(&job_scenario, &mu_risk, &options(1, false, flag), &Quiet)
     })?
     .map_err(|e| lib_err(py, e))?;
     Ok(points
@@ -895,14 +896,20 @@ fn front(
 ) -> PyResult<Vec<PyFrontPoint>> {
     let s = with_overrides(py, scenario, None, time_limit_s, gap, formulation)?;
     let job_scenario = s.clone();
-    let points = interruptible(py, move |flag| {
-        tradeoff::front(&job_scenario, inner, &options(1, false, flag), &|| {})
+    let front = interruptible(py, move |flag| {
+        tradeoff::front(&job_scenario, inner, &options(1, false, flag), &Quiet)
     })?
     .map_err(|e| match e {
         tradeoff::FrontError::Plan(e) => lib_err(py, e),
         other => FrontError::new_err(other.to_string()),
     })?;
-    points
+    // A solve that did not end optimal costs its point, not the front: say so as a warning.
+    let warnings = py.import("warnings")?;
+    for note in &front.notes {
+        warnings.call_method1("warn", (format!("front incomplete: {note}"),))?;
+    }
+    front
+        .points
         .into_iter()
         .map(|p| {
             Ok(PyFrontPoint {

@@ -24,8 +24,8 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let bar = progress::Counter::new(args.points + 2, "front");
-    let points = match tradeoff::front(&scenario, args.points, &options, &bar) {
-        Ok(points) => points,
+    let front = match tradeoff::front(&scenario, args.points, &options, &bar) {
+        Ok(front) => front,
         Err(e) => {
             bar.finish();
             eprintln!("uavmilp: no front: {e}");
@@ -33,6 +33,10 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
         }
     };
     bar.finish();
+    for note in &front.notes {
+        eprintln!("uavmilp: front incomplete: {note}");
+    }
+    let points = front.points;
     let rows: Vec<tradeoff::Row> = points
         .iter()
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))

@@ -64,10 +64,10 @@ fn declarations(text: &str, prefix: &str) -> BTreeMap<String, usize> {
         let is_static = rest[statement_start..at]
             .split_whitespace()
             .any(|w| w == "static");
-        if let (false, false, Some(list)) = (preceded_by_ident, is_static, tail.strip_prefix('(')) {
-            if let Some(close) = list.find(')') {
-                found.insert(name, parameter_count(&list[..close]));
-            }
+        if let (false, false, Some(list)) = (preceded_by_ident, is_static, tail.strip_prefix('('))
+            && let Some(close) = list.find(')')
+        {
+            found.insert(name, parameter_count(&list[..close]));
         }
         rest = &after[name_len..];
     }
