@@ -19,10 +19,12 @@
 #![deny(clippy::float_cmp)]
 
 pub mod bench;
+pub mod certify;
 pub mod geo;
 pub mod model;
 pub mod output;
 mod plan;
+pub mod polish;
 pub mod receding;
 pub mod refine;
 pub mod risk;
@@ -59,6 +61,14 @@ pub enum Error {
     /// have no P_D model).
     #[error("{0}")]
     Refine(String),
+    /// A trajectory cannot be polished (it fails the verifier, or its discrete choices
+    /// cannot be read off it).
+    #[error("polish: {0}")]
+    Polish(String),
+    /// A certificate cannot be computed as asked (e.g. no proven lower bound for the risk
+    /// function, or bad limits).
+    #[error("certificate: {0}")]
+    Certify(String),
     /// An output could not be written.
     #[error("{path}: cannot write: {message}")]
     Output {

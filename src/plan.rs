@@ -195,6 +195,8 @@ struct Search {
     solve_time_s: f64,
     build_time_s: f64,
     subproblems: Vec<Subproblem>,
+    /// Whether the last solve that stopped the search reported a bound.
+    subproblem_bound_given: bool,
 }
 
 impl Search {
@@ -208,6 +210,7 @@ impl Search {
             solve_time_s: 0.0,
             build_time_s: 0.0,
             subproblems: Vec::new(),
+            subproblem_bound_given: false,
         }
     }
 
@@ -271,6 +274,7 @@ impl Search {
             self.status = st;
             // What this model could still have found below its bound.
             let bound = result.stats.best_bound.map(|b| b + offset);
+            self.subproblem_bound_given = bound.is_some();
             self.best_bound = match (self.best_bound, bound) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
@@ -374,7 +378,14 @@ fn search_decomposed(
             }),
             Ok(built) => {
                 if !search.solve(built, Some(t), base, deadline, solver)? {
-                    let unexplored = from_here_on[t + 1];
+                    // Arrival steps after t are bounded by their floors; t itself by the
+                    // solver's bound, or by its floor when the solver gave none.
+                    let bounded = search.subproblem_bound_given;
+                    let unexplored = if bounded {
+                        from_here_on[t + 1]
+                    } else {
+                        from_here_on[t]
+                    };
                     if unexplored.is_finite() {
                         search.best_bound =
                             Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
@@ -483,6 +494,14 @@ pub fn plan_with(
     };
     let fit_start = Instant::now();
     let detection = RiskFunction::from_scenario(scenario);
+    if scenario.risk.fit == crate::scenario::FitKind::Optimistic
+        && !crate::risk::optimistic::provable(&detection)
+    {
+        // Validation refuses such files; this catches a fit set after reading.
+        return Err(crate::Error::Certify(
+            crate::risk::optimistic::NOT_PROVABLE.into(),
+        ));
+    }
     let table = RiskTable::from_scenario(scenario, &detection);
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     let fit_time_s = fit_start.elapsed().as_secs_f64();

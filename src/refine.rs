@@ -349,16 +349,7 @@ fn next_grid(
             }
             continue;
         }
-        for (breaks, range) in [(&mut xs, cell.x_km), (&mut ys, cell.y_km)] {
-            let mid = (range[0] + range[1]) / 2.0;
-            if !breaks
-                .iter()
-                .any(|&b| (b - mid).abs() <= 1e-9 * (1.0 + mid.abs()))
-            {
-                breaks.push(mid);
-                split += 1;
-            }
-        }
+        split += halve_cell(&mut xs, &mut ys, cell.x_km, cell.y_km);
     }
     if split == 0 {
         return Err((
@@ -395,6 +386,29 @@ fn next_grid(
         ));
     }
     Ok((xs, ys))
+}
+
+/// Adds the midpoints of a cell as breakpoints (unsorted; those already there are skipped) and
+/// returns how many were added. The cell splitting of the refinement, shared with the
+/// certificate (`crate::certify`).
+pub(crate) fn halve_cell(
+    xs: &mut Vec<f64>,
+    ys: &mut Vec<f64>,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+) -> usize {
+    let mut added = 0;
+    for (breaks, range) in [(xs, x_km), (ys, y_km)] {
+        let mid = (range[0] + range[1]) / 2.0;
+        if !breaks
+            .iter()
+            .any(|&b| (b - mid).abs() <= 1e-9 * (1.0 + mid.abs()))
+        {
+            breaks.push(mid);
+            added += 1;
+        }
+    }
+    added
 }
 
 /// The relative error at one state of the scenario's fit on a cell shrunk to 0.1 % of the

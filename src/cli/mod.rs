@@ -17,6 +17,8 @@ use uavmilp::scenario::{FitKind, Formulation};
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, model, risk, solution};
 use uavmilp::{bench, refine, tradeoff};
 
+mod certify;
+
 /// Exit code of bad input or usage.
 pub const EXIT_BAD_INPUT: u8 = 2;
 const EXIT_NO_TRAJECTORY: u8 = 1;
@@ -121,6 +123,9 @@ enum FitArg {
     FivePoint,
     /// Planes shifted up to never under-estimate the risk on their cells (any heading).
     Conservative,
+    /// Planes proven never to over-estimate the risk: the MILP's bound is a lower bound on
+    /// the exact-risk optimum.
+    Optimistic,
 }
 
 #[derive(Args)]
@@ -200,6 +205,16 @@ struct SolveArgs {
         default_value = "error"
     )]
     refine_on: RefineOnArg,
+    /// Polish the plan's trajectory on the exact risk (same arrival step, obstacle sides and
+    /// waypoint steps; sequential LP with a trust region) and report its exact J before and
+    /// after.
+    #[arg(long, conflicts_with_all = ["refine", "certify", "receding"])]
+    polish: bool,
+    /// Certify the gap to the exact-risk optimum: lower bound from the optimistic fit's MILP,
+    /// upper bound from polished trajectories, cells refined until (UB − LB)/UB ≤ TOL (e.g.
+    /// 0.01) or a limit; --time-limit is the whole certificate's.
+    #[arg(long, value_name = "TOL", conflicts_with_all = ["refine", "receding"])]
+    certify: Option<f64>,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     threads: usize,
@@ -330,6 +345,7 @@ impl SolverArgs {
                 FitArg::LeastSquares => FitKind::LeastSquares,
                 FitArg::FivePoint => FitKind::FivePoint,
                 FitArg::Conservative => FitKind::Conservative,
+                FitArg::Optimistic => FitKind::Optimistic,
             };
         }
         s
@@ -626,9 +642,25 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         ..base
     };
     let mut refinement = None;
+    let mut polished = None;
+    let mut certificate = None;
     let (scenario, report, receding_run) = match (receding, args.refine) {
+        (None, None) if args.certify.is_some() => {
+            let tol = args.certify.unwrap_or_default();
+            let c = certify::certified(&scenario, &options, tol, args.quiet)?;
+            let report = c.report.clone();
+            certificate = Some(c);
+            (scenario, report, None)
+        }
         (None, None) => {
             let report = uavmilp::plan(&scenario, &options)?;
+            let report = if args.polish {
+                let (report, p) = certify::polished(&scenario, report, args.quiet)?;
+                polished = p;
+                report
+            } else {
+                report
+            };
             (scenario, report, None)
         }
         (None, Some(tol)) => {
@@ -667,7 +699,11 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         let text = match (&receding_run, &refinement) {
             (Some(run), _) => json::to_json_receding(run),
             (None, Some(r)) => json::to_json_refined(r),
-            (None, None) => json::to_json(&report),
+            (None, None) => match (&certificate, &polished) {
+                (Some(c), _) => c.to_json(),
+                (None, Some(p)) => certify::polished_json(&report, p),
+                (None, None) => json::to_json(&report),
+            },
         };
         files.push((path.clone(), text.into_bytes()));
     }
@@ -723,6 +759,9 @@ fn solve(args: SolveArgs) -> anyhow::Result<ExitCode> {
         print!("{}", summary(&scenario, &report));
         if let Some(run) = &receding_run {
             print!("{}", receding_summary(run));
+        }
+        if let Some(c) = &certificate {
+            println!("{:<11} {}", "certificate", c.summary_line());
         }
     }
     Ok(if report.has_verified_trajectory() {

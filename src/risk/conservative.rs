@@ -53,6 +53,125 @@ impl Default for Sampling {
     }
 }
 
+/// A risk function sampled on one cell: n × n positions (edges included) × K headings and
+/// |v| = 0; shared by the conservative and the optimistic fits.
+pub(crate) struct CellSample {
+    /// Positions per axis.
+    pub n: usize,
+    /// Headings.
+    pub k: usize,
+    /// Position spacing along x, km.
+    pub dx: f64,
+    /// Position spacing along y, km.
+    pub dy: f64,
+    /// Heading spacing, radians.
+    pub dth: f64,
+    x0: f64,
+    y0: f64,
+    /// The cell's centre, km.
+    centre: (f64, f64),
+    /// f[(i·n + j)·(k+1) + h]: heading h < k, and h = k for |v| = 0.
+    values: Vec<f64>,
+}
+
+impl CellSample {
+    /// Samples f on the cell x_km × y_km.
+    pub fn new<M: RiskModel + ?Sized>(
+        model: &M,
+        x_km: [f64; 2],
+        y_km: [f64; 2],
+        sampling: &Sampling,
+    ) -> CellSample {
+        let n = sampling.per_axis.max(2);
+        let k = sampling.headings.max(4);
+        let dx = (x_km[1] - x_km[0]) / (n - 1) as f64;
+        let dy = (y_km[1] - y_km[0]) / (n - 1) as f64;
+        let dth = std::f64::consts::TAU / k as f64;
+        let dirs: Vec<(f64, f64)> = (0..k)
+            .map(|j| {
+                let th = dth * j as f64;
+                (th.cos(), th.sin())
+            })
+            .collect();
+        let mut values = vec![0.0; n * n * (k + 1)];
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = (x_km[0] + dx * i as f64, y_km[0] + dy * j as f64);
+                let base = (i * n + j) * (k + 1);
+                for (h, &(c, s)) in dirs.iter().enumerate() {
+                    values[base + h] = model.value(x, y, c, s);
+                }
+                values[base + k] = model.value(x, y, 0.0, 0.0);
+            }
+        }
+        CellSample {
+            n,
+            k,
+            dx,
+            dy,
+            dth,
+            x0: x_km[0],
+            y0: y_km[0],
+            centre: ((x_km[0] + x_km[1]) / 2.0, (y_km[0] + y_km[1]) / 2.0),
+            values,
+        }
+    }
+
+    /// The value at position (i, j) and heading h (h = k: at rest).
+    pub fn at(&self, i: usize, j: usize, h: usize) -> f64 {
+        self.values[(i * self.n + j) * (self.k + 1) + h]
+    }
+
+    /// Position (i, j) in km.
+    pub fn pos(&self, i: usize, j: usize) -> (f64, f64) {
+        (self.x0 + self.dx * i as f64, self.y0 + self.dy * j as f64)
+    }
+
+    /// Per position (i·n + j), the values over headings (and at rest) folded by `pick`
+    /// (`f64::max`: the worst heading; `f64::min`: the best one).
+    pub fn envelope(&self, pick: fn(f64, f64) -> f64, start: f64) -> Vec<f64> {
+        let k = self.k;
+        (0..self.n * self.n)
+            .map(|ij| {
+                self.values[ij * (k + 1)..(ij + 1) * (k + 1)]
+                    .iter()
+                    .copied()
+                    .fold(start, pick)
+            })
+            .collect()
+    }
+
+    /// Least squares of a per-position envelope on (x − xc, y − yc, 1), velocity-free (the
+    /// grid is symmetric about the cell's centre, so the normal equations are diagonal).
+    pub fn least_squares(&self, envelope: &[f64]) -> Plane {
+        let n = self.n;
+        let (xc, yc) = self.centre;
+        let (mut sxx, mut syy, mut sxh, mut syh, mut sh) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = self.pos(i, j);
+                let hv = envelope[i * n + j];
+                let (u, w) = (x - xc, y - yc);
+                sxx += u * u;
+                syy += w * w;
+                sxh += u * hv;
+                syh += w * hv;
+                sh += hv;
+            }
+        }
+        let a = if sxx > 0.0 { sxh / sxx } else { 0.0 };
+        let b = if syy > 0.0 { syh / syy } else { 0.0 };
+        let mean = sh / (n * n) as f64;
+        Plane {
+            a,
+            b,
+            c: 0.0,
+            d: 0.0,
+            e: mean - a * xc - b * yc,
+        }
+    }
+}
+
 /// The conservative plane of one cell (module docs).
 pub fn conservative<M: RiskModel + ?Sized>(
     model: &M,
@@ -60,39 +179,10 @@ pub fn conservative<M: RiskModel + ?Sized>(
     y_km: [f64; 2],
     sampling: &Sampling,
 ) -> Plane {
-    let n = sampling.per_axis.max(2);
-    let k = sampling.headings.max(4);
-    let dx = (x_km[1] - x_km[0]) / (n - 1) as f64;
-    let dy = (y_km[1] - y_km[0]) / (n - 1) as f64;
-    let dth = std::f64::consts::TAU / k as f64;
-    let dirs: Vec<(f64, f64)> = (0..k)
-        .map(|j| {
-            let th = dth * j as f64;
-            (th.cos(), th.sin())
-        })
-        .collect();
-    // f[(i·n + j)·(k+1) + h]: heading h < k, and h = k for |v| = 0.
-    let mut f = vec![0.0; n * n * (k + 1)];
-    let pos = |i: usize, j: usize| (x_km[0] + dx * i as f64, y_km[0] + dy * j as f64);
-    for i in 0..n {
-        for j in 0..n {
-            let (x, y) = pos(i, j);
-            let base = (i * n + j) * (k + 1);
-            for (h, &(c, s)) in dirs.iter().enumerate() {
-                f[base + h] = model.value(x, y, c, s);
-            }
-            f[base + k] = model.value(x, y, 0.0, 0.0);
-        }
-    }
-    let at = |i: usize, j: usize, h: usize| f[(i * n + j) * (k + 1) + h];
-    let envelope: Vec<f64> = (0..n * n)
-        .map(|ij| {
-            f[ij * (k + 1)..(ij + 1) * (k + 1)]
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max)
-        })
-        .collect();
+    let sample = CellSample::new(model, x_km, y_km, sampling);
+    let (n, k, dx, dy, dth) = (sample.n, sample.k, sample.dx, sample.dy, sample.dth);
+    let at = |i: usize, j: usize, h: usize| sample.at(i, j, h);
+    let envelope = sample.envelope(f64::max, f64::NEG_INFINITY);
     // Slopes between neighbouring samples.
     let (mut lx, mut ly, mut lth): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for i in 0..n {
@@ -111,35 +201,12 @@ pub fn conservative<M: RiskModel + ?Sized>(
             }
         }
     }
-    // Least squares of the envelope on (x − xc, y − yc, 1): diagonal normal equations.
-    let (xc, yc) = ((x_km[0] + x_km[1]) / 2.0, (y_km[0] + y_km[1]) / 2.0);
-    let (mut sxx, mut syy, mut sxh, mut syh, mut sh) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..n {
-        for j in 0..n {
-            let (x, y) = pos(i, j);
-            let hv = envelope[i * n + j];
-            let (u, w) = (x - xc, y - yc);
-            sxx += u * u;
-            syy += w * w;
-            sxh += u * hv;
-            syh += w * hv;
-            sh += hv;
-        }
-    }
-    let a = if sxx > 0.0 { sxh / sxx } else { 0.0 };
-    let b = if syy > 0.0 { syh / syy } else { 0.0 };
-    let mean = sh / (n * n) as f64;
-    let mut plane = Plane {
-        a,
-        b,
-        c: 0.0,
-        d: 0.0,
-        e: mean - a * xc - b * yc,
-    };
+    let mut plane = sample.least_squares(&envelope);
+    let (a, b) = (plane.a, plane.b);
     let worst = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
         .map(|(i, j)| {
-            let (x, y) = pos(i, j);
+            let (x, y) = sample.pos(i, j);
             envelope[i * n + j] - plane.eval(x, y, 0.0, 0.0)
         })
         .fold(f64::NEG_INFINITY, f64::max);

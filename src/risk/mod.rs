@@ -7,6 +7,7 @@ pub mod conservative;
 pub mod detection;
 pub mod fit;
 pub mod heading;
+pub mod optimistic;
 pub mod probability;
 pub mod radar_equation;
 pub mod table;
@@ -16,6 +17,11 @@ pub use fit::Plane;
 pub use probability::{RiskFunction, RiskModel};
 
 use crate::scenario::{FitKind, Scenario};
+
+/// Why an optimistic table cannot be built: validation refuses such scenarios when they are
+/// read (`risk.fit = "optimistic"` with tabulated RCS or P_D).
+const NOT_PROVABLE: &str = "the optimistic fit needs a risk function with a proven lower bound (no tables); \
+     scenario validation refuses the others";
 
 /// One cell of the risk grid and its plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,15 +72,16 @@ impl RiskTable {
             FitKind::Conservative => {
                 conservative::conservative(model, x, y, &conservative::Sampling::default())
             }
+            FitKind::Optimistic => optimistic::optimistic(model, x, y).expect(NOT_PROVABLE),
         };
         let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
         if let Some(k) = s.risk.heading_sectors {
-            table.heading = Some(heading::HeadingOffsets::fit(
-                model,
-                &mut table.cells,
-                k as usize,
-                v_max,
-            ));
+            table.heading = Some(if s.risk.fit == FitKind::Optimistic {
+                optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max)
+                    .expect(NOT_PROVABLE)
+            } else {
+                heading::HeadingOffsets::fit(model, &mut table.cells, k as usize, v_max)
+            });
         }
         table
     }

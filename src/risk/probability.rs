@@ -65,11 +65,33 @@ pub trait RiskModel {
     fn has_probability(&self) -> bool {
         false
     }
+
+    /// A proven lower bound of the value over a closed box of positions (km) and the given
+    /// velocities, where the model has one ([`super::optimistic`]); `None` otherwise.
+    fn lower_bound(
+        &self,
+        _x_km: [f64; 2],
+        _y_km: [f64; 2],
+        _headings: super::optimistic::Headings,
+    ) -> Option<f64> {
+        None
+    }
 }
 
 impl RiskModel for DetectionModel {
     fn value(&self, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
         self.d(x_km, y_km, vx, vy)
+    }
+
+    fn lower_bound(
+        &self,
+        x_km: [f64; 2],
+        y_km: [f64; 2],
+        headings: super::optimistic::Headings,
+    ) -> Option<f64> {
+        Some(super::optimistic::detection_lower_bound(
+            self, x_km, y_km, headings,
+        ))
     }
 }
 
@@ -282,6 +304,20 @@ impl RiskModel for RiskFunction {
     /// True when the value is the detection rate g/Δt (every radar has a P_D model).
     fn has_probability(&self) -> bool {
         matches!(self, RiskFunction::Probability(_))
+    }
+
+    fn lower_bound(
+        &self,
+        x_km: [f64; 2],
+        y_km: [f64; 2],
+        headings: super::optimistic::Headings,
+    ) -> Option<f64> {
+        match self {
+            RiskFunction::Ellipsoid(m) => m.lower_bound(x_km, y_km, headings),
+            RiskFunction::Probability(m) => {
+                super::optimistic::probability_lower_bound(m, x_km, y_km, headings)
+            }
+        }
     }
 }
 

@@ -279,11 +279,43 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
         if !(2..=36).contains(&k) {
             return Err(issue("risk.heading_sectors", k, "an integer from 2 to 36"));
         }
-        if s.risk.fit != super::FitKind::LeastSquares {
+        if !matches!(
+            s.risk.fit,
+            super::FitKind::LeastSquares | super::FitKind::Optimistic
+        ) {
             return Err(issue(
                 "risk.heading_sectors",
                 k,
-                "heading sectors only with risk.fit = \"least-squares\" (their constants are least-squares fits per sector)",
+                "heading sectors only with risk.fit = \"least-squares\" or \"optimistic\" (their constants are least-squares fits or proven lower bounds per sector)",
+            ));
+        }
+    }
+    if s.risk.fit == super::FitKind::Optimistic {
+        // The optimistic fit's bound is proven from the closed form (`risk::optimistic`).
+        if let Some(path) = &d.rcs_table {
+            return Err(issue(
+                "risk.fit",
+                "optimistic",
+                &format!(
+                    "a risk function with a proven lower bound, but detection.rcs_table = {path:?} is \
+                     interpolated data with no such bound; use the ellipsoid signature \
+                     (rcs_broadside_m2 and vehicle.rcs_axis_ratio) or another fit"
+                ),
+            ));
+        }
+        if let Some(j) = d
+            .radars
+            .iter()
+            .position(|r| r.model == RadarModelKind::Table)
+        {
+            return Err(issue(
+                "risk.fit",
+                "optimistic",
+                &format!(
+                    "a risk function with a proven lower bound, but detection.radars[{j}] has \
+                     model = \"table\" (interpolated P_D with no such bound); use \
+                     model = \"radar-equation\" or another fit"
+                ),
             ));
         }
     }

@@ -1,0 +1,542 @@
+//! A certified gap to the exact-risk optimum (`solve --certify TOL`): a driver over
+//! [`crate::plan`] and [`crate::polish`].
+//!
+//! # What is certified
+//!
+//! The exact-risk problem is MODEL.md's problem with the exact risk function f in the
+//! objective, J = μ1·t_arrival + μ2·Σ_{t=1..arrival} f(r_t, v_t)·Δt, and in the budget where
+//! there is one. Its optimum J* is bracketed by
+//!
+//! - **LB**, the best bound of the MILP over the optimistic fit (`risk::optimistic`): that MILP
+//!   is a relaxation of the exact problem, so its optimum, and any bound the solver proves on
+//!   it, is ≤ J*. The bound taken is min(best bound, objective·(1 − mip_rel_gap)), because the
+//!   planner calls an incumbent within the gap optimal. Each round's LB is valid, so the
+//!   certificate keeps the largest;
+//! - **UB**, the exact J of the best trajectory found that passes the verifier and meets the
+//!   exact budget: the polished ([`crate::polish`]) trajectories of the scenario's own fit
+//!   (round 0, when that fit is not the optimistic one) and of every round's optimistic MILP.
+//!
+//! The gap is (UB − LB)/UB.
+//!
+//! # Rounds
+//!
+//! Each round plans with the optimistic fit, polishes its trajectory, and then halves
+//! (`refine::halve_cell`) the cells where that trajectory loses most of the bound: per
+//! step the deficit μ2·Δt·(f − max(0, D_L)) ≥ 0, summed per cell; the cells holding 80 % of
+//! the total deficit are split. Since UB ≤ J_exact(LB trajectory) and LB ≈ its MILP value,
+//! the deficit is what keeps the gap open when the MILP is solved to optimality. It stops
+//! when the gap is at most TOL (converged), or at the round cap, the cells-per-axis cap, the
+//! time limit (the whole certificate's), or when a round finds no trajectory, saying which.
+//! Heading sectors (`risk.heading_sectors`) are kept as the scenario sets them; only cells
+//! are refined.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::plan::{PlanOptions, PlanStatus, Report, plan};
+use crate::polish::{PolishOptions, Polished, polish};
+use crate::risk::{RiskFunction, RiskModel, RiskTable, optimistic};
+use crate::scenario::{FitKind, Scenario};
+use crate::solution;
+use crate::verify;
+
+/// Limits of a certificate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifyOptions {
+    /// Stop when (UB − LB)/UB is at most this.
+    pub tolerance: f64,
+    /// Largest number of optimistic rounds.
+    pub max_rounds: usize,
+    /// Largest number of cells per axis.
+    pub max_cells_per_axis: usize,
+    /// Wall-clock limit of the whole certificate, seconds.
+    pub time_limit_s: f64,
+    /// Limits of each polish (its time limit is also capped by what is left).
+    pub polish: PolishOptions,
+}
+
+impl CertifyOptions {
+    /// Defaults: 8 rounds, up to 64 cells per axis, 120 s.
+    pub fn new(tolerance: f64) -> CertifyOptions {
+        CertifyOptions {
+            tolerance,
+            max_rounds: 8,
+            max_cells_per_axis: 64,
+            time_limit_s: 120.0,
+            polish: PolishOptions::default(),
+        }
+    }
+}
+
+/// Why a certificate stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The gap is within the tolerance.
+    Converged,
+    /// The round cap.
+    Rounds,
+    /// The next refinement would exceed the cells-per-axis cap.
+    Size,
+    /// The time limit.
+    Time,
+    /// A round's MILP found no trajectory (infeasible, or a limit without one).
+    NoTrajectory,
+    /// Interrupted from outside.
+    Interrupted,
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Stop::Converged => "converged",
+            Stop::Rounds => "round limit",
+            Stop::Size => "size limit",
+            Stop::Time => "time limit",
+            Stop::NoTrajectory => "no trajectory",
+            Stop::Interrupted => "interrupted",
+        })
+    }
+}
+
+/// One round of the certificate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CertificateRound {
+    /// 0 for the first optimistic MILP.
+    pub round: usize,
+    /// Cells [nx, ny] of the optimistic grid.
+    pub cells: [usize; 2],
+    /// Binaries of the optimistic model that gave the trajectory.
+    pub binaries: usize,
+    /// How the optimistic MILP ended.
+    pub status: PlanStatus,
+    /// This round's lower bound.
+    pub lower_bound: Option<f64>,
+    /// The best upper bound after this round.
+    pub upper_bound: Option<f64>,
+    /// Exact J of the optimistic MILP's trajectory before and after its polish.
+    pub trajectory_exact: Option<f64>,
+    /// Exact J of that trajectory after its polish (where it became feasible).
+    pub polished_exact: Option<f64>,
+    /// Solver time of the optimistic MILP, s.
+    pub solve_time_s: f64,
+    /// Build and fit time of the optimistic MILP, s.
+    pub build_time_s: f64,
+    /// Time of the polish, s.
+    pub polish_time_s: f64,
+}
+
+/// What a certificate found.
+#[derive(Debug, Clone)]
+pub struct Certificate {
+    /// The best lower bound on the exact-risk optimum.
+    pub lower_bound: Option<f64>,
+    /// Exact J of the reported trajectory.
+    pub upper_bound: Option<f64>,
+    /// (UB − LB)/UB.
+    pub gap: Option<f64>,
+    /// True when the gap is within the tolerance.
+    pub converged: bool,
+    /// Why it stopped.
+    pub stop: Stop,
+    /// Why, in words.
+    pub stop_words: String,
+    /// The tolerance asked for.
+    pub tolerance: f64,
+    /// Round 0's plan with the scenario's own fit: its exact J before and after the polish.
+    pub own_fit: Option<(FitKind, f64, Option<f64>)>,
+    /// Every optimistic round.
+    pub rounds: Vec<CertificateRound>,
+    /// The report of the UB trajectory (the trajectory polished, its figures recomputed),
+    /// or the last round's report when no UB was found.
+    pub report: Report,
+    /// The polish that gave the UB trajectory.
+    pub polished: Option<Polished>,
+    /// Wall-clock time, s.
+    pub time_s: f64,
+}
+
+/// The JSON `certificate` section.
+#[derive(Debug, Serialize)]
+struct CertificateJson<'a> {
+    lower_bound: Option<f64>,
+    upper_bound: Option<f64>,
+    gap: Option<f64>,
+    converged: bool,
+    stop: Stop,
+    stop_reason: &'a str,
+    tolerance: f64,
+    time_s: f64,
+    rounds: &'a [CertificateRound],
+}
+
+impl Certificate {
+    /// The JSON report: the UB trajectory's report with a `certificate` section and, where a
+    /// polish gave it, a `polish` section.
+    pub fn to_json(&self) -> String {
+        let mut value = serde_json::to_value(crate::output::json::JsonReport::of(&self.report))
+            .expect("reports serialise");
+        let section = CertificateJson {
+            lower_bound: self.lower_bound,
+            upper_bound: self.upper_bound,
+            gap: self.gap,
+            converged: self.converged,
+            stop: self.stop,
+            stop_reason: &self.stop_words,
+            tolerance: self.tolerance,
+            time_s: self.time_s,
+            rounds: &self.rounds,
+        };
+        if let serde_json::Value::Object(map) = &mut value {
+            map.insert(
+                "certificate".into(),
+                serde_json::to_value(section).expect("certificates serialise"),
+            );
+            if let Some(p) = &self.polished {
+                map.insert(
+                    "polish".into(),
+                    serde_json::to_value(p).expect("polishes serialise"),
+                );
+            }
+        }
+        serde_json::to_string_pretty(&value).expect("reports serialise")
+    }
+
+    /// The summary line: LB, UB, gap, rounds and why it stopped.
+    pub fn summary_line(&self) -> String {
+        let num = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
+        format!(
+            "LB {}, UB {}, gap {}, {} round(s), {:.1} s; {}",
+            num(self.lower_bound),
+            num(self.upper_bound),
+            self.gap
+                .map_or("unknown".into(), |g| format!("{:.3} %", 100.0 * g)),
+            self.rounds.len(),
+            self.time_s,
+            self.stop_words
+        )
+    }
+}
+
+/// A valid lower bound on the optimum of the MILP a report comes from (module docs).
+pub fn lower_bound_of(report: &Report, mip_rel_gap: f64) -> Option<f64> {
+    let relaxed = report.objective.map(|j| j - mip_rel_gap * j.abs());
+    match (report.best_bound, relaxed) {
+        (Some(b), Some(j)) => Some(b.min(j)),
+        (b, j) => b.or(j),
+    }
+}
+
+/// The report of a polished trajectory: the trajectory replaced, J the exact one, the
+/// exposure figures (with the scenario's own fit for the linearised one) and the
+/// verification recomputed.
+pub fn polished_report(s: &Scenario, report: &Report, polished: &Polished) -> Report {
+    let model = RiskFunction::from_scenario(s);
+    let table = RiskTable::from_scenario(s, &model);
+    let tr = polished.trajectory.clone();
+    let cells: Vec<Option<usize>> = tr
+        .states
+        .iter()
+        .enumerate()
+        .map(|(t, st)| {
+            (t > 0)
+                .then(|| table.cell_at(st.position_km[0], st.position_km[1]))
+                .flatten()
+        })
+        .collect();
+    let mut out = report.clone();
+    out.exposure = Some(solution::exposure_figures(&tr, &cells, &table, &model));
+    out.verification = Some(verify::verify(s, &tr));
+    out.objective = Some(polished.objective_after);
+    // The MILP's bound was on its own, linearised objective, not on the exact J.
+    out.best_bound = None;
+    out.mip_gap = None;
+    out.cells = cells;
+    out.trajectory = Some(tr);
+    out
+}
+
+/// The per-cell deficit Δt·(f − max(0, D_L)) along a trajectory of the optimistic model.
+fn deficits(
+    s: &Scenario,
+    table: &RiskTable,
+    model: &RiskFunction,
+    report: &Report,
+) -> Vec<(usize, f64)> {
+    let Some(tr) = &report.trajectory else {
+        return Vec::new();
+    };
+    let mut per_cell = vec![0.0; table.cells.len()];
+    for (t, st) in tr.states.iter().enumerate().skip(1) {
+        let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+        let Some(i) = report
+            .cells
+            .get(t)
+            .copied()
+            .flatten()
+            .or_else(|| table.cell_at(x, y))
+        else {
+            continue;
+        };
+        let d = model.value(x, y, vx, vy) - table.value(i, x, y, vx, vy).max(0.0);
+        per_cell[i] += s.time.dt_s * d.max(0.0);
+    }
+    let mut cells: Vec<(usize, f64)> = per_cell
+        .into_iter()
+        .enumerate()
+        .filter(|(_, d)| *d > 0.0)
+        .collect();
+    cells.sort_by(|a, b| b.1.total_cmp(&a.1));
+    cells
+}
+
+/// Polishes a report's verified trajectory and keeps it as the UB when it is feasible and
+/// better than the best so far.
+fn consider(
+    s: &Scenario,
+    report: &Report,
+    limits: PolishOptions,
+    best: &mut Option<(f64, Report, Polished)>,
+) -> Result<Option<Polished>, crate::Error> {
+    let Some(tr) = report
+        .trajectory
+        .as_ref()
+        .filter(|_| report.has_verified_trajectory())
+    else {
+        return Ok(None);
+    };
+    let p = polish(s, tr, &limits)?;
+    if p.feasible && best.as_ref().is_none_or(|b| p.objective_after < b.0) {
+        *best = Some((p.objective_after, report.clone(), p.clone()));
+    }
+    Ok(Some(p))
+}
+
+/// Share of the total deficit whose cells are split each round.
+const SPLIT_SHARE: f64 = 0.8;
+
+/// Certifies a scenario (module docs); `on_round` sees each round as it ends.
+///
+/// # Errors
+///
+/// [`crate::Error::Certify`] for a bad tolerance or a risk function with no proven lower
+/// bound; otherwise what [`plan`] and [`polish`] return.
+pub fn certify(
+    scenario: &Scenario,
+    plan_options: &PlanOptions,
+    options: &CertifyOptions,
+    on_round: &dyn Fn(&CertificateRound),
+) -> Result<Certificate, crate::Error> {
+    let clock = Instant::now();
+    if !(options.tolerance.is_finite() && options.tolerance >= 0.0 && options.tolerance < 1.0) {
+        return Err(crate::Error::Certify(format!(
+            "tolerance {}: expected a relative gap in [0, 1), such as 0.01",
+            options.tolerance
+        )));
+    }
+    if !(options.time_limit_s.is_finite() && options.time_limit_s > 0.0) {
+        return Err(crate::Error::Certify(format!(
+            "time limit {} s: expected a positive number of seconds",
+            options.time_limit_s
+        )));
+    }
+    let model = RiskFunction::from_scenario(scenario);
+    if !optimistic::provable(&model) {
+        return Err(crate::Error::Certify(optimistic::NOT_PROVABLE.into()));
+    }
+    let gap_of = |lb: Option<f64>, ub: Option<f64>| match (lb, ub) {
+        (Some(l), Some(u)) if u.abs() > 0.0 => Some(((u - l) / u.abs()).max(0.0)),
+        (Some(_), Some(_)) => Some(0.0),
+        _ => None,
+    };
+    let remaining = || options.time_limit_s - clock.elapsed().as_secs_f64();
+    let mip_gap = plan_options
+        .mip_rel_gap
+        .unwrap_or(scenario.solver.mip_rel_gap);
+    let polish_limits = |left: f64| PolishOptions {
+        time_limit_s: options.polish.time_limit_s.min(left.max(0.5)),
+        ..options.polish
+    };
+    // The best UB so far: (exact J, its report, its polish).
+    let mut best: Option<(f64, Report, Polished)> = None;
+    let mut last_report: Option<Report> = None;
+    let mut own_fit = None;
+    if scenario.risk.fit != FitKind::Optimistic {
+        let report = plan(
+            scenario,
+            &PlanOptions {
+                time_limit_s: Some(0.25 * remaining()),
+                ..plan_options.clone()
+            },
+        )?;
+        let p = consider(
+            scenario,
+            &report,
+            polish_limits(0.1 * remaining()),
+            &mut best,
+        )?;
+        if let Some(tr) = &report.trajectory {
+            own_fit = Some((
+                scenario.risk.fit,
+                crate::polish::exact_objective(scenario, tr),
+                p.as_ref().filter(|p| p.feasible).map(|p| p.objective_after),
+            ));
+        }
+        last_report = Some(report);
+    }
+    let mut s = scenario.clone();
+    s.risk.fit = FitKind::Optimistic;
+    let mut lower: Option<f64> = None;
+    let mut rounds = Vec::new();
+    let (stop, words) = loop {
+        let left = remaining();
+        if left <= 0.0 {
+            break (
+                Stop::Time,
+                format!("time limit of {} s", options.time_limit_s),
+            );
+        }
+        let report = plan(
+            &s,
+            &PlanOptions {
+                time_limit_s: Some(0.9 * left),
+                ..plan_options.clone()
+            },
+        )?;
+        let lb = lower_bound_of(&report, mip_gap);
+        if let Some(l) = lb {
+            lower = Some(lower.map_or(l, |x: f64| x.max(l)));
+        }
+        let exact = report
+            .trajectory
+            .as_ref()
+            .map(|tr| crate::polish::exact_objective(scenario, tr));
+        let polish_start = Instant::now();
+        let p = consider(scenario, &report, polish_limits(remaining()), &mut best)?;
+        let round = CertificateRound {
+            round: rounds.len(),
+            cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
+            binaries: report.model.binaries,
+            status: report.status,
+            lower_bound: lb,
+            upper_bound: best.as_ref().map(|b| b.0),
+            trajectory_exact: exact,
+            polished_exact: p.as_ref().filter(|p| p.feasible).map(|p| p.objective_after),
+            solve_time_s: report.solve_time_s,
+            build_time_s: report.build_time_s,
+            polish_time_s: polish_start.elapsed().as_secs_f64(),
+        };
+        on_round(&round);
+        rounds.push(round);
+        let status = report.status;
+        let had_trajectory = report.trajectory.is_some();
+        let table = RiskTable::from_scenario(&s, &model);
+        let wanted = deficits(&s, &table, &model, &report);
+        last_report = Some(report);
+        let gap = gap_of(lower, best.as_ref().map(|b| b.0));
+        if gap.is_some_and(|g| g <= options.tolerance) {
+            break (
+                Stop::Converged,
+                format!(
+                    "converged: gap {:.3} % ≤ {:.3} %",
+                    100.0 * gap.unwrap_or(0.0),
+                    100.0 * options.tolerance
+                ),
+            );
+        }
+        if status == PlanStatus::Interrupted {
+            break (Stop::Interrupted, "interrupted".into());
+        }
+        if !had_trajectory {
+            break (
+                Stop::NoTrajectory,
+                format!(
+                    "round {} found no trajectory ({})",
+                    rounds.len() - 1,
+                    status.word()
+                ),
+            );
+        }
+        if remaining() <= 0.0 || status == PlanStatus::TimeLimit {
+            break (
+                Stop::Time,
+                format!("time limit of {} s", options.time_limit_s),
+            );
+        }
+        if rounds.len() >= options.max_rounds {
+            break (
+                Stop::Rounds,
+                format!("round limit of {}", options.max_rounds),
+            );
+        }
+        // Split the cells that carry SPLIT_SHARE of the deficit.
+        let total: f64 = wanted.iter().map(|c| c.1).sum();
+        let (mut xs, mut ys) = (s.x_breaks_km(), s.y_breaks_km());
+        let mut covered = 0.0;
+        let mut added = 0;
+        for &(i, d) in &wanted {
+            if covered >= SPLIT_SHARE * total {
+                break;
+            }
+            covered += d;
+            let c = table.cells[i];
+            added += crate::refine::halve_cell(&mut xs, &mut ys, c.x_km, c.y_km);
+        }
+        if added == 0 {
+            break (
+                Stop::Rounds,
+                "nothing left to refine: the lower-bound trajectory loses nothing to the fit \
+                 (the gap is the MILP's own)"
+                    .into(),
+            );
+        }
+        xs.sort_by(f64::total_cmp);
+        ys.sort_by(f64::total_cmp);
+        if xs.len() - 1 > options.max_cells_per_axis || ys.len() - 1 > options.max_cells_per_axis {
+            break (
+                Stop::Size,
+                format!(
+                    "size limit of {} cells per axis (the next split needs {} × {})",
+                    options.max_cells_per_axis,
+                    xs.len() - 1,
+                    ys.len() - 1
+                ),
+            );
+        }
+        s.risk.x_breaks_km = Some(xs);
+        s.risk.y_breaks_km = Some(ys);
+    };
+    let upper = best.as_ref().map(|b| b.0);
+    let gap = gap_of(lower, upper);
+    let (report, polished) = match (best, last_report) {
+        (Some((_, report, p)), _) => {
+            let mut report = polished_report(scenario, &report, &p);
+            // The exact J's bracket: the certificate's.
+            report.best_bound = lower;
+            report.mip_gap = gap;
+            (report, Some(p))
+        }
+        (None, Some(report)) => (report, None),
+        (None, None) => {
+            return Err(crate::Error::Certify(format!(
+                "the time limit of {} s ran out before any MILP was solved",
+                options.time_limit_s
+            )));
+        }
+    };
+    Ok(Certificate {
+        lower_bound: lower,
+        upper_bound: upper,
+        gap,
+        converged: stop == Stop::Converged,
+        stop,
+        stop_words: words,
+        tolerance: options.tolerance,
+        own_fit,
+        rounds,
+        report,
+        polished,
+        time_s: clock.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,720 @@
+//! The optimistic fit (`risk.fit = "optimistic"`): per cell a plane that lies on or below the
+//! exact risk function f (D, or the rate g/Δt with P_D models) at every position of the
+//! closed cell and every velocity the MILP may pair with it, so that the MILP over these
+//! planes is a **relaxation** of the exact-risk problem and its optimum — and the best bound
+//! of any solve stopped at a limit — is a valid lower bound on the exact optimum.
+//!
+//! # Why a lower plane gives a lower bound
+//!
+//! The MILP and the exact problem share every constraint (dynamics, limits, region,
+//! obstacles, arrival, waypoints; the risk box covers the region); they differ only in the
+//! exposure. For any trajectory feasible in the exact problem, choose in the MILP the cell
+//! that holds each position (any of them on a shared edge) and, with heading sectors, any
+//! choice that holds each velocity: every such choice gives D_L(t) ≤ f(r_t, v_t), so
+//! e_t = max(0, D_L(t))·Δt ≤ f(r_t, v_t)·Δt (f ≥ 0) and the MILP's objective at that point is at
+//! most the exact J. A budget Σ e_t ≤ B is then also looser than the exact Σ f·Δt ≤ B. So
+//! every exact-feasible trajectory is MILP-feasible with no larger objective, and
+//! min_MILP ≤ min_exact. The solver's best bound is ≤ min_MILP (up to its tolerances).
+//!
+//! # Construction
+//!
+//! f depends on the velocity through its direction only, and every direction occurs at every
+//! speed down to zero, so (as for the conservative fit) the plane has c = d = 0 and must lie
+//! below the **best-heading envelope** min_θ f(x, y, θ), f at rest included:
+//!
+//! 1. slopes a, b: least squares of the best-heading envelope on a 9 × 9 grid × 72 headings
+//!    (the shared [`CellSample`] of the conservative fit); the slopes only shape the plane;
+//! 2. the constant: e is lowered by a **proven** lower bound m ≤ min over the cell × headings
+//!    of f − (a·x + b·y + e), found by branch and bound over boxes of positions × heading
+//!    intervals ([`min_excess`]). Each box gets a rigorous lower bound of f
+//!    ([`RiskModel::lower_bound`], by interval reasoning on the closed form, below) minus the
+//!    plane's largest value on the box (a corner); the smallest box bound is a lower bound on
+//!    the minimum. Boxes are split (along the side whose halves raise the bound most) until
+//!    the smallest box bound is within 0.2 % of f's scale on the cell of the best value
+//!    evaluated at a box centre. The result is proven whatever the slopes between samples:
+//!    no Lipschitz estimate is involved.
+//!
+//! With heading sectors (`risk.heading_sectors = K`), the same slopes serve every sector and
+//! the offset of sector k is the proven minimum of f − plane over the cell × the sector's
+//! cone (widened by [`CONE_SLACK_RAD`] for the solver's tolerances; with K = 2, v = 0 lies in
+//! both half-planes and counts too); the choice *at rest* (K ≥ 3) holds small velocities of
+//! any direction and v = 0, so its offset is the minimum over every heading and v = 0. The
+//! least offset is folded into e, leaving every Δ ≥ 0 as `risk::heading` requires.
+//!
+//! # The lower bound of f on a box
+//!
+//! For one radar (ground offset ρ = (x, y) − (x_R, y_R), height h, R² = |ρ|² + h², ψ the
+//! direction of ρ, θ the heading): cos²β = (ρ·u)²/R² = q(|ρ|)·cos²(ψ − θ) with
+//! q(r) = r²/(r² + h²) increasing in r. On a box, |ρ| ∈ [r_lo, r_hi] (nearest point and farthest
+//! corner), ψ ∈ [ψ_lo, ψ_hi] (the corners' directions when the box does not hold the radar,
+//! else all), so ψ − θ ranges over an interval on which |cos| attains 1 exactly when the
+//! interval holds a multiple of π and 0 when it holds an odd multiple of π/2, and is
+//! otherwise monotone (the extremes are at its ends). Hence
+//! cos²β ≤ q(r_hi)·max cos² and ≥ q(r_lo)·min cos²; at rest cos²β = 0. The aspect factor
+//! A = √(1 − (1 − k²)cos²β) (k = b/a) is smallest at the largest cos²β for k ≤ 1 and at the
+//! smallest for k > 1, and 1/R⁴ is smallest at the farthest corner, so
+//! D_R ≥ σ·A_min / (r_hi² + h²)² on the box. Radars add.
+//!
+//! With P_D models, g_R = −ln(1 − min(P_D, cap)) with the radar equation and Swerling I grows
+//! with the SNR, which is proportional to RCS·A / R⁴ for the ellipsoid signature: the same
+//! A_min and R_max bound it. **Tabulated** RCS or P_D are interpolated data with no
+//! monotonicity to lean on: no lower bound is proven for them, and a scenario asking for the
+//! optimistic fit with them is refused when it is read. Bounds are scaled by 1 − 1e-9 against
+//! round-off.
+
+use super::Cell;
+use super::conservative::{CellSample, Sampling};
+use super::detection::{DetectionModel, RadarSite};
+use super::fit::Plane;
+use super::heading::{HeadingOffsets, REST_FRACTION, sector_edges};
+use super::probability::{PD_CAP, PdModel, ProbabilityModel, RiskModel, Signature};
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+/// The velocities a lower bound is taken over.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Headings {
+    /// Every speed > 0 with its direction in [lo, hi] radians (hi − lo ≤ 2π).
+    Within([f64; 2]),
+    /// v = 0 (broadside: sin²β = 1).
+    Rest,
+}
+
+/// Widening of each sector's cone against the solver's feasibility tolerance on the cone
+/// rows, radians.
+pub const CONE_SLACK_RAD: f64 = 1e-4;
+
+/// Relative target of the branch and bound: stop when the proven bound is within this
+/// fraction of f's scale on the cell from the best value found.
+const REL_TOL: f64 = 2e-3;
+
+/// Most boxes one branch and bound examines; past it the bound found so far (still valid,
+/// only looser) is used.
+const MAX_BOXES: usize = 200_000;
+
+/// Safety factor on every proven lower bound against floating-point round-off.
+const ROUND_OFF: f64 = 1.0 - 1e-9;
+
+/// The sample the slopes are fitted on.
+fn slope_sampling() -> Sampling {
+    Sampling {
+        per_axis: 9,
+        headings: 72,
+        safety: 0.0,
+    }
+}
+
+/// Bounds of cos²β for one radar over a box (offsets from the radar, km) and headings:
+/// (largest cos²β, smallest cos²β, largest |ρ|²).
+fn cos_sq_bounds(rx: [f64; 2], ry: [f64; 2], h_km: f64, headings: Headings) -> (f64, f64, f64) {
+    let far_sq = rx[0].abs().max(rx[1].abs()).powi(2) + ry[0].abs().max(ry[1].abs()).powi(2);
+    let near = |lo: f64, hi: f64| {
+        if lo <= 0.0 && hi >= 0.0 {
+            0.0
+        } else {
+            lo.abs().min(hi.abs())
+        }
+    };
+    let near_sq = near(rx[0], rx[1]).powi(2) + near(ry[0], ry[1]).powi(2);
+    let [th_lo, th_hi] = match headings {
+        Headings::Rest => return (0.0, 0.0, far_sq),
+        Headings::Within(th) => th,
+    };
+    let h_sq = h_km * h_km;
+    let q = |r_sq: f64| r_sq / (r_sq + h_sq);
+    // The directions ψ of the box seen from the radar.
+    let holds_radar = rx[0] <= 0.0 && rx[1] >= 0.0 && ry[0] <= 0.0 && ry[1] >= 0.0;
+    let (cos_max, cos_min) = if holds_radar || th_hi - th_lo >= PI {
+        (1.0, 0.0)
+    } else {
+        let centre = ((ry[0] + ry[1]) / 2.0).atan2((rx[0] + rx[1]) / 2.0);
+        let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+        for (x, y) in [
+            (rx[0], ry[0]),
+            (rx[0], ry[1]),
+            (rx[1], ry[0]),
+            (rx[1], ry[1]),
+        ] {
+            let d = (y.atan2(x) - centre + PI).rem_euclid(TAU) - PI;
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        // ψ − θ over [ψ_lo − θ_hi, ψ_hi − θ_lo], widened against round-off.
+        let a = centre + lo - th_hi - 1e-9;
+        let b = centre + hi - th_lo + 1e-9;
+        if b - a >= PI {
+            (1.0, 0.0)
+        } else {
+            let holds = |offset: f64| ((a - offset) / PI).ceil() * PI + offset <= b;
+            let (ca, cb) = (a.cos().abs(), b.cos().abs());
+            (
+                if holds(0.0) { 1.0 } else { ca.max(cb) },
+                if holds(FRAC_PI_2) { 0.0 } else { ca.min(cb) },
+            )
+        }
+    };
+    (
+        (q(far_sq) * cos_max * cos_max).min(1.0),
+        q(near_sq) * cos_min * cos_min,
+        far_sq,
+    )
+}
+
+/// The least aspect factor √(sin²β + k² cos²β) over the cos²β bounds.
+fn least_aspect(axis_ratio: f64, cos_sq_max: f64, cos_sq_min: f64) -> f64 {
+    let k_sq = axis_ratio * axis_ratio;
+    let cos_sq = if k_sq <= 1.0 { cos_sq_max } else { cos_sq_min };
+    ((1.0 - cos_sq) + k_sq * cos_sq).max(0.0).sqrt()
+}
+
+/// A proven lower bound of one radar's D over a box of positions × headings.
+fn radar_lower_bound(
+    r: &RadarSite,
+    axis_ratio: f64,
+    x: [f64; 2],
+    y: [f64; 2],
+    hd: Headings,
+) -> f64 {
+    let (rx, ry) = (
+        [x[0] - r.x_km, x[1] - r.x_km],
+        [y[0] - r.y_km, y[1] - r.y_km],
+    );
+    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, r.h_km, hd);
+    let range_sq = far_sq + r.h_km * r.h_km;
+    r.sigma * least_aspect(axis_ratio, cmax, cmin) / (range_sq * range_sq)
+}
+
+/// A proven lower bound of D over a box of positions (km) × headings (module docs).
+pub fn detection_lower_bound(
+    m: &DetectionModel,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    headings: Headings,
+) -> f64 {
+    ROUND_OFF
+        * m.radars
+            .iter()
+            .map(|r| radar_lower_bound(r, m.axis_ratio, x_km, y_km, headings))
+            .sum::<f64>()
+}
+
+/// A proven lower bound of the rate g/Δt over a box (module docs); `None` where a radar or
+/// the signature is tabulated (no bound is proven for tables).
+pub fn probability_lower_bound(
+    m: &ProbabilityModel,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    headings: Headings,
+) -> Option<f64> {
+    let Signature::Ellipsoid {
+        broadside_m2,
+        axis_ratio,
+    } = &m.signature
+    else {
+        return None;
+    };
+    let mut g = 0.0;
+    for r in &m.radars {
+        let PdModel::RadarEquation(eq) = &r.pd else {
+            return None;
+        };
+        let (rx, ry) = (
+            [x_km[0] - r.x_km, x_km[1] - r.x_km],
+            [y_km[0] - r.y_km, y_km[1] - r.y_km],
+        );
+        let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, r.h_km, headings);
+        let rcs = broadside_m2 * least_aspect(*axis_ratio, cmax, cmin);
+        let pd = eq.pd(rcs, (far_sq + r.h_km * r.h_km).sqrt());
+        g += -(-pd.min(PD_CAP)).ln_1p();
+    }
+    Some(ROUND_OFF * g / m.dt_s)
+}
+
+/// Why the optimistic fit refuses a risk function.
+pub const NOT_PROVABLE: &str = "risk.fit = \"optimistic\": no lower bound can be proven for \
+    this risk function: tabulated RCS or P_D (detection.rcs_table, detection.radars[i].model = \
+    \"table\") are interpolated data with no bound between their samples; use the ellipsoid \
+    signature and the radar equation, or another fit";
+
+/// True when the optimistic fit can prove its bound for this risk function.
+pub fn provable<M: RiskModel + ?Sized>(model: &M) -> bool {
+    model
+        .lower_bound([0.0, 0.0], [0.0, 0.0], Headings::Rest)
+        .is_some()
+}
+
+/// One box of the branch and bound.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    x: [f64; 2],
+    y: [f64; 2],
+    headings: Headings,
+    /// Proven lower bound of f − plane on it.
+    bound: f64,
+}
+
+impl PartialEq for Piece {
+    fn eq(&self, other: &Self) -> bool {
+        self.bound.total_cmp(&other.bound).is_eq()
+    }
+}
+impl Eq for Piece {}
+impl PartialOrd for Piece {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Piece {
+    /// Reversed, so that the heap pops the smallest bound first.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.bound.total_cmp(&self.bound)
+    }
+}
+
+/// A proven lower bound on min (f − plane) over the closed box x_km × y_km and the given
+/// velocities (module docs); `None` when the model has no proven lower bound. `scale` sets
+/// the stopping tolerance (f's typical value on the cell).
+pub fn min_excess<M: RiskModel + ?Sized>(
+    model: &M,
+    plane: &Plane,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    headings: Headings,
+    scale: f64,
+) -> Option<f64> {
+    let bound_of = |x: [f64; 2], y: [f64; 2], h: Headings| -> Option<Piece> {
+        let f = model.lower_bound(x, y, h)?;
+        Some(Piece {
+            x,
+            y,
+            headings: h,
+            bound: f - plane.max_over(x, y, 0.0),
+        })
+    };
+    // f − plane at the box's centre and at the corner where the plane is largest (where
+    // the box's bound is taken): an upper bound on the minimum.
+    let centre_value = |p: &Piece| {
+        let (vx, vy) = match p.headings {
+            Headings::Rest => (0.0, 0.0),
+            Headings::Within([lo, hi]) => {
+                let th = (lo + hi) / 2.0;
+                (th.cos(), th.sin())
+            }
+        };
+        let corner = (
+            if plane.a >= 0.0 { p.x[1] } else { p.x[0] },
+            if plane.b >= 0.0 { p.y[1] } else { p.y[0] },
+        );
+        let centre = ((p.x[0] + p.x[1]) / 2.0, (p.y[0] + p.y[1]) / 2.0);
+        [centre, corner]
+            .into_iter()
+            .map(|(x, y)| model.value(x, y, vx, vy) - plane.eval(x, y, 0.0, 0.0))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let tol = REL_TOL * scale.abs().max(f64::MIN_POSITIVE);
+    let mut heap = std::collections::BinaryHeap::new();
+    // Start from 4 × 4 positions × heading pieces of at most π/8.
+    let split = |r: [f64; 2], n: usize| -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|i| {
+                let lo = r[0] + (r[1] - r[0]) * i as f64 / n as f64;
+                let hi = if i + 1 == n {
+                    r[1]
+                } else {
+                    r[0] + (r[1] - r[0]) * (i + 1) as f64 / n as f64
+                };
+                [lo, hi]
+            })
+            .collect()
+    };
+    let heading_pieces: Vec<Headings> = match headings {
+        Headings::Rest => vec![Headings::Rest],
+        Headings::Within(th) => {
+            let n = ((th[1] - th[0]) / (PI / 8.0)).ceil().max(1.0) as usize;
+            split(th, n).into_iter().map(Headings::Within).collect()
+        }
+    };
+    let mut best = f64::INFINITY;
+    for x in split(x_km, 4) {
+        for y in split(y_km, 4) {
+            for &h in &heading_pieces {
+                let p = bound_of(x, y, h)?;
+                best = best.min(centre_value(&p));
+                heap.push(p);
+            }
+        }
+    }
+    let mut examined = 0;
+    while let Some(p) = heap.pop() {
+        examined += 1;
+        if p.bound >= best - tol || examined >= MAX_BOXES {
+            return Some(p.bound.min(best));
+        }
+        // Halve along the side whose halves raise the bound most.
+        let halves = |p: &Piece, side: usize| -> Option<[Piece; 2]> {
+            let mid = |r: [f64; 2]| (r[0] + r[1]) / 2.0;
+            let (a, b) = match (side, p.headings) {
+                (0, h) => (
+                    bound_of([p.x[0], mid(p.x)], p.y, h)?,
+                    bound_of([mid(p.x), p.x[1]], p.y, h)?,
+                ),
+                (1, h) => (
+                    bound_of(p.x, [p.y[0], mid(p.y)], h)?,
+                    bound_of(p.x, [mid(p.y), p.y[1]], h)?,
+                ),
+                (_, Headings::Within(th)) => (
+                    bound_of(p.x, p.y, Headings::Within([th[0], mid(th)]))?,
+                    bound_of(p.x, p.y, Headings::Within([mid(th), th[1]]))?,
+                ),
+                (_, Headings::Rest) => return None,
+            };
+            Some([a, b])
+        };
+        // Widths relative to the start, so that a side no split improves still shrinks.
+        let relative = |p: &Piece, side: usize| match (side, p.headings) {
+            (0, _) => (p.x[1] - p.x[0]) / (x_km[1] - x_km[0]).max(f64::MIN_POSITIVE),
+            (1, _) => (p.y[1] - p.y[0]) / (y_km[1] - y_km[0]).max(f64::MIN_POSITIVE),
+            (_, Headings::Within(th)) => (th[1] - th[0]) / TAU,
+            (_, Headings::Rest) => 0.0,
+        };
+        let mut choice: Option<([Piece; 2], f64, f64)> = None;
+        for side in 0..3 {
+            if let Some(pair) = halves(&p, side) {
+                let gain = pair[0].bound.min(pair[1].bound) - p.bound;
+                let width = relative(&p, side);
+                let better = match &choice {
+                    None => true,
+                    Some((_, g, w)) => {
+                        // A clear gain decides; otherwise the widest side.
+                        if (gain - g).abs() > 1e-3 * tol {
+                            gain > *g
+                        } else {
+                            width > *w
+                        }
+                    }
+                };
+                if better {
+                    choice = Some((pair, gain, width));
+                }
+            }
+        }
+        let choice = choice.map(|c| c.0);
+        let pair = choice?;
+        for q in pair {
+            best = best.min(centre_value(&q));
+            heap.push(q);
+        }
+    }
+    Some(best)
+}
+
+/// f's scale on a cell (its largest sampled best-heading value), for the tolerance.
+fn scale_of(envelope: &[f64]) -> f64 {
+    envelope.iter().copied().fold(0.0, f64::max)
+}
+
+/// The optimistic plane of one cell (module docs); `None` when the model has no proven
+/// lower bound (tabulated RCS or P_D).
+pub fn optimistic<M: RiskModel + ?Sized>(
+    model: &M,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+) -> Option<Plane> {
+    let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
+    let envelope = sample.envelope(f64::min, f64::INFINITY);
+    let mut plane = sample.least_squares(&envelope);
+    let scale = scale_of(&envelope);
+    let moving = min_excess(
+        model,
+        &plane,
+        x_km,
+        y_km,
+        Headings::Within([0.0, TAU]),
+        scale,
+    )?;
+    let rest = min_excess(model, &plane, x_km, y_km, Headings::Rest, scale)?;
+    plane.e += moving.min(rest);
+    Some(plane)
+}
+
+/// The optimistic sector offsets of every cell (module docs): each cell's plane is lowered by
+/// its least offset so that every Δ ≥ 0; `None` when the model has no proven lower bound.
+pub fn sector_offsets<M: RiskModel + ?Sized>(
+    model: &M,
+    cells: &mut [Cell],
+    sectors: usize,
+    v_max_kms: f64,
+) -> Option<HeadingOffsets> {
+    let with_rest = sectors >= 3;
+    let mut offsets = Vec::with_capacity(cells.len());
+    let mut rest_offsets = Vec::new();
+    for cell in cells.iter_mut() {
+        let sample = CellSample::new(model, cell.x_km, cell.y_km, &slope_sampling());
+        let scale = scale_of(&sample.envelope(f64::min, f64::INFINITY));
+        let excess = |h: Headings| min_excess(model, &cell.plane, cell.x_km, cell.y_km, h, scale);
+        let at_rest = excess(Headings::Rest)?;
+        let mut raw = Vec::with_capacity(sectors);
+        for k in 0..sectors {
+            let (lo, hi) = sector_edges(k, sectors);
+            let moving = excess(Headings::Within([lo - CONE_SLACK_RAD, hi + CONE_SLACK_RAD]))?;
+            // With K = 2, v = 0 lies in both half-planes.
+            raw.push(if with_rest {
+                moving
+            } else {
+                moving.min(at_rest)
+            });
+        }
+        let rest = if with_rest {
+            Some(excess(Headings::Within([0.0, TAU]))?.min(at_rest))
+        } else {
+            None
+        };
+        let least = raw
+            .iter()
+            .copied()
+            .chain(rest)
+            .fold(f64::INFINITY, f64::min);
+        cell.plane.e += least;
+        offsets.push(raw.iter().map(|r| r - least).collect());
+        if let Some(r) = rest {
+            rest_offsets.push(r - least);
+        }
+    }
+    Some(HeadingOffsets {
+        sectors,
+        offsets,
+        rest_offsets,
+        rest_speed_kms: if with_rest {
+            REST_FRACTION * v_max_kms
+        } else {
+            0.0
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::probability::ProbabilityRadar;
+    use super::super::radar_equation::RadarEquation;
+    use super::*;
+
+    fn radar(h: f64, ratio: f64) -> DetectionModel {
+        DetectionModel {
+            radars: vec![RadarSite {
+                x_km: 0.3,
+                y_km: -0.2,
+                h_km: h,
+                sigma: 1.0,
+            }],
+            axis_ratio: ratio,
+        }
+    }
+
+    /// A deterministic pseudo-random sequence in [0, 1) (xorshift).
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    const CELLS: [([f64; 2], [f64; 2]); 4] = [
+        ([-0.5, 1.0], [-1.0, 0.5]),
+        ([1.5, 3.0], [0.0, 1.5]),
+        ([-6.0, -4.5], [4.5, 6.0]),
+        ([0.2, 0.4], [-0.3, -0.1]),
+    ];
+
+    /// The largest excess of the plane over f on a dense random sample (negative: below).
+    fn worst_excess<M: RiskModel>(
+        m: &M,
+        p: &Plane,
+        cell: ([f64; 2], [f64; 2]),
+        seed: u64,
+    ) -> (f64, f64) {
+        let mut state = seed;
+        let (mut worst, mut tightest) = (f64::NEG_INFINITY, f64::INFINITY);
+        for n in 0..20_000 {
+            let x = cell.0[0] + (cell.0[1] - cell.0[0]) * uniform(&mut state);
+            let y = cell.1[0] + (cell.1[1] - cell.1[0]) * uniform(&mut state);
+            let th = TAU * uniform(&mut state);
+            let speed = if n % 50 == 0 {
+                0.0
+            } else {
+                0.05 * uniform(&mut state)
+            };
+            let (vx, vy) = (speed * th.cos(), speed * th.sin());
+            let f = m.value(x, y, vx, vy);
+            let dl = p.eval(x, y, vx, vy);
+            worst = worst.max((dl - f) / f);
+            tightest = tightest.min((f - dl) / f);
+        }
+        (worst, tightest)
+    }
+
+    #[test]
+    fn never_above_d_on_a_dense_random_sample_and_not_absurdly_low() {
+        for h in [0.5, 1.0, 1.5, 2.0, 10.0] {
+            for ratio in [0.5, 1.0, 1.6] {
+                let m = radar(h, ratio);
+                for (c, &cell) in CELLS.iter().enumerate() {
+                    let p = optimistic(&m, cell.0, cell.1).expect("D has a proven bound");
+                    assert!(p.c.abs() < f64::MIN_POSITIVE && p.d.abs() < f64::MIN_POSITIVE);
+                    let (worst, tightest) =
+                        worst_excess(&m, &p, cell, 0x9e37_79b9_7f4a_7c15 + c as u64);
+                    assert!(
+                        worst <= 0.0,
+                        "h = {h}, k = {ratio}, cell {cell:?}: plane above D by {worst:e}"
+                    );
+                    // Somewhere within 40 % of D (the best heading's envelope).
+                    assert!(
+                        tightest < 0.4,
+                        "h = {h}, k = {ratio}, cell {cell:?}: {tightest}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_sample_catches_a_plane_shifted_up_a_little() {
+        // The dense-sample check above fails for a plane a little too high: the proven
+        // plane touches f within the branch and bound's tolerance (0.2 % of D's largest
+        // value on the cell), so a shift of 1 % of that value breaks it.
+        for h in [10.0, 1.5] {
+            let m = radar(h, 0.5);
+            let cell = CELLS[1];
+            let mut p = optimistic(&m, cell.0, cell.1).unwrap();
+            let (worst, _) = worst_excess(&m, &p, cell, 7);
+            assert!(worst <= 0.0);
+            let sample = CellSample::new(&m, cell.0, cell.1, &slope_sampling());
+            p.e += 0.01 * scale_of(&sample.envelope(f64::min, f64::INFINITY));
+            let (worst, _) = worst_excess(&m, &p, cell, 7);
+            assert!(worst > 0.0, "h = {h}: {worst}");
+        }
+    }
+
+    #[test]
+    fn the_box_bound_holds_on_random_sub_boxes() {
+        let mut state = 0x1234_5678_9abc_def1;
+        for h in [0.3, 1.5, 10.0] {
+            for ratio in [0.4, 1.0, 2.0] {
+                let m = radar(h, ratio);
+                for _ in 0..300 {
+                    let x0 = -2.0 + 4.0 * uniform(&mut state);
+                    let y0 = -2.0 + 4.0 * uniform(&mut state);
+                    let (w, l) = (0.5 * uniform(&mut state), 0.5 * uniform(&mut state));
+                    let th0 = TAU * uniform(&mut state) - PI;
+                    let tw = 2.0 * uniform(&mut state);
+                    let lb = detection_lower_bound(
+                        &m,
+                        [x0, x0 + w],
+                        [y0, y0 + l],
+                        Headings::Within([th0, th0 + tw]),
+                    );
+                    let rest =
+                        detection_lower_bound(&m, [x0, x0 + w], [y0, y0 + l], Headings::Rest);
+                    for _ in 0..200 {
+                        let x = x0 + w * uniform(&mut state);
+                        let y = y0 + l * uniform(&mut state);
+                        let th = th0 + tw * uniform(&mut state);
+                        let d = m.d(x, y, th.cos(), th.sin());
+                        assert!(lb <= d, "h {h} k {ratio}: {lb:e} > {d:e}");
+                        assert!(rest <= m.d(x, y, 0.0, 0.0));
+                    }
+                }
+            }
+        }
+    }
+
+    fn probability(sig: Signature) -> super::super::RiskFunction {
+        super::super::RiskFunction::Probability(ProbabilityModel {
+            radars: vec![ProbabilityRadar {
+                x_km: 0.3,
+                y_km: -0.2,
+                h_km: 1.5,
+                pd: PdModel::RadarEquation(RadarEquation::from_db(13.0, 10.0, 1.0, 1e-6)),
+            }],
+            signature: sig,
+            dt_s: 20.0,
+        })
+    }
+
+    #[test]
+    fn the_rate_of_a_radar_equation_has_a_proven_lower_plane() {
+        let m = probability(Signature::Ellipsoid {
+            broadside_m2: 1.0,
+            axis_ratio: 0.5,
+        });
+        assert!(provable(&m));
+        for (c, &cell) in CELLS.iter().enumerate() {
+            let p = optimistic(&m, cell.0, cell.1).unwrap();
+            let (worst, _) = worst_excess(&m, &p, cell, 99 + c as u64);
+            assert!(worst <= 0.0, "cell {cell:?}: {worst:e}");
+        }
+    }
+
+    #[test]
+    fn sector_offsets_stay_below_d_in_their_cones() {
+        let m = radar(1.5, 0.5);
+        for k_total in [2, 3, 8] {
+            let mut cells: Vec<Cell> = CELLS
+                .iter()
+                .map(|&(x, y)| Cell {
+                    x_km: x,
+                    y_km: y,
+                    plane: optimistic(&m, x, y).unwrap(),
+                })
+                .collect();
+            let h = sector_offsets(&m, &mut cells, k_total, 0.04).unwrap();
+            let mut state = 42;
+            for (i, cell) in cells.iter().enumerate() {
+                assert!(h.offsets[i].iter().all(|&o| o >= 0.0));
+                for n in 0..20_000 {
+                    let x = cell.x_km[0] + (cell.x_km[1] - cell.x_km[0]) * uniform(&mut state);
+                    let y = cell.y_km[0] + (cell.y_km[1] - cell.y_km[0]) * uniform(&mut state);
+                    let th = TAU * uniform(&mut state);
+                    let speed = if n % 40 == 0 {
+                        0.0
+                    } else {
+                        0.045 * uniform(&mut state)
+                    };
+                    let (vx, vy) = (speed * th.cos(), speed * th.sin());
+                    let d = m.d(x, y, vx, vy);
+                    // Every choice the MILP may make for v, not only the cheapest.
+                    let base = cell.plane.eval(x, y, vx, vy);
+                    for k in (0..k_total).filter(|&k| h.moves_in(k, vx, vy)) {
+                        assert!(
+                            base + h.offsets[i][k] <= d,
+                            "K {k_total} cell {i} sector {k}"
+                        );
+                    }
+                    if h.at_rest(vx, vy) {
+                        assert!(
+                            base + h.rest_offsets[i] <= d,
+                            "K {k_total} cell {i} at rest"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tables_have_no_proven_bound() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/tables/rcs-example.csv"
+        ))
+        .unwrap();
+        let rcs = super::super::table::RcsTable::parse(&text).unwrap();
+        let m = probability(Signature::Table(std::sync::Arc::new(rcs)));
+        assert!(!provable(&m));
+        assert!(optimistic(&m, [0.0, 1.0], [0.0, 1.0]).is_none());
+        let m = probability(Signature::Ellipsoid {
+            broadside_m2: 1.0,
+            axis_ratio: 0.5,
+        });
+        assert!(provable(&m));
+    }
+}

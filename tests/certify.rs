@@ -1,0 +1,260 @@
+//! The optimistic fit's lower bound, the exact-risk polish and the certificate (issue #12):
+//! the bound must lie below the exact J of every trajectory any fit or the polish produces,
+//! the polish must keep every constraint and never raise J, and risk functions with no
+//! proven bound must be refused.
+
+use std::path::Path;
+use std::process::Command;
+
+use uavmilp::certify::{CertifyOptions, Stop, certify, lower_bound_of};
+use uavmilp::polish::{PolishOptions, exact_objective, polish};
+use uavmilp::scenario::FitKind;
+use uavmilp::{PlanOptions, Report, Scenario, plan, verify};
+
+/// The paper's geometry shrunk to solve in a second: 1.5 km altitude, 4 × 4 cells.
+fn small(altitude_km: f64, mu_risk: f64) -> Scenario {
+    Scenario::from_toml_str(&small_text(altitude_km, mu_risk), "small").expect("valid scenario")
+}
+
+fn small_text(altitude_km: f64, mu_risk: f64) -> String {
+    format!(
+        r#"
+name = "small-low-altitude"
+[vehicle]
+v_max_kmh = 144.0
+u_max_ms2 = 1.0
+polygon_sides = 16
+altitude_km = {altitude_km}
+rcs_axis_ratio = 0.5
+[time]
+dt_s = 20.0
+horizon_steps = 12
+[mission]
+start_km = [-2.5, -2.5]
+target_km = [1.0, 1.0]
+[region]
+x_km = [-3.0, 3.0]
+y_km = [-3.0, 3.0]
+[[obstacles]]
+x_km = [-1.0, 2.0]
+y_km = [-2.8, -1.6]
+[[radars]]
+position_km = [0.2, -0.3]
+[risk]
+cells = [4, 4]
+[objective]
+mu_time = 1.0
+mu_risk = {mu_risk}
+"#
+    )
+}
+
+fn options() -> PlanOptions {
+    PlanOptions {
+        time_limit_s: Some(60.0),
+        ..PlanOptions::default()
+    }
+}
+
+fn with_fit(s: &Scenario, fit: FitKind) -> Scenario {
+    let mut s = s.clone();
+    s.risk.fit = fit;
+    s
+}
+
+fn verified(r: &Report, what: &str) -> uavmilp::Trajectory {
+    assert!(r.has_verified_trajectory(), "{what}: {:?}", r.status);
+    r.trajectory.clone().expect("a trajectory")
+}
+
+#[test]
+fn the_lower_bound_is_below_every_fit_and_every_polish() {
+    for (h, mu) in [(1.5, 20.0), (1.0, 5.0)] {
+        let s = small(h, mu);
+        let lb_report = plan(&with_fit(&s, FitKind::Optimistic), &options()).unwrap();
+        let lb = lower_bound_of(&lb_report, s.solver.mip_rel_gap).expect("a bound");
+        let lb_traj = verified(&lb_report, "optimistic");
+        let mut trajectories = vec![("optimistic", lb_traj)];
+        for fit in [
+            FitKind::LeastSquares,
+            FitKind::FivePoint,
+            FitKind::Conservative,
+        ] {
+            let r = plan(&with_fit(&s, fit), &options()).unwrap();
+            trajectories.push(("other fit", verified(&r, "fit")));
+        }
+        for (what, tr) in trajectories {
+            let before = exact_objective(&s, &tr);
+            assert!(lb <= before, "h {h}: LB {lb} > J_exact {before} ({what})");
+            let p = polish(&s, &tr, &PolishOptions::default()).unwrap();
+            assert!(p.feasible && verify::verify(&s, &p.trajectory).passed);
+            assert!(p.objective_after <= p.objective_before);
+            assert!(
+                (p.objective_before - before).abs() < 1e-9 * before,
+                "the polish starts from the exact J"
+            );
+            let after = exact_objective(&s, &p.trajectory);
+            assert!((after - p.objective_after).abs() < 1e-9 * after);
+            assert!(
+                lb <= after,
+                "h {h}: LB {lb} > polished J_exact {after} ({what})"
+            );
+            assert_eq!(p.trajectory.arrival_step(), tr.arrival_step());
+        }
+    }
+}
+
+#[test]
+fn the_polish_lowers_the_exact_j_of_a_least_squares_plan_at_low_altitude() {
+    let s = small(1.5, 20.0);
+    let r = plan(&s, &options()).unwrap();
+    let p = polish(
+        &s,
+        &verified(&r, "least squares"),
+        &PolishOptions::default(),
+    )
+    .unwrap();
+    assert!(p.accepted > 0, "{}", p.stop);
+    assert!(
+        p.objective_after < p.objective_before * (1.0 - 1e-4),
+        "{} → {}",
+        p.objective_before,
+        p.objective_after
+    );
+}
+
+#[test]
+fn a_certificate_brackets_the_exact_optimum_and_reports_its_rounds() {
+    let s = small(1.5, 20.0);
+    let opts = CertifyOptions {
+        max_rounds: 2,
+        time_limit_s: 60.0,
+        ..CertifyOptions::new(0.0)
+    };
+    let c = certify(&s, &options(), &opts, &|_| {}).unwrap();
+    let (lb, ub) = (c.lower_bound.unwrap(), c.upper_bound.unwrap());
+    assert!(lb <= ub, "{lb} > {ub}");
+    assert!(
+        !c.converged && c.stop == Stop::Rounds,
+        "{:?}: {}",
+        c.stop,
+        c.stop_words
+    );
+    assert_eq!(c.rounds.len(), 2);
+    // The finer round's bound is no worse, and every round's bound is below the UB.
+    for r in &c.rounds {
+        assert!(r.lower_bound.unwrap() <= ub);
+        assert!(r.trajectory_exact.unwrap() >= r.lower_bound.unwrap());
+    }
+    assert!(c.rounds[1].cells[0] * c.rounds[1].cells[1] > 16);
+    // The reported trajectory is the UB one, verified, with J = UB.
+    let tr = c.report.trajectory.as_ref().unwrap();
+    assert!(verify::verify(&s, tr).passed);
+    assert!((exact_objective(&s, tr) - ub).abs() < 1e-9 * ub);
+    let json: serde_json::Value = serde_json::from_str(&c.to_json()).unwrap();
+    let cert = &json["certificate"];
+    for key in [
+        "lower_bound",
+        "upper_bound",
+        "gap",
+        "converged",
+        "stop",
+        "rounds",
+    ] {
+        assert!(!cert[key].is_null(), "{key}");
+    }
+    assert_eq!(cert["stop"], "rounds");
+    assert_eq!(cert["rounds"].as_array().unwrap().len(), 2);
+    for key in [
+        "cells",
+        "binaries",
+        "lower_bound",
+        "upper_bound",
+        "solve_time_s",
+    ] {
+        assert!(!cert["rounds"][0][key].is_null(), "rounds[0].{key}");
+    }
+}
+
+#[test]
+fn a_certificate_with_a_probability_budget_keeps_the_budget_exactly() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/radar-probability.toml");
+    let mut s = Scenario::from_file(&path).unwrap();
+    s.risk.cells = [3, 2];
+    s.objective.mu_risk = 50.0;
+    let opts = CertifyOptions {
+        max_rounds: 1,
+        time_limit_s: 60.0,
+        ..CertifyOptions::new(0.0)
+    };
+    let c = certify(&s, &options(), &opts, &|_| {}).unwrap();
+    let tr = c.report.trajectory.as_ref().unwrap();
+    let p = verify::detection_probability(&s, tr).unwrap();
+    assert!(p <= 0.05 * (1.0 + 1e-12), "P_detect {p}");
+    assert!(c.lower_bound.unwrap() <= c.upper_bound.unwrap());
+}
+
+#[test]
+fn tabulated_risk_is_refused_by_the_optimistic_fit() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/radar-tables.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("[risk]", "[risk]\nfit = \"optimistic\"");
+    let e = Scenario::from_toml_str_in(&text, "tables", path.parent().unwrap())
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        e.contains("risk.fit") && e.contains("proven lower bound"),
+        "{e}"
+    );
+    // Set after reading (in code or by --fit), the planner and the certificate refuse too.
+    let mut s = Scenario::from_file(&path).unwrap();
+    let opts = CertifyOptions::new(0.01);
+    let e = certify(&s, &options(), &opts, &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no lower bound can be proven"), "{e}");
+    s.risk.fit = FitKind::Optimistic;
+    let e = plan(&s, &options()).unwrap_err().to_string();
+    assert!(e.contains("no lower bound can be proven"), "{e}");
+}
+
+#[test]
+fn the_cli_prints_the_certificate_line_and_writes_its_json() {
+    let dir = std::env::temp_dir().join(format!("uavmilp-certify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("small.toml");
+    std::fs::write(&scenario, small_text(1.5, 20.0)).unwrap();
+    let json = dir.join("out.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args(["solve", scenario.to_str().unwrap(), "--certify", "0.5"])
+        .args(["--time-limit", "60", "--json", json.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("certificate LB "), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["certificate"]["upper_bound"].as_f64().is_some());
+    let out = Command::new(env!("CARGO_BIN_EXE_uavmilp"))
+        .args([
+            "solve",
+            scenario.to_str().unwrap(),
+            "--polish",
+            "--time-limit",
+            "60",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("polish      exact J"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
