@@ -351,9 +351,15 @@ pub fn certify(
         _ => None,
     };
     let remaining = || options.time_limit_s - clock.elapsed().as_secs_f64();
+    // A MILP solved to a fifth of the tolerance loses at most that much of the bound and
+    // stops much earlier than at the scenario's gap (unless --gap asks for another).
     let mip_gap = plan_options
         .mip_rel_gap
-        .unwrap_or(scenario.solver.mip_rel_gap);
+        .unwrap_or_else(|| scenario.solver.mip_rel_gap.max(options.tolerance / 5.0));
+    let plan_options = &PlanOptions {
+        mip_rel_gap: Some(mip_gap),
+        ..plan_options.clone()
+    };
     let polish_limits = |left: f64| PolishOptions {
         time_limit_s: options.polish.time_limit_s.min(left.max(0.5)),
         ..options.polish
@@ -366,7 +372,7 @@ pub fn certify(
         let report = plan(
             scenario,
             &PlanOptions {
-                time_limit_s: Some(0.25 * remaining()),
+                time_limit_s: Some(0.2 * remaining()),
                 ..plan_options.clone()
             },
         )?;
@@ -389,9 +395,11 @@ pub fn certify(
     s.risk.fit = FitKind::Optimistic;
     let mut lower: Option<f64> = None;
     let mut rounds = Vec::new();
+    let mut build_estimate_s = 1.0;
     let (stop, words) = loop {
-        let left = remaining();
-        if left <= 0.0 {
+        // The limit is the solver's: keep back what fitting and building took last time.
+        let solve_s = remaining() - 1.5 * build_estimate_s - 1.0;
+        if solve_s < 1.0 {
             break (
                 Stop::Time,
                 format!("time limit of {} s", options.time_limit_s),
@@ -400,10 +408,12 @@ pub fn certify(
         let report = plan(
             &s,
             &PlanOptions {
-                time_limit_s: Some(0.9 * left),
+                time_limit_s: Some(solve_s),
                 ..plan_options.clone()
             },
         )?;
+        // The next, finer grid takes longer to fit and build.
+        build_estimate_s = 2.0 * report.build_time_s;
         let lb = lower_bound_of(&report, mip_gap);
         if let Some(l) = lb {
             lower = Some(lower.map_or(l, |x: f64| x.max(l)));

@@ -122,6 +122,11 @@ impl CellSample {
         self.values[(i * self.n + j) * (self.k + 1) + h]
     }
 
+    /// The cell's centre in km.
+    pub fn centre(&self) -> (f64, f64) {
+        self.centre
+    }
+
     /// Position (i, j) in km.
     pub fn pos(&self, i: usize, j: usize) -> (f64, f64) {
         (self.x0 + self.dx * i as f64, self.y0 + self.dy * j as f64)

@@ -22,8 +22,10 @@
 //! speed down to zero, so (as for the conservative fit) the plane has c = d = 0 and must lie
 //! below the **best-heading envelope** min_θ f(x, y, θ), f at rest included:
 //!
-//! 1. slopes a, b: least squares of the best-heading envelope on a 9 × 9 grid × 72 headings
-//!    (the shared [`CellSample`] of the conservative fit); the slopes only shape the plane;
+//! 1. slopes a, b: the plane below the best-heading envelope sampled on a 9 × 9 grid × 72
+//!    headings (the shared [`CellSample`] of the conservative fit) with the largest mean over
+//!    the cell (a concave maximisation in (a, b), by nested ternary searches); the slopes
+//!    only shape the plane;
 //! 2. the constant: e is lowered by a **proven** lower bound m ≤ min over the cell × headings
 //!    of f − (a·x + b·y + e), found by branch and bound over boxes of positions × heading
 //!    intervals ([`min_excess`]). Each box gets a rigorous lower bound of f
@@ -413,6 +415,66 @@ fn scale_of(envelope: &[f64]) -> f64 {
     envelope.iter().copied().fold(0.0, f64::max)
 }
 
+/// The plane below the sampled envelope with the largest mean over the cell: maximise
+/// F(a, b) = min_ij (m_ij − a·(x_i − x_c) − b·(y_j − y_c)), the plane's value at the centre.
+/// F is concave (a minimum of affine functions), and so is max_b F(·, b), so nested ternary
+/// searches find the maximum; they start from the least-squares slopes' neighbourhood. Only
+/// the slopes matter: the constant is proven afterwards ([`min_excess`]).
+fn best_lower_plane(sample: &CellSample, envelope: &[f64]) -> Plane {
+    let ls = sample.least_squares(envelope);
+    let n = sample.n;
+    let (xc, yc) = sample.centre();
+    let points: Vec<(f64, f64, f64)> = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let (x, y) = sample.pos(i, j);
+            (x - xc, y - yc, envelope[i * n + j])
+        })
+        .collect();
+    let f = |a: f64, b: f64| {
+        points
+            .iter()
+            .map(|&(u, w, m)| m - a * u - b * w)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (lo, hi) = envelope
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &m| {
+            (l.min(m), h.max(m))
+        });
+    // Slopes steeper than the envelope's whole range over one sample spacing never help.
+    let reach = |d: f64| if d > 0.0 { 2.0 * (hi - lo) / d } else { 0.0 };
+    let (ra, rb) = (reach(sample.dx), reach(sample.dy));
+    let ternary = |mut l: f64, mut h: f64, g: &dyn Fn(f64) -> f64| {
+        for _ in 0..60 {
+            let (m1, m2) = (l + (h - l) / 3.0, h - (h - l) / 3.0);
+            if g(m1) < g(m2) {
+                l = m1;
+            } else {
+                h = m2;
+            }
+        }
+        (l + h) / 2.0
+    };
+    let best_b = |a: f64| ternary(ls.b - rb, ls.b + rb, &|b| f(a, b));
+    let a = ternary(ls.a - ra, ls.a + ra, &|a| f(a, best_b(a)));
+    let b = best_b(a);
+    // Never worse than least squares shifted to the sample.
+    let (a, b) = if f(a, b) >= f(ls.a, ls.b) {
+        (a, b)
+    } else {
+        (ls.a, ls.b)
+    };
+    let centre = f(a, b);
+    Plane {
+        a,
+        b,
+        c: 0.0,
+        d: 0.0,
+        e: centre - a * xc - b * yc,
+    }
+}
+
 /// The optimistic plane of one cell (module docs); `None` when the model has no proven
 /// lower bound (tabulated RCS or P_D).
 pub fn optimistic<M: RiskModel + ?Sized>(
@@ -422,7 +484,7 @@ pub fn optimistic<M: RiskModel + ?Sized>(
 ) -> Option<Plane> {
     let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
     let envelope = sample.envelope(f64::min, f64::INFINITY);
-    let mut plane = sample.least_squares(&envelope);
+    let mut plane = best_lower_plane(&sample, &envelope);
     let scale = scale_of(&envelope);
     let moving = min_excess(
         model,
