@@ -229,6 +229,8 @@ impl Search {
         let size = ModelSize::of(&built);
         if remaining <= 0.0 {
             self.status = PlanStatus::TimeLimit;
+            // Nothing bounds this model: its step keeps only its floor.
+            self.subproblem_bound_given = false;
             return Ok(false);
         }
         let options = SolveOptions {

@@ -23,7 +23,7 @@
 //! below the **best-heading envelope** min_θ f(x, y, θ), f at rest included:
 //!
 //! 1. slopes a, b: the plane below the best-heading envelope sampled on a 9 × 9 grid × 72
-//!    headings (the shared [`CellSample`] of the conservative fit) with the largest mean over
+//!    headings (the `CellSample` shared with the conservative fit) with the largest mean over
 //!    the cell (a concave maximisation in (a, b), by nested ternary searches); the slopes
 //!    only shape the plane;
 //! 2. the constant: e is lowered by a **proven** lower bound m ≤ min over the cell × headings

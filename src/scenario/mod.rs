@@ -259,8 +259,8 @@ pub enum FitKind {
     /// dense sample plus a bound between samples: never below the exact function on the
     /// cell, at any feasible velocity (`risk::conservative`). Changes the problem on purpose.
     Conservative,
-    /// Least squares on the best heading, lowered by a proven lower bound of the exact
-    /// function minus the plane over the cell: never above the exact function, so the MILP is
+    /// The plane below the best heading's envelope with the largest mean, lowered by a proven
+    /// lower bound of the exact function minus the plane over the cell: never above the exact function, so the MILP is
     /// a relaxation and its bound a lower bound on the exact-risk optimum
     /// (`risk::optimistic`). Not with tabulated RCS or P_D.
     Optimistic,
