@@ -91,6 +91,14 @@ pub fn plan_with(
     // Fit the risk.
     let fit_start = Instant::now();
     let detection = RiskFunction::from_scenario(scenario);
+    if scenario.risk.fit == crate::scenario::FitKind::Optimistic
+        && !crate::risk::optimistic::provable(&detection)
+    {
+        // Validation refuses such files; this catches a fit set after reading.
+        return Err(crate::Error::Certify(
+            crate::risk::optimistic::NOT_PROVABLE.into(),
+        ));
+    }
     let table = RiskTable::from_scenario(scenario, &detection);
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     report.build_time_s = fit_start.elapsed().as_secs_f64();

@@ -32,6 +32,8 @@ pub(crate) struct Search {
     pub(crate) solve_time_s: f64,
     pub(crate) build_time_s: f64,
     pub(crate) subproblems: Vec<Subproblem>,
+    /// Whether the last solve that stopped the search reported a bound.
+    subproblem_bound_given: bool,
 }
 
 impl Search {
@@ -45,6 +47,7 @@ impl Search {
             solve_time_s: 0.0,
             build_time_s: 0.0,
             subproblems: Vec::new(),
+            subproblem_bound_given: false,
         }
     }
 
@@ -63,6 +66,8 @@ impl Search {
         let size = ModelSize::of(&built);
         if remaining <= 0.0 {
             self.status = PlanStatus::TimeLimit;
+            // Nothing bounds this model: its step keeps only its floor.
+            self.subproblem_bound_given = false;
             return Ok(false);
         }
         let options = SolveOptions {
@@ -108,6 +113,7 @@ impl Search {
             self.status = st;
             // What this model could still have found below its bound.
             let bound = result.stats.best_bound.map(|b| b + offset);
+            self.subproblem_bound_given = bound.is_some();
             self.best_bound = match (self.best_bound, bound) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
@@ -212,7 +218,13 @@ pub(crate) fn decomposed(
             }),
             Ok(built) => {
                 if !search.solve(built, Some(t), base, deadline, solver)? {
-                    let unexplored = from_here_on[t + 1];
+                    // Arrival steps after t are bounded by their floors; t itself by the
+                    // solver's bound, or by its floor when the solver gave none.
+                    let unexplored = if search.subproblem_bound_given {
+                        from_here_on[t + 1]
+                    } else {
+                        from_here_on[t]
+                    };
                     if unexplored.is_finite() {
                         search.best_bound =
                             Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));

@@ -108,6 +108,9 @@ pub(crate) enum FitArg {
     FivePoint,
     /// Planes shifted up to never under-estimate the risk on their cells (any heading).
     Conservative,
+    /// Planes proven never to over-estimate the risk: the MILP's bound is a lower bound on
+    /// the exact-risk optimum.
+    Optimistic,
 }
 
 #[derive(Args)]
@@ -187,6 +190,16 @@ pub(crate) struct SolveArgs {
         default_value = "error"
     )]
     pub(crate) refine_on: RefineOnArg,
+    /// Polish the plan's trajectory on the exact risk (same arrival step, obstacle sides and
+    /// waypoint steps; sequential LP with a trust region) and report its exact J before and
+    /// after.
+    #[arg(long, conflicts_with_all = ["refine", "certify", "receding"])]
+    pub(crate) polish: bool,
+    /// Certify the gap to the exact-risk optimum: lower bound from the optimistic fit's MILP,
+    /// upper bound from polished trajectories, cells refined until (UB − LB)/UB ≤ TOL (e.g.
+    /// 0.01) or a limit; --time-limit is the whole certificate's.
+    #[arg(long, value_name = "TOL", conflicts_with_all = ["refine", "receding"])]
+    pub(crate) certify: Option<f64>,
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub(crate) threads: usize,
@@ -252,6 +265,7 @@ impl SolverArgs {
                 FitArg::LeastSquares => FitKind::LeastSquares,
                 FitArg::FivePoint => FitKind::FivePoint,
                 FitArg::Conservative => FitKind::Conservative,
+                FitArg::Optimistic => FitKind::Optimistic,
             };
         }
         s

@@ -7,6 +7,7 @@
 
 mod args;
 mod bench;
+mod certify;
 mod check;
 mod front;
 mod progress;

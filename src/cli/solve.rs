@@ -64,9 +64,25 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         ..base
     };
     let mut refinement = None;
+    let mut polished = None;
+    let mut certificate = None;
     let (scenario, report, receding_run) = match (receding, args.refine) {
+        (None, None) if args.certify.is_some() => {
+            let tol = args.certify.unwrap_or_default();
+            let c = super::certify::certified(&scenario, &options, tol, args.quiet)?;
+            let report = c.report.clone();
+            certificate = Some(c);
+            (scenario, report, None)
+        }
         (None, None) => {
             let report = uavmilp::plan(&scenario, &options)?;
+            let report = if args.polish {
+                let (report, p) = super::certify::polished(&scenario, report, args.quiet)?;
+                polished = p;
+                report
+            } else {
+                report
+            };
             (scenario, report, None)
         }
         (None, Some(tol)) => {
@@ -89,7 +105,11 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         let text = match (&receding_run, &refinement) {
             (Some(run), _) => json::to_json_receding(run),
             (None, Some(r)) => json::to_json_refined(r),
-            (None, None) => json::to_json(&report),
+            (None, None) => match (&certificate, &polished) {
+                (Some(c), _) => c.to_json(),
+                (None, Some(p)) => super::certify::polished_json(&report, p),
+                (None, None) => json::to_json(&report),
+            },
         };
         files.push((path.clone(), text.into_bytes()));
     }
@@ -145,6 +165,9 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         print!("{}", summary::summary(&scenario, &report));
         if let Some(run) = &receding_run {
             print!("{}", summary::receding(run));
+        }
+        if let Some(c) = &certificate {
+            println!("{:<11} {}", "certificate", c.summary_line());
         }
     }
     Ok(exit_code(report.has_verified_trajectory()))
