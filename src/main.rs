@@ -6,10 +6,10 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     match cli::run() {
-        Ok(code) => code,
+        Ok(code) => cli::finish(code),
         Err(error) => {
-            eprintln!("uavmilp: error: {error:#}");
-            ExitCode::from(cli::EXIT_BAD_INPUT)
+            cli::outputs::tellln!("uavmilp: error: {error:#}");
+            ExitCode::from(cli::exit_code_of(&error))
         }
     }
 }

@@ -50,11 +50,11 @@ pub(crate) struct BenchArgs {
         default_value = "decomposed,canonical,paper"
     )]
     pub(crate) formulations: Vec<FormulationArg>,
-    /// Runs of each formulation on each scenario (times are medians).
+    /// Runs of each formulation on each scenario (times are medians), at least 1.
     #[arg(long, default_value_t = 1)]
     pub(crate) repeats: usize,
     /// Wall-clock limit of each solve in seconds.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub(crate) time_limit: f64,
     /// Write the Markdown table here.
     #[arg(long, value_name = "PATH")]
@@ -68,10 +68,10 @@ pub(crate) struct BenchArgs {
 #[derive(Args, Clone)]
 pub(crate) struct SolverArgs {
     /// Relative MIP gap (overrides solver.mip_rel_gap).
-    #[arg(long, value_name = "G")]
+    #[arg(long, value_name = "G", allow_negative_numbers = true)]
     pub(crate) gap: Option<f64>,
     /// Wall-clock limit of each solve in seconds (overrides solver.time_limit_s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub(crate) time_limit: Option<f64>,
     /// Model encoding (overrides model.formulation); all are exact.
     #[arg(long, value_enum, value_name = "NAME")]
@@ -119,7 +119,8 @@ pub(crate) struct SweepArgs {
         long,
         value_name = "LIST",
         value_delimiter = ',',
-        default_value = "0,2.7e4,2.8e4"
+        default_value = "0,2.7e4,2.8e4",
+        allow_negative_numbers = true
     )]
     pub(crate) mu_risk: Vec<f64>,
     #[command(flatten)]
@@ -136,7 +137,8 @@ pub(crate) struct SweepArgs {
 pub(crate) struct FrontArgs {
     /// Scenario file (TOML); without it, the built-in paper-fig6 scenario.
     pub(crate) scenario: Option<PathBuf>,
-    /// Budgets between the two extremes (each gives one Pareto point at most).
+    /// Budgets between the two extremes (each gives one Pareto point at most), at most
+    /// 100 (each costs two solves).
     #[arg(long, value_name = "N", default_value_t = 6)]
     pub(crate) points: usize,
     #[command(flatten)]
@@ -169,13 +171,13 @@ pub(crate) struct SolveArgs {
     /// Scenario file (TOML); without it, the built-in paper-fig6 scenario.
     pub(crate) scenario: Option<PathBuf>,
     /// Risk weight μ2 (overrides objective.mu_risk).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub(crate) mu_risk: Option<f64>,
     #[command(flatten)]
     pub(crate) solver: SolverArgs,
     /// Re-fit finer cells along the trajectory and re-solve until the largest relative
     /// error of D_L along it is at most TOL (e.g. 0.1), reporting each round.
-    #[arg(long, value_name = "TOL")]
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
     pub(crate) refine: Option<f64>,
     /// What --refine drives below TOL: `error`, the largest relative error of D_L along the
     /// trajectory, or `probability`, the relative error |P_true − P_lin| / P_true of the
@@ -190,10 +192,10 @@ pub(crate) struct SolveArgs {
     /// Solver threads; 1 (the default) is deterministic.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub(crate) threads: usize,
-    /// Write the JSON report here.
+    /// Write the JSON report here (`-`: standard output; the summary then goes to stderr).
     #[arg(long, value_name = "PATH")]
     pub(crate) json: Option<PathBuf>,
-    /// Write the trajectory as CSV here.
+    /// Write the trajectory as CSV here (`-`: standard output).
     #[arg(long, value_name = "PATH")]
     pub(crate) csv: Option<PathBuf>,
     /// Write the plan for another tool here, the format chosen by the extension: .geojson,
@@ -201,7 +203,11 @@ pub(crate) struct SolveArgs {
     /// .csv need the scenario's [geo] table; .plan and .waypoints a verified trajectory.
     #[arg(long, value_name = "PATH")]
     pub(crate) export: Vec<PathBuf>,
-    /// Write the MILP in CPLEX LP format here (before solving).
+    /// Write .plan and .waypoints exports even when straight legs between the samples cut
+    /// an obstacle (model.interstep_avoidance = false): the vehicle would fly through it.
+    #[arg(long)]
+    pub(crate) allow_cut_corners: bool,
+    /// Write the MILP in CPLEX LP format here (before solving; the name must end in .lp).
     #[arg(long, value_name = "PATH")]
     pub(crate) write_lp: Option<PathBuf>,
     /// Draw the trajectory here (.svg or .png).

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use uavmilp::{model, risk, solution};
 
 use super::args::load;
+use super::outputs::{say, sayln};
 use super::summary;
 
 pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
@@ -16,8 +17,8 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
     let built = model::build(&s, &table);
     let size = solution::ModelSize::of(&built);
     let fit = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
-    println!("{}: valid", path.display());
-    println!("  {}", solution::scenario_line(&s));
+    sayln!("{}: valid", path.display());
+    sayln!("  {}", solution::scenario_line(&s));
     if s.detection.has_probability() {
         let cap = s
             .objective
@@ -28,12 +29,12 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
                     uavmilp::risk::probability::exposure_of_probability(p)
                 )
             });
-        println!(
+        sayln!(
             "  risk: every radar has a P_D model; the cells fit g/Δt with g = −ln(1 − p) per step{cap}"
         );
     }
-    print!("{}", summary::fit_grid(&table, &fit.per_cell));
-    println!(
+    say!("{}", summary::fit_grid(&table, &fit.per_cell));
+    sayln!(
         "  model: {} rows, {} columns, {} binaries; fit error up to {:.2} % (cell {})",
         size.rows,
         size.columns,
@@ -42,7 +43,7 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
         fit.worst_cell
     );
     if let Some(cause) = uavmilp::analysis::Analysis::of(&s, &table).obvious_infeasibility() {
-        println!("  infeasible: {cause}");
+        sayln!("  infeasible: {cause}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -3,32 +3,40 @@
 
 use std::process::ExitCode;
 
-use anyhow::Context;
-
+use uavmilp::output::json;
 use uavmilp::output::plot::{self, Track};
-use uavmilp::output::{self, json};
 use uavmilp::tradeoff;
 
 use super::args::{FrontArgs, load};
+use super::outputs::{self, Kind, Outputs, say, tellln};
 use super::progress;
+
+/// The most budgets `--points` takes: a front of 100 points costs 200 solves already.
+const MAX_POINTS: usize = 100;
 
 pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
     let scenario = args.solver.apply(load(args.scenario.as_deref())?);
     let options = args.solver.options()?;
-    for (flag, path) in [
-        ("--plot", &args.plot),
-        ("--plot-trajectories", &args.plot_trajectories),
-    ] {
-        if let Some(path) = path {
-            plot::check_picture_path(path).context(flag)?;
-        }
-    }
+    anyhow::ensure!(
+        args.points <= MAX_POINTS,
+        "--points {}: expected at most {MAX_POINTS} budgets (each costs two solves)",
+        args.points
+    );
+    let mut outputs = Outputs::default();
+    outputs.add("--plot", args.plot.as_ref(), Kind::Picture);
+    outputs.add(
+        "--plot-trajectories",
+        args.plot_trajectories.as_ref(),
+        Kind::Picture,
+    );
+    outputs.add("--json", args.json.as_ref(), Kind::Text);
+    outputs.check()?;
     let bar = progress::Counter::new(args.points + 2, "front");
     let points = match tradeoff::front(&scenario, args.points, &options, &bar) {
         Ok(points) => points,
         Err(e) => {
             bar.finish();
-            eprintln!("uavmilp: no front: {e}");
+            tellln!("uavmilp: no front: {e}");
             return Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY));
         }
     };
@@ -37,7 +45,7 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))
         .collect();
-    print!("{}", tradeoff::table("budget ε", &rows));
+    say!("{}", tradeoff::table("budget ε", &rows));
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points
@@ -84,6 +92,6 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
             plot::render_trajectories(&scenario, &tracks, path)?,
         ));
     }
-    output::write_all_atomic(&files)?;
+    outputs::write(files)?;
     Ok(ExitCode::SUCCESS)
 }

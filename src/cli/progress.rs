@@ -65,7 +65,7 @@ pub(crate) struct Lines;
 
 impl Observer<str> for Lines {
     fn finished(&self, _index: usize, line: &str) {
-        eprintln!("{line}");
+        super::outputs::tellln!("{line}");
     }
 }
 

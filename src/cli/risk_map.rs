@@ -7,23 +7,30 @@ use uavmilp::output::plot;
 use uavmilp::risk;
 
 use super::args::{RiskMapArgs, load};
+use super::outputs::sayln;
 use super::summary;
 
 pub(crate) fn run(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
     let scenario = load(args.scenario.as_deref())?;
+    let format = args.format.trim_start_matches('.').to_ascii_lowercase();
+    anyhow::ensure!(
+        format == "svg" || format == "png",
+        "--format {}: expected svg or png",
+        args.format
+    );
     let written = plot::plot_risk_maps(&scenario, &args.out, &args.format)?;
     let detection = risk::RiskFunction::from_scenario(&scenario);
     let table = risk::RiskTable::from_scenario(&scenario, &detection);
     let fit = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
-    println!("{}", summary::fit_grid(&table, &fit.per_cell));
-    println!(
+    sayln!("{}", summary::fit_grid(&table, &fit.per_cell));
+    sayln!(
         "largest relative error of the {:?} fit: {:.2} % (cell {})",
         scenario.risk.fit,
         100.0 * fit.max_rel_error,
         fit.worst_cell
     );
     for path in written {
-        println!("wrote {}", path.display());
+        sayln!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

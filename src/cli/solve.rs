@@ -9,12 +9,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 
 use uavmilp::observe::{Observer, Quiet};
-use uavmilp::output::export::Format;
+use uavmilp::output::export::{ExportOptions, Format};
 use uavmilp::output::plot::{self, Track};
 use uavmilp::output::{self, csv, json};
 use uavmilp::{PlanOptions, Scenario, model, refine, risk};
 
 use super::args::{SolveArgs, load};
+use super::outputs::{self, Kind, Outputs, say, sayln, tellln};
 use super::{exit_code, progress, summary};
 
 pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
@@ -27,19 +28,32 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         scenario.objective.mu_risk = mu;
     }
     let base = args.solver.options()?;
-    if let Some(path) = &args.plot {
-        plot::check_picture_path(path).context("--plot")?;
-    }
+    anyhow::ensure!(
+        args.threads >= 1,
+        "--threads {}: expected at least 1 solver thread",
+        args.threads
+    );
     let receding = receding_options(&args, &scenario)?;
     let exports = export_formats(&args.export, &scenario)?;
-    let others = [&args.json, &args.csv, &args.plot];
-    for (k, path) in args.export.iter().enumerate() {
+    if let Some(path) = &args.write_lp {
         anyhow::ensure!(
-            !args.export[..k].contains(path) && !others.iter().any(|o| o.as_ref() == Some(path)),
-            "--export {}: that file is already an output of this run",
+            path.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("lp")),
+            "--write-lp {}: expected a file name ending in .lp (the model is written in CPLEX LP \
+             format only)",
             path.display()
         );
     }
+    // Every output is checked before any work: distinct files, folders that take them.
+    let mut outputs = Outputs::default();
+    outputs.add("--json", args.json.as_ref(), Kind::Text);
+    outputs.add("--csv", args.csv.as_ref(), Kind::Text);
+    outputs.add("--plot", args.plot.as_ref(), Kind::Picture);
+    for path in &args.export {
+        outputs.add("--export", Some(path), Kind::File);
+    }
+    outputs.add("--write-lp", args.write_lp.as_ref(), Kind::File);
+    outputs.check()?;
     if let Some(path) = &args.write_lp {
         let detection = risk::RiskFunction::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
@@ -100,19 +114,22 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         ));
     }
     let mut refused = Vec::new();
+    let export_options = ExportOptions {
+        allow_cut_corners: args.allow_cut_corners,
+    };
     for (path, format) in &exports {
-        match format.render(&scenario, &report) {
+        match format.render_with(&scenario, &report, &export_options) {
             Ok(text) => files.push((path.clone(), text.into_bytes())),
             Err(e) => refused.push(format!("{}: {e}", path.display())),
         }
     }
     if !refused.is_empty() {
         for why in &refused {
-            eprintln!("uavmilp: {why}");
+            tellln!("uavmilp: {why}");
         }
-        eprintln!("uavmilp: nothing written: a run writes all its outputs or none");
+        tellln!("uavmilp: nothing written: a run writes all its outputs or none");
         if !args.quiet {
-            print!("{}", summary::summary(&scenario, &report));
+            say!("{}", summary::summary(&scenario, &report));
         }
         return Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY));
     }
@@ -140,11 +157,11 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             plot::render_trajectories(&scenario, &[track], path)?,
         ));
     }
-    output::write_all_atomic(&files)?;
+    outputs::write(files)?;
     if !args.quiet {
-        print!("{}", summary::summary(&scenario, &report));
+        say!("{}", summary::summary(&scenario, &report));
         if let Some(run) = &receding_run {
-            print!("{}", summary::receding(run));
+            say!("{}", summary::receding(run));
         }
     }
     Ok(exit_code(report.has_verified_trajectory()))
@@ -242,7 +259,7 @@ fn refine_rounds(
         refine::refine(scenario, options, &opts, &rounds)?
     };
     if !quiet {
-        println!("refinement: {}", result.stop);
+        sayln!("refinement: {}", result.stop);
     }
     Ok(result)
 }
@@ -267,7 +284,7 @@ impl Observer<refine::Round> for Rounds {
                 pct(r.probability_rel_error)
             ),
         };
-        println!(
+        sayln!(
             "round {:<2} {:>3} × {:<3} cells  {:<10}  error on path {:>9}  exposure linear {} / true {}{}  {} binaries  solve {:.2} s",
             r.round,
             r.cells[0],

@@ -3,13 +3,12 @@
 
 use std::process::ExitCode;
 
-use anyhow::Context;
-
+use uavmilp::output::json;
 use uavmilp::output::plot::{self, Track};
-use uavmilp::output::{self, json};
 use uavmilp::tradeoff;
 
 use super::args::{SweepArgs, load};
+use super::outputs::{self, Kind, Outputs, say};
 use super::{exit_code, progress};
 
 pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
@@ -21,9 +20,10 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let options = args.solver.options()?;
-    if let Some(path) = &args.plot {
-        plot::check_picture_path(path).context("--plot")?;
-    }
+    let mut outputs = Outputs::default();
+    outputs.add("--plot", args.plot.as_ref(), Kind::Picture);
+    outputs.add("--json", args.json.as_ref(), Kind::Text);
+    outputs.check()?;
     let bar = progress::Counter::new(args.mu_risk.len(), "sweep");
     let points = tradeoff::sweep(&scenario, &args.mu_risk, &options, &bar)?;
     bar.finish();
@@ -31,7 +31,7 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
         .collect();
-    print!("{}", tradeoff::table("μ2", &rows));
+    say!("{}", tradeoff::table("μ2", &rows));
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points
@@ -56,7 +56,7 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
             plot::render_trajectories(&scenario, &tracks, path)?,
         ));
     }
-    output::write_all_atomic(&files)?;
+    outputs::write(files)?;
     let all = points.iter().all(|p| p.report.has_verified_trajectory());
     Ok(exit_code(all))
 }

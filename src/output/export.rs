@@ -76,8 +76,25 @@ impl Format {
         matches!(self, Format::QgcPlan | Format::Waypoints)
     }
 
-    /// The file's text.
+    /// The file's text, with the default [`ExportOptions`] (autopilot missions whose legs
+    /// cut an obstacle are refused).
     pub fn render(self, scenario: &Scenario, report: &Report) -> Result<String, crate::Error> {
+        self.render_with(scenario, report, &ExportOptions::default())
+    }
+
+    /// The file's text. An autopilot format ([`Format::needs_verified_trajectory`]) is
+    /// refused when a straight leg between two samples crosses an obstacle (the verifier's
+    /// `segment_crossings`, possible with `model.interstep_avoidance = false`): the vehicle
+    /// flies those legs. Maps (GeoJSON, KML, CSV) show the legs as they are and stay allowed.
+    pub fn render_with(
+        self,
+        scenario: &Scenario,
+        report: &Report,
+        options: &ExportOptions,
+    ) -> Result<String, crate::Error> {
+        if self.needs_verified_trajectory() && !options.allow_cut_corners {
+            refuse_cut_corners(self, report)?;
+        }
         match self {
             Format::GeoJson => geojson::to_geojson(scenario, report),
             Format::Kml => kml::to_kml(scenario, report),
@@ -86,4 +103,38 @@ impl Format {
             Format::Csv => Ok(csv::to_csv_for(scenario, report)),
         }
     }
+}
+
+/// Choices of an export.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ExportOptions {
+    /// Write autopilot missions even when a leg between samples cuts an obstacle.
+    pub allow_cut_corners: bool,
+}
+
+/// An error naming the legs that cut an obstacle, if any.
+fn refuse_cut_corners(format: Format, report: &Report) -> Result<(), crate::Error> {
+    let Some(v) = &report.verification else {
+        return Ok(());
+    };
+    if v.segment_crossings.is_empty() {
+        return Ok(());
+    }
+    let legs: Vec<String> = v
+        .segment_crossings
+        .iter()
+        .map(|c| match c.step {
+            Some(t) => format!("{} → {}", t.saturating_sub(1), t),
+            None => c.message.clone(),
+        })
+        .collect();
+    Err(crate::Error::Export {
+        format: format.name().to_string(),
+        message: format!(
+            "the straight leg(s) between steps {} cut an obstacle, and a vehicle flying this \
+             mission would go through it: plan with model.interstep_avoidance = true, or pass \
+             --allow-cut-corners to write it anyway",
+            legs.join(", ")
+        ),
+    })
 }

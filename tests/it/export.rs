@@ -1179,3 +1179,82 @@ fn points_in_degrees_need_geo_one_form_and_valid_values() {
     assert_eq!(f, "mission.start_km", "{msg}");
     assert!(msg.contains("a point inside the region"), "{msg}");
 }
+
+/// The wall of [`crate::common::wall`] without inter-step avoidance, placed on the Earth.
+fn wall_on_earth(interstep: bool) -> String {
+    format!(
+        "{}\n[geo]\norigin_lat_deg = 47.397742\norigin_lon_deg = 8.545594\norigin_alt_m = 488.0\n",
+        crate::common::wall(20, interstep)
+    )
+}
+
+#[test]
+fn autopilot_exports_of_legs_through_an_obstacle_are_refused_unless_allowed() {
+    // Precondition: the fastest plan round the wall cuts its corner between two samples.
+    let s = crate::common::scenario(&wall_on_earth(false));
+    let report = crate::common::solve(&s);
+    let v = report.verification.as_ref().expect("verified");
+    assert!(v.passed, "{v:?}");
+    let steps: Vec<usize> = v.segment_crossings.iter().filter_map(|c| c.step).collect();
+    assert!(!steps.is_empty(), "the fixture must cut a corner");
+    let leg = format!("{} → {}", steps[0] - 1, steps[0]);
+    for format in [Format::QgcPlan, Format::Waypoints] {
+        let msg = format.render(&s, &report).unwrap_err().to_string();
+        assert!(
+            msg.contains(&leg) && msg.contains("model.interstep_avoidance = true"),
+            "{msg}"
+        );
+    }
+    // Maps stay allowed: they show the legs, they are not flown.
+    for format in [Format::GeoJson, Format::Kml, Format::Csv] {
+        format.render(&s, &report).expect("a map of the plan");
+    }
+
+    let dir = scratch("cut-corners");
+    let file = dir.join("wall.toml");
+    std::fs::write(&file, wall_on_earth(false)).unwrap();
+    let base = |extra: &[&str]| {
+        let mut args = vec!["solve", file.to_str().unwrap(), "--quiet"];
+        args.extend_from_slice(extra);
+        uavmilp(&args)
+    };
+    let outputs = ["m.plan", "m.waypoints", "m.geojson", "r.json"].map(|n| dir.join(n));
+    let p = |i: usize| outputs[i].to_str().unwrap();
+    let args = [
+        "--export",
+        p(0),
+        "--export",
+        p(1),
+        "--export",
+        p(2),
+        "--json",
+        p(3),
+    ];
+    let out = base(&args);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("m.plan")
+            && err.contains("m.waypoints")
+            && err.contains(&leg)
+            && err.contains("model.interstep_avoidance = true")
+            && err.contains("--allow-cut-corners")
+            && err.contains("nothing written"),
+        "{err}"
+    );
+    assert_eq!(names_in(&dir), vec!["wall.toml"], "all or nothing");
+
+    let mut allowed = args.to_vec();
+    allowed.push("--allow-cut-corners");
+    let out = base(&allowed);
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    assert_eq!(
+        names_in(&dir),
+        vec!["m.geojson", "m.plan", "m.waypoints", "r.json", "wall.toml"]
+    );
+
+    // With inter-step avoidance the plan goes round the corner and exports without the flag.
+    std::fs::write(&file, wall_on_earth(true)).unwrap();
+    let out = base(&["--export", p(0)]);
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+}

@@ -8,10 +8,10 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use uavmilp::output;
 use uavmilp::scenario::{Formulation, Scenario};
 
 use super::args::BenchArgs;
+use super::outputs::{self, Kind, Outputs, say, tellln};
 use super::{exit_code, progress};
 
 pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
@@ -20,6 +20,15 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "--time-limit {}: expected a positive number of seconds",
         args.time_limit
     );
+    anyhow::ensure!(
+        args.repeats >= 1,
+        "--repeats {}: expected at least 1 run of each formulation on each scenario",
+        args.repeats
+    );
+    let mut outputs = Outputs::default();
+    outputs.add("--out", args.out.as_ref(), Kind::Text);
+    outputs.add("--json", args.json.as_ref(), Kind::Text);
+    outputs.check()?;
     let files = if args.scenarios.is_empty() {
         harness::scenario_files(Path::new("benches/scenarios")).context("benches/scenarios")?
     } else {
@@ -35,21 +44,23 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|&f| Formulation::from(f))
             .collect(),
-        repeats: args.repeats.max(1),
+        repeats: args.repeats,
         time_limit_s: args.time_limit,
     };
     let rows = harness::run(&scenarios, &options, &progress::Lines);
     let table = harness::markdown(&rows, &options);
-    print!("{table}");
+    say!("{table}");
+    let mut written = Vec::new();
     if let Some(path) = &args.out {
-        output::write_atomic(path, table.as_bytes())?;
+        written.push((path.clone(), table.clone().into_bytes()));
     }
     if let Some(path) = &args.json {
-        output::write_atomic(path, harness::json(&rows).as_bytes())?;
+        written.push((path.clone(), harness::json(&rows).into_bytes()));
     }
+    outputs::write(written)?;
     let disagreements = harness::check_agreement(&rows);
     for d in &disagreements {
-        eprintln!("uavmilp: formulations disagree: {d}");
+        tellln!("uavmilp: formulations disagree: {d}");
     }
     Ok(exit_code(disagreements.is_empty()))
 }
