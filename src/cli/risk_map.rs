@@ -18,6 +18,19 @@ pub(crate) fn run(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
         "--format {}: expected svg or png",
         args.format
     );
+    // The folder is made if missing: the nearest part of it that exists must be a folder.
+    let existing = args
+        .out
+        .ancestors()
+        .find(|a| a.exists() || a.as_os_str().is_empty());
+    if let Some(a) = existing.filter(|a| !a.as_os_str().is_empty()) {
+        anyhow::ensure!(
+            a.is_dir(),
+            "--out {}: {} is not a folder",
+            args.out.display(),
+            a.display()
+        );
+    }
     let written = plot::plot_risk_maps(&scenario, &args.out, &args.format)?;
     let detection = risk::RiskFunction::from_scenario(&scenario);
     let table = risk::RiskTable::from_scenario(&scenario, &detection);

@@ -292,6 +292,10 @@ fn option_values_out_of_range_are_refused_before_solving() {
             vec!["risk-map", "--out", "maps", "--format", "jpg"],
             "--format jpg: expected svg or png",
         ),
+        (
+            vec!["risk-map", "--out", "/dev/null/maps"],
+            "/dev/null is not a folder",
+        ),
     ] {
         let dir = scratch("ranges");
         let out = command().args(&args).current_dir(&*dir).output().unwrap();
