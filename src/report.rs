@@ -36,7 +36,7 @@ use crate::scenario::{Formulation, Scenario};
 use crate::solution::{ExposureFigures, ModelSize};
 use crate::solver::Outcome;
 use crate::trajectory::Trajectory;
-use crate::verify::Verification;
+use crate::verify::{Verification, ViolationKind};
 
 /// How a planning run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -152,14 +152,32 @@ impl Report {
         }
     }
 
-    /// Arrival step, where there is a trajectory.
-    pub fn arrival_step(&self) -> Option<usize> {
-        self.trajectory.as_ref().map(Trajectory::arrival_step)
+    /// True when there is a trajectory and it ends at the target: the verifier (where it ran)
+    /// found no arrival violation. A receding-horizon run that used up its step limit, or
+    /// whose last re-plan stopped short, did not arrive.
+    pub fn arrived(&self) -> bool {
+        self.trajectory.is_some()
+            && self.verification.as_ref().is_none_or(|v| {
+                !v.violations
+                    .iter()
+                    .any(|x| x.kind == ViolationKind::Arrival)
+            })
     }
 
-    /// Arrival time in seconds, where there is a trajectory.
+    /// Arrival step, where the trajectory arrived (`None` without one or short of the target).
+    pub fn arrival_step(&self) -> Option<usize> {
+        self.trajectory
+            .as_ref()
+            .filter(|_| self.arrived())
+            .map(Trajectory::arrival_step)
+    }
+
+    /// Arrival time in seconds, where the trajectory arrived.
     pub fn arrival_time_s(&self) -> Option<f64> {
-        self.trajectory.as_ref().map(Trajectory::arrival_time_s)
+        self.trajectory
+            .as_ref()
+            .filter(|_| self.arrived())
+            .map(Trajectory::arrival_time_s)
     }
 
     /// True when there is a trajectory and the verifier passed it.

@@ -156,7 +156,13 @@ pub fn front(
     observer: &dyn Observer<FrontPoint>,
 ) -> Result<Vec<FrontPoint>, FrontError> {
     let dt = scenario.time.dt_s;
-    let steps = |r: &Report| r.arrival_step().expect("optimal reports have a trajectory");
+    // The step the MILP's trajectory ends at (the fixed arrival step of the next solve).
+    let steps = |r: &Report| {
+        r.trajectory
+            .as_ref()
+            .map(crate::Trajectory::arrival_step)
+            .expect("optimal reports have a trajectory")
+    };
     // Fastest, then the least exposure among the fastest.
     observer.started(0);
     let fastest = fastest_within_none(scenario, options)?;

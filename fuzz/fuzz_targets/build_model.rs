@@ -59,6 +59,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
         polygon_sides: u.int_in_range(3..=32)?,
         altitude_km: span(u, 0.1, 20.0)?,
         rcs_axis_ratio: span(u, 0.05, 2.0)?,
+        limit_polygon: Default::default(),
     };
     let obstacles = (0..u.int_in_range(0..=2)?)
         .map(|_| {

@@ -245,16 +245,33 @@ impl From<FormulationArg> for Formulation {
     }
 }
 impl SolverArgs {
-    /// The scenario with the command line's overrides of its own fields.
-    pub(crate) fn apply(&self, mut s: Scenario) -> Scenario {
+    /// The scenario with the command line's overrides of its own fields, validated again
+    /// (an override may break an invariant the file alone kept, e.g. `--fit five-point` with
+    /// `risk.heading_sectors`). `extra` names further overrides the caller made (`--mu-risk`).
+    pub(crate) fn apply(
+        &self,
+        mut s: Scenario,
+        source: Option<&Path>,
+        extra: &[String],
+    ) -> anyhow::Result<Scenario> {
+        let mut given: Vec<String> = Vec::new();
         if let Some(fit) = self.fit {
             s.risk.fit = match fit {
                 FitArg::LeastSquares => FitKind::LeastSquares,
                 FitArg::FivePoint => FitKind::FivePoint,
                 FitArg::Conservative => FitKind::Conservative,
             };
+            let word = clap::ValueEnum::to_possible_value(&fit).map(|v| v.get_name().to_string());
+            given.push(format!("--fit {}", word.unwrap_or_default()));
         }
-        s
+        given.extend(extra.iter().cloned());
+        if !given.is_empty() {
+            let name = source.map_or("the built-in scenario".to_string(), |p| {
+                p.display().to_string()
+            });
+            s.revalidate(&format!("{name} with {}", given.join(" ")))?;
+        }
+        Ok(s)
     }
 
     pub(crate) fn options(&self) -> anyhow::Result<PlanOptions> {
@@ -286,4 +303,21 @@ pub(crate) fn load(path: Option<&Path>) -> anyhow::Result<Scenario> {
         Some(p) => Scenario::from_file(p)?,
         None => Scenario::paper_fig6(),
     })
+}
+
+/// Refuses a scenario with a `[receding]` table for `command` (sweep, front): their solves
+/// plan the whole mission at once, which a scenario long enough to need a receding horizon
+/// would not finish; better said than every weight hitting the limit.
+pub(crate) fn refuse_receding(s: &Scenario, command: &str) -> anyhow::Result<()> {
+    match s.receding {
+        Some(r) => anyhow::bail!(
+            "{command}: the scenario has a [receding] table (horizon_steps = {}, execute_steps = {}), \
+             but {command} plans the whole mission in one MILP per point and does not do \
+             receding-horizon planning yet; use `uavmilp solve --mu-risk W` per weight, or \
+             remove the [receding] table to plan the whole mission at once",
+            r.horizon_steps,
+            r.execute_steps
+        ),
+        None => Ok(()),
+    }
 }

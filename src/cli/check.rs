@@ -1,10 +1,14 @@
 //! `uavmilp check`: validates a scenario and shows its size, its risk fit and any obvious
-//! infeasibility, without solving.
+//! infeasibility, without solving. A scenario the quick checks prove infeasible says so on
+//! its first line and exits 1, as a solve of it would.
 
 use std::path::Path;
 use std::process::ExitCode;
 
-use uavmilp::{model, risk, solution};
+use uavmilp::analysis::Analysis;
+use uavmilp::model::{self, BuildOptions};
+use uavmilp::scenario::Formulation;
+use uavmilp::{risk, solution};
 
 use super::args::load;
 use super::summary;
@@ -13,10 +17,13 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
     let s = load(Some(path))?;
     let detection = risk::RiskFunction::from_scenario(&s);
     let table = risk::RiskTable::from_scenario(&s, &detection);
-    let built = model::build(&s, &table);
-    let size = solution::ModelSize::of(&built);
+    let analysis = Analysis::of(&s, &table);
+    let infeasible = analysis.obvious_infeasibility();
     let fit = table.fit_error(&detection, s.vehicle.v_max_kms(), 7, 16);
-    println!("{}: valid", path.display());
+    match &infeasible {
+        Some(cause) => println!("{}: infeasible: {cause}", path.display()),
+        None => println!("{}: valid", path.display()),
+    }
     println!("  {}", solution::scenario_line(&s));
     if s.detection.has_probability() {
         let cap = s
@@ -34,15 +41,60 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
     }
     print!("{}", summary::fit_grid(&table, &fit.per_cell));
     println!(
-        "  model: {} rows, {} columns, {} binaries; fit error up to {:.2} % (cell {})",
-        size.rows,
-        size.columns,
-        size.binaries,
+        "  fit error up to {:.2} % (cell {})",
         100.0 * fit.max_rel_error,
         fit.worst_cell
     );
-    if let Some(cause) = uavmilp::analysis::Analysis::of(&s, &table).obvious_infeasibility() {
-        println!("  infeasible: {cause}");
+    match infeasible {
+        Some(_) => Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY)),
+        None => {
+            println!("  model: {}", model_line(&analysis));
+            Ok(ExitCode::SUCCESS)
+        }
     }
-    Ok(ExitCode::SUCCESS)
+}
+
+/// The size of what `solve` would build: with the decomposed formulation, the first MILP of
+/// its search (the earliest arrival step the bounds leave); else the one whole-horizon MILP.
+fn model_line(analysis: &Analysis) -> String {
+    let s = analysis.scenario();
+    let size = |built: &model::Built| solution::ModelSize::of(built);
+    match s.model.formulation {
+        Formulation::Decomposed => {
+            let horizon = s.time.horizon_steps as usize;
+            let first = (analysis.earliest_arrival()..=horizon).find_map(|t| {
+                model::build_from(analysis, BuildOptions::strengthened(Some(t)))
+                    .ok()
+                    .map(|b| (t, size(&b)))
+            });
+            match first {
+                Some((t, m)) => format!(
+                    "decomposed formulation, one MILP per arrival step from step {t}; the first has \
+                     {} rows, {} columns, {} binaries (before its grid-path cuts)",
+                    m.rows, m.columns, m.binaries
+                ),
+                None => format!(
+                    "decomposed formulation: the bounds prove every arrival step up to {horizon} \
+                     infeasible"
+                ),
+            }
+        }
+        f => {
+            let (name, options) = match f {
+                Formulation::Paper => ("paper", BuildOptions::paper()),
+                _ => ("canonical", BuildOptions::canonical()),
+            };
+            match model::build_from(analysis, options) {
+                Ok(b) => {
+                    let m = size(&b);
+                    format!(
+                        "{name} formulation, one MILP over the horizon: {} rows, {} columns, {} \
+                         binaries",
+                        m.rows, m.columns, m.binaries
+                    )
+                }
+                Err(e) => format!("{name} formulation: {}", e.0),
+            }
+        }
+    }
 }

@@ -13,7 +13,12 @@ use super::args::{FrontArgs, load};
 use super::progress;
 
 pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
-    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    let scenario = args.solver.apply(
+        load(args.scenario.as_deref())?,
+        args.scenario.as_deref(),
+        &[],
+    )?;
+    super::args::refuse_receding(&scenario, "front")?;
     let options = args.solver.options()?;
     for (flag, path) in [
         ("--plot", &args.plot),

@@ -25,7 +25,7 @@ use args::{Cli, Command};
 pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code of a run without a verified trajectory (or, for `bench`, with formulations that
 /// disagree).
-const EXIT_NO_TRAJECTORY: u8 = 1;
+pub(crate) const EXIT_NO_TRAJECTORY: u8 = 1;
 
 /// Parses the command line and runs it.
 pub fn run() -> anyhow::Result<ExitCode> {

@@ -17,8 +17,12 @@ pub(crate) fn run(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
     let fit = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     println!("{}", summary::fit_grid(&table, &fit.per_cell));
     println!(
-        "largest relative error of the {:?} fit: {:.2} % (cell {})",
-        scenario.risk.fit,
+        "largest relative error of the {} fit: {:.2} % (cell {})",
+        match scenario.risk.fit {
+            uavmilp::scenario::FitKind::LeastSquares => "least-squares",
+            uavmilp::scenario::FitKind::FivePoint => "five-point",
+            uavmilp::scenario::FitKind::Conservative => "conservative",
+        },
         100.0 * fit.max_rel_error,
         fit.worst_cell
     );

@@ -18,14 +18,21 @@ use super::args::{SolveArgs, load};
 use super::{exit_code, progress, summary};
 
 pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
-    let mut scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    // The request: the scenario with every override of the command line, validated once
+    // all are applied and before any work.
+    let mut scenario = load(args.scenario.as_deref())?;
+    let mut extra = Vec::new();
     if let Some(mu) = args.mu_risk {
         anyhow::ensure!(
             mu.is_finite() && mu >= 0.0,
             "--mu-risk {mu}: expected a finite number ≥ 0"
         );
         scenario.objective.mu_risk = mu;
+        extra.push(format!("--mu-risk {mu}"));
     }
+    let scenario = args
+        .solver
+        .apply(scenario, args.scenario.as_deref(), &extra)?;
     let base = args.solver.options()?;
     if let Some(path) = &args.plot {
         plot::check_picture_path(path).context("--plot")?;
@@ -167,6 +174,28 @@ fn receding_options(
             if args.no_cost_to_go {
                 o.cost_to_go = false;
             }
+            // The free-end plans have one encoding and the final leg is decomposed: another
+            // formulation would be ignored, and the JSON would not say what was used.
+            let formulation = args
+                .solver
+                .formulation
+                .map(uavmilp::scenario::Formulation::from)
+                .unwrap_or(scenario.model.formulation);
+            let name = match formulation {
+                uavmilp::scenario::Formulation::Decomposed => "decomposed",
+                uavmilp::scenario::Formulation::Canonical => "canonical",
+                uavmilp::scenario::Formulation::Paper => "paper",
+            };
+            anyhow::ensure!(
+                formulation == uavmilp::scenario::Formulation::Decomposed,
+                "{}: receding-horizon planning (--receding or [receding]) builds its own \
+                 free-end models and a decomposed final leg; drop the formulation or the \
+                 receding horizon",
+                match args.solver.formulation {
+                    Some(_) => format!("--formulation {name}"),
+                    None => format!("model.formulation = \"{name}\""),
+                }
+            );
             anyhow::ensure!(
                 args.refine.is_none(),
                 "--refine: not with receding-horizon planning (--receding or [receding]) yet"

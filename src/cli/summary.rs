@@ -41,8 +41,45 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
     if let Some(m) = &r.message {
         line("why", m.clone());
     }
-    if let (Some(step), Some(t)) = (r.arrival_step(), r.arrival_time_s()) {
-        line("arrival", format!("step {step}, {t} s"));
+    match (r.arrival_step(), r.arrival_time_s(), &r.trajectory) {
+        (Some(step), Some(t), _) => line("arrival", format!("step {step}, {t} s")),
+        (_, _, Some(tr)) => line(
+            "arrival",
+            format!(
+                "did not arrive: the trajectory stops at step {}, {} s, short of the target",
+                tr.arrival_step(),
+                tr.arrival_time_s()
+            ),
+        ),
+        _ => {}
+    }
+    if let Some(tr) = &r.trajectory {
+        let v = tr
+            .states
+            .iter()
+            .map(|x| x.velocity_kms[0].hypot(x.velocity_kms[1]))
+            .fold(0.0, f64::max);
+        let u = tr
+            .controls_kms2
+            .iter()
+            .map(|c| c[0].hypot(c[1]))
+            .fold(0.0, f64::max);
+        let polygon = match s.vehicle.limit_polygon {
+            uavmilp::scenario::LimitPolygon::Circumscribed => {
+                "circumscribed polygon: corners up to 1/cos(π/N) above the limits"
+            }
+            uavmilp::scenario::LimitPolygon::Inscribed => "inscribed polygon",
+        };
+        line(
+            "limits",
+            format!(
+                "largest speed {:.2} km/h (v_max {} km/h), largest acceleration {:.3} m/s² (u_max {} m/s²); {polygon}",
+                v * 3600.0,
+                s.vehicle.v_max_kmh,
+                u * 1000.0,
+                s.vehicle.u_max_ms2
+            ),
+        );
     }
     if let Some(j) = r.objective {
         let bound = r
@@ -57,8 +94,10 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
         line(
             "exposure",
             format!(
-                "linearised {:.6e}, true {:.6e} D·s; largest linearisation error along the trajectory {err}",
-                e.exposure_linear, e.exposure_true
+                "linearised {:.6e}, true {:.6e}{}; largest linearisation error along the trajectory {err}",
+                e.exposure_linear,
+                e.exposure_true,
+                risk::RiskQuantity::of(s).exposure_unit
             ),
         );
         if let Some(p) = e.detection_probability {
@@ -79,11 +118,15 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
     line(
         "model",
         format!(
-            "{} rows, {} columns, {} binaries ({:?} formulation, {} MILP(s) solved); risk fit error up to {:.2} % over the grid",
+            "{} rows, {} columns, {} binaries ({} formulation, {} MILP(s) solved); risk fit error up to {:.2} % over the grid",
             r.model.rows,
             r.model.columns,
             r.model.binaries,
-            r.formulation,
+            match r.formulation {
+                uavmilp::scenario::Formulation::Decomposed => "decomposed",
+                uavmilp::scenario::Formulation::Canonical => "canonical",
+                uavmilp::scenario::Formulation::Paper => "paper",
+            },
             solved,
             100.0 * r.fit_max_rel_error
         ),
@@ -124,15 +167,30 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
     out
 }
 
+/// Cells of the error grid per printed line: 14 × 7 characters keep a line within 100
+/// columns; a wider grid is printed in blocks of columns, west to east.
+const GRID_CELLS_PER_LINE: usize = 14;
+
 /// The per-cell largest relative error as a grid, north at the top.
 pub(crate) fn fit_grid(table: &risk::RiskTable, per_cell: &[f64]) -> String {
     let mut out = String::from("largest relative error per cell (%), rows from north to south:\n");
-    for iy in (0..table.ny()).rev() {
-        let row: Vec<String> = (0..table.nx())
-            .map(|ix| format!("{:6.2}", 100.0 * per_cell[ix + table.nx() * iy]))
-            .collect();
-        out.push_str(&row.join(" "));
-        out.push('\n');
+    let nx = table.nx();
+    let blocks = nx.div_ceil(GRID_CELLS_PER_LINE);
+    for b in 0..blocks {
+        let (from, to) = (
+            b * GRID_CELLS_PER_LINE,
+            ((b + 1) * GRID_CELLS_PER_LINE).min(nx),
+        );
+        if blocks > 1 {
+            out.push_str(&format!("columns {from} to {} of {nx}:\n", to - 1));
+        }
+        for iy in (0..table.ny()).rev() {
+            let row: Vec<String> = (from..to)
+                .map(|ix| format!("{:6.2}", 100.0 * per_cell[ix + nx * iy]))
+                .collect();
+            out.push_str(&row.join(" "));
+            out.push('\n');
+        }
     }
     out
 }

@@ -13,7 +13,12 @@ use super::args::{SweepArgs, load};
 use super::{exit_code, progress};
 
 pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
-    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    let scenario = args.solver.apply(
+        load(args.scenario.as_deref())?,
+        args.scenario.as_deref(),
+        &[],
+    )?;
+    super::args::refuse_receding(&scenario, "sweep")?;
     for &mu in &args.mu_risk {
         anyhow::ensure!(
             mu.is_finite() && mu >= 0.0,

@@ -81,8 +81,8 @@ impl Builder<'_> {
         let dt = self.dt();
         // Scaled so that the right-hand side is 1: the solver's absolute feasibility
         // tolerance then reads as a relative one on the limit.
-        let v_step = self.s.vehicle.v_max_kms() * dt;
-        let u_step = self.s.vehicle.u_max_kms2() * dt * dt;
+        let v_step = self.s.vehicle.speed_apothem_kms() * dt;
+        let u_step = self.s.vehicle.accel_apothem_kms2() * dt * dt;
         let dirs = self.s.vehicle.polygon_directions();
         for t in 1..=h {
             for (n, (c, sn)) in dirs.iter().enumerate() {

@@ -25,7 +25,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::Report;
-use crate::risk::{RiskFunction, RiskModel, RiskTable};
+use crate::risk::{RiskFunction, RiskModel, RiskQuantity, RiskTable};
 use crate::scenario::Scenario;
 
 /// One trajectory to draw with its legend label.
@@ -94,7 +94,13 @@ pub fn render_trajectories(
     let heat = HeatGrid::sample(region, format.heat_samples(), |x, y| {
         model.worst_heading(x, y)
     });
-    let scale = ColourScale::spanning("D, worst heading (log scale)", &heat.values, true, HEAT);
+    let q = RiskQuantity::of(scenario);
+    let scale = ColourScale::spanning(
+        &format!("{}, worst heading (log scale)", q.symbol),
+        &heat.values,
+        true,
+        HEAT,
+    );
     let arrow_s = arrow_seconds(scenario);
     let mut title = vec![scenario.display_name().to_string()];
     match tracks {
@@ -104,8 +110,9 @@ pub fn render_trajectories(
     let figure = Figure {
         title,
         subtitle: format!(
-            "heat map: exact D at {} km altitude, worst heading; grid: risk cells; \
+            "heat map: exact {} at {} km altitude, worst heading; grid: risk cells; \
              arrows: velocity × {} s",
+            q.symbol,
             scenario.vehicle.altitude_km,
             fmt_num(arrow_s)
         ),
@@ -178,7 +185,8 @@ pub fn plot_risk_maps(
         }
     });
     let both: Vec<f64> = exact.values.iter().chain(&linear.values).copied().collect();
-    let shared = ColourScale::spanning("D (log scale)", &both, true, HEAT);
+    let q = RiskQuantity::of(scenario);
+    let shared = ColourScale::spanning(&format!("{} (log scale)", q.symbol), &both, true, HEAT);
     let fit = table.fit_error(&model, v_max, 7, 16);
     let cell_text: Vec<((f64, f64), String)> = table
         .cells
@@ -191,13 +199,25 @@ pub fn plot_risk_maps(
         .collect();
     let name = scenario.display_name();
     let speed = format!(
-        "at {} km altitude, speed v_max = {} km/h, heading worst for D",
+        "at {} km altitude, speed v_max = {} km/h, heading worst for {}",
         scenario.vehicle.altitude_km,
-        fmt_num(scenario.vehicle.v_max_kmh)
+        fmt_num(scenario.vehicle.v_max_kmh),
+        q.symbol
     );
+    let (what, fitted) = if scenario.detection.has_probability() {
+        (
+            "detection rate g/Δt(x, y), g = −ln(1 − P_D) per step",
+            "linearised rate g_L/Δt(x, y)",
+        )
+    } else {
+        (
+            "radar detection function D(x, y)",
+            "linearised radar function D_L(x, y)",
+        )
+    };
     let figures = [
         Figure {
-            title: vec![format!("{name}: radar detection function D(x, y)")],
+            title: vec![format!("{name}: {what}")],
             subtitle: speed.clone(),
             heat: exact,
             scale: shared.clone(),
@@ -205,11 +225,8 @@ pub fn plot_risk_maps(
             ..Figure::map(scenario)
         },
         Figure {
-            title: vec![format!(
-                "{name}: linearised radar function D_L(x, y), {} cells",
-                table.cells.len()
-            )],
-            subtitle: format!("{speed}; same colour scale as D"),
+            title: vec![format!("{name}: {fitted}, {} cells", table.cells.len())],
+            subtitle: format!("{speed}; same colour scale as {}", q.symbol),
             heat: linear,
             scale: shared,
             cell_text: Vec::new(),
@@ -217,13 +234,20 @@ pub fn plot_risk_maps(
         },
         Figure {
             title: vec![format!(
-                "{name}: relative error |D_L − D| / D (largest {:.1}%)",
-                100.0 * fit.max_rel_error
+                "{name}: relative error |{f} − {d}| / {d} (largest {:.1}%)",
+                100.0 * fit.max_rel_error,
+                f = q.fitted,
+                d = q.symbol
             )],
-            subtitle: "map: at the worst heading for D; numbers: each cell's largest error \
-                       over 7×7 positions × 16 headings"
-                .to_string(),
-            scale: ColourScale::spanning("|D_L − D| / D", &error.values, false, ERROR),
+            subtitle: format!(
+                "map: at the worst heading for {}; numbers: each cell's largest error over \
+                 7×7 positions × 16 headings",
+                q.symbol
+            ),
+            scale: ColourScale::error(
+                &format!("|{} − {d}| / {d}", q.fitted, d = q.symbol),
+                &error.values,
+            ),
             heat: error,
             cell_text,
             ..Figure::map(scenario)
@@ -421,6 +445,8 @@ struct ColourScale {
     lo: f64,
     hi: f64,
     log: bool,
+    /// Ticks as percentages (a relative error).
+    percent: bool,
     stops: &'static [(u8, u8, u8)],
 }
 
@@ -448,7 +474,24 @@ impl ColourScale {
             lo,
             hi,
             log,
+            percent: false,
             stops,
+        }
+    }
+
+    /// The scale of a relative error, ticks in %: linear up to 1000 %, logarithmic above (a
+    /// few huge errors where the rate is tiny would leave every other cell white).
+    fn error(label: &str, values: &[f64]) -> Self {
+        let hi = values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let log = hi > 10.0;
+        let suffix = if log { " (%, log scale)" } else { " (%)" };
+        ColourScale {
+            percent: true,
+            ..ColourScale::spanning(&format!("{label}{suffix}"), values, log, ERROR)
         }
     }
 
@@ -495,7 +538,19 @@ impl ColourScale {
 
     /// A tick label of the colour bar's axis.
     fn tick_label(&self, axis_value: f64) -> String {
-        if self.log {
+        if self.percent {
+            let v = if self.log {
+                10f64.powf(axis_value)
+            } else {
+                axis_value
+            };
+            let pct = 100.0 * v;
+            if pct.abs() >= 1e4 {
+                format!("{pct:.0e}%")
+            } else {
+                format!("{}%", fmt_num(pct))
+            }
+        } else if self.log {
             format!("{:.1e}", 10f64.powf(axis_value))
         } else if self.hi <= 1.0 {
             format!("{:.1}%", 100.0 * axis_value)
@@ -804,24 +859,110 @@ fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -
     Ok(())
 }
 
+/// Radars inside the region as red triangles where they stand; a radar outside it (its
+/// detection still reaches in) as a hollow triangle on the region's edge, labelled with its
+/// position and its distance and direction from the edge, so it is never mistaken for a
+/// radar on the map.
 fn draw_radars<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> Drawn {
     if s.radars.is_empty() {
         return Ok(());
     }
+    let red = RGBColor(200, 0, 0);
     let radar = |at| {
         EmptyElement::at(at)
             + TriangleMarker::new((0, 0), 11, WHITE.filled())
-            + TriangleMarker::new((0, 0), 8, RGBColor(200, 0, 0).filled())
+            + TriangleMarker::new((0, 0), 8, red.filled())
     };
-    chart
-        .draw_series(
-            s.radars
-                .iter()
-                .map(|r| radar((r.position_km[0], r.position_km[1]))),
-        )?
-        .label("radar")
-        .legend(move |(x, y)| TriangleMarker::new((x, y), 8, RGBColor(200, 0, 0).filled()));
+    let ([x0, x1], [y0, y1]) = (s.region.x_km, s.region.y_km);
+    let inside = |p: [f64; 2]| (x0..=x1).contains(&p[0]) && (y0..=y1).contains(&p[1]);
+    if s.radars.iter().any(|r| inside(r.position_km)) {
+        chart
+            .draw_series(
+                s.radars
+                    .iter()
+                    .filter(|r| inside(r.position_km))
+                    .map(|r| radar((r.position_km[0], r.position_km[1]))),
+            )?
+            .label("radar")
+            .legend(move |(x, y)| TriangleMarker::new((x, y), 8, red.filled()));
+    }
+    let style = ("sans-serif", 13).into_font().color(&red);
+    for r in s.radars.iter().filter(|r| !inside(r.position_km)) {
+        let [px, py] = r.position_km;
+        let edge = (px.clamp(x0, x1), py.clamp(y0, y1));
+        let (dx, dy) = (px - edge.0, py - edge.1);
+        // The label sits inside the map, away from the edge the radar lies beyond.
+        let pos = Pos::new(
+            if dx > 0.0 {
+                HPos::Right
+            } else if dx < 0.0 {
+                HPos::Left
+            } else {
+                HPos::Center
+            },
+            if dy > 0.0 {
+                VPos::Top
+            } else if dy < 0.0 {
+                VPos::Bottom
+            } else {
+                VPos::Center
+            },
+        );
+        let offset = (
+            if dx > 0.0 {
+                -10
+            } else if dx < 0.0 {
+                10
+            } else {
+                0
+            },
+            if dy > 0.0 {
+                12
+            } else if dy < 0.0 {
+                -12
+            } else {
+                0
+            },
+        );
+        chart.draw_series(std::iter::once(
+            EmptyElement::at(edge)
+                // Hollow (an outline), unlike the filled marker of a radar on the map.
+                + PathElement::new(
+                    vec![(0, -8), (7, 4), (-7, 4), (0, -8)],
+                    red.stroke_width(2),
+                )
+                + Text::new(
+                    format!(
+                        "radar at ({}, {}) km, {} km {} off the map",
+                        fmt_num(px),
+                        fmt_num(py),
+                        fmt_num(dx.hypot(dy)),
+                        compass(dx, dy)
+                    ),
+                    offset,
+                    style.clone().pos(pos),
+                ),
+        ))?;
+    }
     Ok(())
+}
+
+/// The compass direction of (dx, dy) (x east, y north) in eight words.
+fn compass(dx: f64, dy: f64) -> &'static str {
+    const WORDS: [&str; 8] = [
+        "east",
+        "north-east",
+        "north",
+        "north-west",
+        "west",
+        "south-west",
+        "south",
+        "south-east",
+    ];
+    let k = (dy.atan2(dx) / std::f64::consts::FRAC_PI_4)
+        .round()
+        .rem_euclid(8.0) as usize;
+    WORDS[k]
 }
 
 /// Start (green disc), target (cross in a ring, with its tolerance box) and numbered waypoints.
@@ -1050,7 +1191,8 @@ fn figures(r: &Report) -> String {
             e.exposure_true
         ),
         (Some(t), None) => format!("{status}, arrival {} s", fmt_num(t)),
-        _ => format!("{status}, no trajectory"),
+        (None, _) if r.trajectory.is_some() => format!("{status}, did not arrive"),
+        (None, _) => format!("{status}, no trajectory"),
     }
 }
 

@@ -15,6 +15,43 @@ pub use detection::{DetectionModel, RadarSite};
 pub use fit::Plane;
 pub use probability::{RiskFunction, RiskModel};
 
+/// The names and units of what a scenario's risk model plans with, for every label that
+/// shows it (summaries, plots): the ellipsoid's detection function D, whose exposure Σ D·Δt
+/// is in D·s, or, with P_D models, the rate g/Δt with g = −ln(1 − p) per step, whose
+/// exposure Σ g_t is dimensionless.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RiskQuantity {
+    /// The rate's symbol: "D" or "g/Δt".
+    pub symbol: &'static str,
+    /// Its fitted planes' symbol: "D_L" or "g_L/Δt".
+    pub fitted: &'static str,
+    /// The exposure's unit after a number (" D·s"), empty where dimensionless.
+    pub exposure_unit: &'static str,
+    /// The exposure's unit for an axis label ("D·s", or "dimensionless").
+    pub exposure_axis: &'static str,
+}
+
+impl RiskQuantity {
+    /// The quantity of `s`: g/Δt when its radars have P_D models, else D.
+    pub fn of(s: &Scenario) -> RiskQuantity {
+        if s.detection.has_probability() {
+            RiskQuantity {
+                symbol: "g/Δt",
+                fitted: "g_L/Δt",
+                exposure_unit: "",
+                exposure_axis: "Σ g_t, dimensionless",
+            }
+        } else {
+            RiskQuantity {
+                symbol: "D",
+                fitted: "D_L",
+                exposure_unit: " D·s",
+                exposure_axis: "D·s",
+            }
+        }
+    }
+}
+
 use crate::scenario::{FitKind, Scenario};
 
 /// One cell of the risk grid and its plane.

@@ -108,6 +108,24 @@ pub struct Vehicle {
     pub altitude_km: f64,
     /// Ellipsoid axis ratio b/a: nose-on cross-section over broadside cross-section.
     pub rcs_axis_ratio: f64,
+    /// Which N-gon stands for the speed and acceleration circles: circumscribed (the paper's,
+    /// the default; a plan may exceed v_max and u_max by up to 1/cos(π/N) − 1 at a corner)
+    /// or inscribed (corners on the circle: a plan never exceeds them).
+    #[serde(default)]
+    pub limit_polygon: LimitPolygon,
+}
+
+/// The N-gon of the speed and acceleration limits (docs/model.md, "Limits").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitPolygon {
+    /// Sides tangent to the circle (apothem v_max), as the paper: corners reach
+    /// v_max / cos(π/N).
+    #[default]
+    Circumscribed,
+    /// Corners on the circle (apothem v_max·cos(π/N)): every point within v_max; for a
+    /// plan meant to be flown.
+    Inscribed,
 }
 
 /// Time discretisation.
@@ -403,6 +421,25 @@ impl Vehicle {
         self.u_max_ms2 / 1000.0
     }
 
+    /// The speed polygon's apothem (the limit along each face normal), km/s: v_max, or
+    /// v_max·cos(π/N) with the inscribed polygon.
+    pub fn speed_apothem_kms(&self) -> f64 {
+        self.v_max_kms() * self.apothem_factor()
+    }
+
+    /// The acceleration polygon's apothem, km/s²: u_max, or u_max·cos(π/N) inscribed.
+    pub fn accel_apothem_kms2(&self) -> f64 {
+        self.u_max_kms2() * self.apothem_factor()
+    }
+
+    /// Apothem over the limit: 1 circumscribed, cos(π/N) inscribed.
+    fn apothem_factor(&self) -> f64 {
+        match self.limit_polygon {
+            LimitPolygon::Circumscribed => 1.0,
+            LimitPolygon::Inscribed => (std::f64::consts::PI / f64::from(self.polygon_sides)).cos(),
+        }
+    }
+
     /// The polygon's directions φ_n = 2πn/N, n = 1..N, as (cos φ_n, sin φ_n).
     pub fn polygon_directions(&self) -> Vec<(f64, f64)> {
         let n = self.polygon_sides;
@@ -438,28 +475,28 @@ impl Vehicle {
     /// The largest component along direction `theta` (radians) of a velocity inside the
     /// speed polygon, km/s.
     pub fn velocity_support_kms(&self, theta: f64) -> f64 {
-        self.polygon_support(self.v_max_kms(), theta)
+        self.polygon_support(self.speed_apothem_kms(), theta)
     }
 
     /// Per axis, [lo, hi] of a velocity component inside the speed polygon, km/s.
     pub fn velocity_box_kms(&self) -> [[f64; 2]; 2] {
-        self.polygon_box(self.v_max_kms())
+        self.polygon_box(self.speed_apothem_kms())
     }
 
     /// Per axis, [lo, hi] of an acceleration component inside its polygon, km/s².
     pub fn control_box_kms2(&self) -> [[f64; 2]; 2] {
-        self.polygon_box(self.u_max_kms2())
+        self.polygon_box(self.accel_apothem_kms2())
     }
 
     /// Largest value one velocity component can take inside the speed polygon, km/s:
-    /// v_max / cos(π/N), reached at a vertex.
+    /// apothem / cos(π/N) (v_max / cos(π/N) circumscribed), reached at a vertex.
     pub fn v_component_bound_kms(&self) -> f64 {
-        self.v_max_kms() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
+        self.speed_apothem_kms() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
     }
 
     /// Largest value one acceleration component can take inside the polygon, km/s².
     pub fn u_component_bound_kms2(&self) -> f64 {
-        self.u_max_kms2() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
+        self.accel_apothem_kms2() / (std::f64::consts::PI / f64::from(self.polygon_sides)).cos()
     }
 }
 

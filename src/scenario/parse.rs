@@ -77,6 +77,18 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Checks every invariant again, as reading checks them: for a scenario changed after it
+    /// was read (a command line's overrides, a binding's edits). `source_name` names it in
+    /// the error, e.g. "scenario.toml with --fit five-point".
+    pub fn revalidate(&self, source_name: &str) -> Result<(), ScenarioError> {
+        validate(self).map_err(|issue| ScenarioError::Invalid {
+            source_name: source_name.to_string(),
+            field: issue.field,
+            value: issue.value,
+            expected: issue.expected,
+        })
+    }
+
     /// Reads a scenario from a TOML table of the file's fields (as [`Scenario::to_toml_table`]
     /// gives, or as a binding builds from a dictionary), with the same checks as a file:
     /// unknown fields, types, every invariant, and the tables it names read relative to

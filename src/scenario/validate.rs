@@ -261,14 +261,19 @@ pub(super) fn checks(s: &Scenario) -> Result<(), Issue> {
     let slack = 1e-9 * v.v_max_kmh;
     if v.polygon_directions()
         .iter()
-        .any(|(c, sn)| vx * c + vy * sn > v.v_max_kmh + slack)
+        .any(|(c, sn)| vx * c + vy * sn > v.speed_apothem_kms() * 3600.0 + slack)
     {
         return Err(issue(
             "mission.start_velocity_kmh",
             m.start_velocity_kmh,
             &format!(
-                "a velocity inside the {}-gon of speed limit vehicle.v_max_kmh = {}",
-                v.polygon_sides, v.v_max_kmh
+                "a velocity inside the {}-gon ({}) of speed limit vehicle.v_max_kmh = {}",
+                v.polygon_sides,
+                match v.limit_polygon {
+                    super::LimitPolygon::Circumscribed => "circumscribed",
+                    super::LimitPolygon::Inscribed => "inscribed",
+                },
+                v.v_max_kmh
             ),
         ));
     }

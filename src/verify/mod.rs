@@ -419,7 +419,7 @@ impl Checker<'_> {
     }
 
     fn speed_limit(&mut self) {
-        let v_max = self.s.vehicle.v_max_kms();
+        let v_max = self.s.vehicle.speed_apothem_kms();
         let dirs = self.s.vehicle.polygon_directions();
         let slack = self.tol.limit_rel * v_max;
         for t in 1..self.tr.states.len() {
@@ -446,7 +446,7 @@ impl Checker<'_> {
     }
 
     fn acceleration_limit(&mut self) {
-        let u_max = self.s.vehicle.u_max_kms2();
+        let u_max = self.s.vehicle.accel_apothem_kms2();
         let dirs = self.s.vehicle.polygon_directions();
         let slack = self.tol.limit_rel * u_max;
         for (t, &u) in self.tr.controls_kms2.iter().enumerate() {

@@ -18,5 +18,6 @@ mod plots;
 mod properties;
 mod radar_models;
 mod receding;
+mod reports;
 mod scales;
 mod tradeoff;

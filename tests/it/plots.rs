@@ -313,3 +313,37 @@ fn risk_maps_write_three_png_files() {
     assert_ne!(pictures[0], pictures[1], "D and D_L differ");
     assert_ne!(pictures[1], pictures[2]);
 }
+
+/// Issue #20.5: a radar outside the region is not drawn as if it stood on the region's edge:
+/// the map marks it as off the map with its position, distance and direction.
+#[test]
+fn a_radar_outside_the_region_is_marked_off_the_map() {
+    let root = scratch("radar-off-map");
+    let s = Scenario::from_file(Path::new("scenarios/heading-low-altitude.toml")).unwrap();
+    // The radar at (0, 0) is 4.5 km south of the region's southern edge y = 4.5.
+    assert_eq!(s.radars[0].position_km, [0.0, 0.0]);
+    assert_eq!(s.region.y_km[0], 4.5);
+    let paths = plot_risk_maps(&s, &root.join("out"), "svg").unwrap();
+    let red = hex((200, 0, 0));
+    for path in &paths {
+        let text = std::fs::read_to_string(path).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let texts = svg_texts(&doc);
+        assert!(
+            texts
+                .iter()
+                .any(|t| t.contains("radar at (0, 0) km, 4.5 km south off the map")),
+            "{path:?}: {texts:?}"
+        );
+        // No filled red radar marker: the one radar is not on the map.
+        let filled = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("polygon"))
+            .filter(|n| {
+                n.attribute("fill")
+                    .is_some_and(|f| f.eq_ignore_ascii_case(&red))
+            })
+            .count();
+        assert_eq!(filled, 0, "{path:?}");
+    }
+}

@@ -242,3 +242,47 @@ fn long_missions_arrive_and_replan_faster_than_real_time() {
         assert!(max < s.time.dt_s, "{file}: {max} s");
     }
 }
+
+/// Issue #20.4: a run that stops short of the target reports no arrival anywhere: not in
+/// the library report, not in the summary, not in the JSON, not in the plot's title.
+#[test]
+fn a_receding_run_that_did_not_arrive_reports_no_arrival() {
+    let s = richards_how();
+    let run = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
+        .unwrap();
+    assert_eq!(run.status, RecedingStatus::StepLimit);
+    assert!(run.report.trajectory.is_some());
+    assert!(!run.report.arrived());
+    assert_eq!(run.report.arrival_step(), None);
+    assert_eq!(run.report.arrival_time_s(), None);
+
+    let dir = crate::common::scratch("receding-no-arrival");
+    let (json, svg) = (dir.join("r.json"), dir.join("r.svg"));
+    let out = uavmilp(&[
+        "solve".as_ref(),
+        "benches/scenarios/richards-how-3.toml".as_ref(),
+        "--receding".as_ref(),
+        "8:2".as_ref(),
+        "--no-cost-to-go".as_ref(),
+        "--json".as_ref(),
+        json.as_os_str(),
+        "--plot".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("did not arrive"), "{stdout}");
+    let arrival: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("arrival"))
+        .collect();
+    assert_eq!(arrival.len(), 1, "{stdout}");
+    assert!(arrival[0].contains("did not arrive"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(v["arrival_step"].is_null(), "{}", v["arrival_step"]);
+    assert!(v["arrival_time_s"].is_null(), "{}", v["arrival_time_s"]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("did not arrive"), "the plot's title says so");
+    assert!(!text.contains("arrival "), "no arrival time in the plot");
+}
