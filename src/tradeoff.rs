@@ -75,7 +75,7 @@ pub struct FrontPoint {
 #[derive(Debug, thiserror::Error)]
 pub enum FrontError {
     /// One of the solves did not end optimal.
-    #[error("the {what} solve ended {status:?}: {message}")]
+    #[error("the {what} solve ended: {}{}", .status.word(), reason(.status, .message))]
     NotOptimal {
         /// Which solve.
         what: String,
@@ -87,6 +87,30 @@ pub enum FrontError {
     /// Planning failed.
     #[error(transparent)]
     Plan(#[from] crate::Error),
+}
+
+/// A weight or budget as people write it: 0, 25, 27000, 0.5; scientific notation only for
+/// the very large or small (1.7779e-9, not 1.7778852390719243e-9; 8, not 8.0000e0).
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
+/// The reason after a status, or what the status means where the report gave none.
+fn reason(status: &PlanStatus, message: &str) -> String {
+    match (message.is_empty(), status) {
+        (false, _) => format!(" ({message})"),
+        (true, PlanStatus::TimeLimit) => {
+            " (the time limit was reached without a proven optimum; raise --time-limit)".into()
+        }
+        (true, PlanStatus::Interrupted) => " (interrupted before a proven optimum)".into(),
+        (true, PlanStatus::Optimal) => " (but its trajectory did not pass the verifier)".into(),
+        (true, _) => String::new(),
+    }
 }
 
 fn optimal(what: &str, r: Report) -> Result<Report, FrontError> {
@@ -125,7 +149,7 @@ fn fastest_within(s: &Scenario, budget: f64, options: &PlanOptions) -> Result<Re
     q.objective.mu_risk = 0.0;
     q.objective.exposure_budget = Some(budget);
     optimal(
-        &format!("fastest within budget {budget:e}"),
+        &format!("fastest within budget {}", readable(budget)),
         plan(&q, options)?,
     )
 }
@@ -294,7 +318,7 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
     for r in rows {
         out.push_str(&format!(
             "{:>10}  {:<11} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
-            fmt(r.parameter, &|v| format!("{v:.4e}")),
+            fmt(r.parameter, &readable),
             r.status.word(),
             fmt(r.arrival_time_s, &|v| format!("{v:.0} s")),
             fmt(r.exposure_linear, &|v| format!("{v:.6e}")),

@@ -1289,7 +1289,13 @@ impl Drawable for FrontFigure<'_> {
             .configure_mesh()
             .x_desc("arrival time [s]")
             .y_desc("exposure [D·s]")
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .y_label_formatter(&|v| {
+                if *v == 0.0 {
+                    "0".to_string()
+                } else {
+                    format!("{v:.3e}")
+                }
+            })
             .label_style(("sans-serif", 14))
             .draw()?;
         let linear = RGBColor(31, 90, 200);

@@ -60,7 +60,7 @@ impl Scenario {
     ) -> Result<Scenario, ScenarioError> {
         let parse_error = |e: toml::de::Error| ScenarioError::Parse {
             source_name: source_name.to_string(),
-            message: describe_toml_error(&e),
+            message: describe_toml_error(&e, text),
         };
         let mut scenario: Scenario = match super::latlon::resolve(text, source_name)? {
             Some(table) => table.try_into().map_err(parse_error)?,
@@ -133,16 +133,30 @@ impl Scenario {
 }
 
 /// The toml crate's message on one line, with "did you mean" for unknown fields.
-fn describe_toml_error(error: &toml::de::Error) -> String {
-    let raw = error.to_string();
-    let mut message = raw
+fn describe_toml_error(error: &toml::de::Error, text: &str) -> String {
+    // One clean line: the place as "at line L, column C" (from the error's span, counted in
+    // characters from 1) and the parser's message without its multi-line quote of the file.
+    let place = error.span().map(|span| {
+        let before = &text[..span.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        // The offending line itself, quoted, so that the message shows what was written.
+        let quote = text.lines().nth(line - 1).map(str::trim).unwrap_or("");
+        if quote.is_empty() {
+            format!("at line {line}, column {column}: ")
+        } else {
+            format!("at line {line}, column {column} (`{quote}`): ")
+        }
+    });
+    let reason = plain_types(error.message().trim());
+    let mut message = format!("{}{reason}", place.unwrap_or_default())
         .lines()
-        .map(str::trim_end)
+        .map(str::trim)
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
-        .join(" | ")
+        .join("; ")
         .chars()
-        // The parser quotes the offending line: never echo raw control bytes to a terminal.
+        // Never echo raw control bytes to a terminal.
         .map(|c| {
             if c.is_control() {
                 format!("\\u{{{:x}}}", u32::from(c))
@@ -155,6 +169,24 @@ fn describe_toml_error(error: &toml::de::Error) -> String {
         message.push_str(&format!(" (did you mean `{suggestion}`?)"));
     }
     message
+}
+
+/// serde's Rust type names in words a user of the file knows.
+fn plain_types(message: &str) -> String {
+    [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected i32", "expected a whole number"),
+        ("expected a boolean", "expected true or false"),
+    ]
+    .iter()
+    .fold(message.to_string(), |m, (rust, words)| {
+        m.replace(rust, words)
+    })
 }
 
 /// From serde's "unknown field `x`, expected one of `a`, `b`", the known name nearest to x.

@@ -171,7 +171,7 @@ corpus! {
     // Wrong types.
     string_for_number: "string-for-number.toml" => Line(12, 8), "dt_s = \"20\"";
     bool_for_number: "bool-for-number.toml" => Line(8, 15), "altitude_km = true";
-    float_for_integer: "float-for-integer.toml" => Line(13, 17), "expected u32";
+    float_for_integer: "float-for-integer.toml" => Line(13, 17), "expected a whole number ≥ 0";
     negative_integer: "negative-integer.toml" => Line(7, 17), "polygon_sides = -8";
     integer_overflow: "integer-overflow.toml" => Line(13, 17), "4294967296";
     array_too_long: "array-too-long.toml" => Line(18, 13), "target_km";

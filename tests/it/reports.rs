@@ -251,3 +251,46 @@ fn with_p_d_models_labels_and_units_are_those_of_the_rate_g() {
         "{stdout}"
     );
 }
+
+#[test]
+fn toml_errors_are_one_clean_line_with_the_place_and_plain_types() {
+    let dir = scratch("toml-errors");
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "name = \"x\"\n[vehicle]\nv_max_kmh = \"fast\"\n").unwrap();
+    let out = uavmilp(&["check".as_ref(), path.as_os_str()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "at line 3, column 13 (`v_max_kmh = \"fast\"`): invalid type: string \"fast\", \
+             expected a number"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains(" | ") && !err.contains("f64"), "{err}");
+    std::fs::write(&path, "name = \"x\"\n[vehicle]\nvmax_kmh = 144.0\n").unwrap();
+    let out = uavmilp(&["check".as_ref(), path.as_os_str()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("at line 3, column 1 (`vmax_kmh = 144.0`): unknown field `vmax_kmh`")
+            && err.contains("(did you mean `v_max_kmh`?)"),
+        "{err}"
+    );
+    assert!(!err.contains("^^^"), "{err}");
+}
+
+#[test]
+fn a_front_that_stops_at_a_limit_names_the_status_in_words() {
+    let e = uavmilp::tradeoff::FrontError::NotOptimal {
+        what: "least exposure by step 24".into(),
+        status: uavmilp::PlanStatus::TimeLimit,
+        message: String::new(),
+    };
+    let text = e.to_string();
+    assert!(text.contains("ended: time limit ("), "{text}");
+    assert!(
+        !text.contains("TimeLimit") && !text.ends_with(": "),
+        "{text}"
+    );
+}
