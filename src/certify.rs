@@ -35,8 +35,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::plan::{PlanOptions, plan};
-use crate::report::{PlanStatus, Report};
 use crate::polish::{PolishOptions, Polished, polish};
+use crate::report::{PlanStatus, Report};
 use crate::risk::{RiskFunction, RiskModel, RiskTable, optimistic};
 use crate::scenario::{FitKind, Scenario};
 use crate::solution;

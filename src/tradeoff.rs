@@ -183,7 +183,7 @@ fn fastest_within(
     q.objective.mu_risk = 0.0;
     q.objective.exposure_budget = budget;
     let what = budget.map_or("fastest".to_string(), |b| {
-        format!("fastest within budget {b:e}")
+        format!("fastest within budget {}", readable(b))
     });
     solve(&what, &q, options, notes)
 }
@@ -363,6 +363,17 @@ impl Row {
     }
 }
 
+/// A weight or budget as people write it: 0, 25, 27000, 0.5; scientific notation only for
+/// the very large or small (1.7779e-9, not 1.7778852390719243e-9; 8, not 8.0000e0).
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
 /// A plain-text table of rows under a header naming the parameter.
 pub fn table(parameter: &str, rows: &[Row]) -> String {
     let fmt = |v: Option<f64>, p: &dyn Fn(f64) -> String| v.map_or("—".to_string(), p);
@@ -383,7 +394,7 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
     for r in rows {
         out.push_str(&format!(
             "{:>10}  {:<16} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
-            fmt(r.parameter, &|v| format!("{v:.4e}")),
+            fmt(r.parameter, &readable),
             match r.mip_gap.filter(|g| g.is_finite()) {
                 Some(gap) => format!("{} {:.2}%", r.status.word(), 100.0 * gap),
                 None => r.status.word().to_string(),

@@ -15,7 +15,12 @@ use super::progress;
 const MAX_POINTS: usize = 100;
 
 pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
-    let scenario = args.solver.apply(load(args.scenario.as_deref())?);
+    let scenario = args.solver.apply(
+        load(args.scenario.as_deref())?,
+        args.scenario.as_deref(),
+        &[],
+    )?;
+    super::args::refuse_receding(&scenario, "front")?;
     let options = args.solver.options()?;
     anyhow::ensure!(
         args.points <= MAX_POINTS,

@@ -30,7 +30,7 @@ use args::{Cli, Command};
 const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code of a run without a verified trajectory (or, for `bench`, with formulations that
 /// disagree).
-const EXIT_NO_TRAJECTORY: u8 = 1;
+pub(crate) const EXIT_NO_TRAJECTORY: u8 = 1;
 
 /// Parses the command line and runs it.
 pub fn run() -> anyhow::Result<ExitCode> {
@@ -65,8 +65,8 @@ fn exit_code(ok: bool) -> ExitCode {
 /// The exit code of an error that ended a run, from its kind; the one place that decides.
 ///
 /// - The scenario (unreadable, invalid, also after the command line's overrides) and a
-///   refinement that cannot run as asked: bad input, 2.
-/// - The solver failing, an export or output that could not be made or written (after
+///   refinement or certificate that cannot run as asked: bad input, 2.
+/// - The solver or the polish failing, an export or output that could not be made or written (after
 ///   solving: every output's name and folder are checked before): the run produced
 ///   nothing usable, 1.
 /// - Anything else is one of the command line's own checks of its values and files,
@@ -75,8 +75,11 @@ pub fn exit_code_of(error: &anyhow::Error) -> u8 {
     for cause in error.chain() {
         if let Some(e) = cause.downcast_ref::<uavmilp::Error>() {
             return match e {
-                uavmilp::Error::Scenario(_) | uavmilp::Error::Refine(_) => EXIT_BAD_INPUT,
+                uavmilp::Error::Scenario(_)
+                | uavmilp::Error::Refine(_)
+                | uavmilp::Error::Certify(_) => EXIT_BAD_INPUT,
                 uavmilp::Error::Solver(_)
+                | uavmilp::Error::Polish(_)
                 | uavmilp::Error::Export { .. }
                 | uavmilp::Error::Output { .. } => EXIT_NO_TRAJECTORY,
             };
