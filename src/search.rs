@@ -174,8 +174,15 @@ pub(crate) fn decomposed(
         });
         let skip = match own_bound {
             None => true,
-            Some((lower, e)) => {
-                no_better(lower, &search.best) || s.objective.exposure_budget.is_some_and(|b| e > b)
+            Some((lower, _)) => {
+                // The budget row sums the cap's planes (the guaranteed ones by default): its
+                // pre-check bounds those, not the objective's.
+                no_better(lower, &search.best)
+                    || s.objective.exposure_budget.is_some_and(|b| {
+                        analysis
+                            .least_cap_exposure(t, use_path_bounds)
+                            .is_none_or(|e| e > b)
+                    })
             }
         };
         if skip {
@@ -275,7 +282,12 @@ pub(crate) fn explain_infeasible(
     let scenario = analysis.scenario();
     let budget = match scenario.objective.exposure_budget {
         Some(b) => format!(
-            ", or every route that arrives then has a linearised exposure above {}",
+            ", or every route that arrives then has a {} exposure above {}",
+            if analysis.cap_on_own_planes() {
+                "guaranteed (conservative-plane)"
+            } else {
+                "linearised"
+            },
             diagnose::budget_words(scenario, b)
         ),
         None => String::new(),

@@ -8,6 +8,14 @@
 //! as good in both and better in one). The front is anchored at its two extremes: the fastest
 //! trajectory (μ2 = 0) with the least exposure among the fastest, and the least exposure
 //! within the horizon with the earliest arrival among those.
+//!
+//! # Caps
+//!
+//! The front's budgets ε are points on its own axis, the linearised exposure of the
+//! scenario's fit, so its solves enforce them on that fit (`objective.cap_on = "fit"`, as is
+//! any `detection_probability_max` the scenario states there): a point's true exposure may lie
+//! above its ε ([`caps_line`] says so under the table). A sweep keeps the scenario's cap and
+//! its `cap_on` (by default `"guaranteed"`: every point keeps the cap in truth).
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -15,7 +23,7 @@ use serde::Serialize;
 use crate::observe::Observer;
 use crate::plan::{PlanOptions, plan};
 use crate::report::{PlanStatus, Report};
-use crate::scenario::Scenario;
+use crate::scenario::{CapOn, Scenario};
 
 /// One solve of a sweep or a front.
 #[derive(Debug, Clone)]
@@ -112,6 +120,7 @@ fn least_exposure_by(
     q.objective.mu_time = 0.0;
     q.objective.mu_risk = 1.0;
     q.objective.exposure_budget = None;
+    q.objective.cap_on = CapOn::Fit;
     optimal(
         &format!("least exposure by step {arrival}"),
         plan(&q, options)?,
@@ -124,6 +133,7 @@ fn fastest_within(s: &Scenario, budget: f64, options: &PlanOptions) -> Result<Re
     q.objective.mu_time = 1.0;
     q.objective.mu_risk = 0.0;
     q.objective.exposure_budget = Some(budget);
+    q.objective.cap_on = CapOn::Fit;
     optimal(
         &format!("fastest within budget {budget:e}"),
         plan(&q, options)?,
@@ -202,6 +212,7 @@ fn fastest_within_none(s: &Scenario, options: &PlanOptions) -> Result<Report, Fr
     q.objective.mu_time = 1.0;
     q.objective.mu_risk = 0.0;
     q.objective.exposure_budget = None;
+    q.objective.cap_on = CapOn::Fit;
     optimal("fastest", plan(&q, options)?)
 }
 
@@ -266,6 +277,27 @@ impl Row {
             supported,
         }
     }
+}
+
+/// The line printed under a front's (`front: true`) or a sweep's table saying which planes
+/// its caps were enforced on; `None` for a sweep of a scenario without a cap.
+pub fn caps_line(scenario: &Scenario, front: bool) -> Option<String> {
+    if front {
+        return Some(
+            "caps: the budgets ε are enforced on the fit's linearised exposure (cap_on = \"fit\"), \
+             not guaranteed: compare E true"
+                .into(),
+        );
+    }
+    crate::risk::probability::effective_exposure_budget(scenario)?;
+    Some(match scenario.objective.cap_on {
+        CapOn::Guaranteed => {
+            "caps: the scenario's cap is enforced on conservative planes (cap_on = \"guaranteed\"): it holds in truth".into()
+        }
+        CapOn::Fit => {
+            "caps: the scenario's cap is enforced on the fit (cap_on = \"fit\"): a plan may break it in truth".into()
+        }
+    })
 }
 
 /// A plain-text table of rows under a header naming the parameter.

@@ -115,19 +115,45 @@ pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = a.path_bounds().map(|p| p.by_arrival());
-        let path_bound = |t: usize| match &paths {
-            Some(p) => p[t],
-            None => Some(0.0),
-        };
-        let least = (steps.max(1)..=horizon)
-            .filter_map(|t| Some(a.least_exposure(t)?.max(path_bound(t)?)))
+        let first = steps.max(1);
+        // The budget row's planes: the guaranteed ones by default (Analysis::least_cap_exposure).
+        let least = (first..=horizon)
+            .filter_map(|t| a.least_cap_exposure(t, true))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
+            if !a.cap_on_own_planes() {
+                return Some(format!(
+                    "budget too tight: {}, but every trajectory that reaches the target \
+                     within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
+                     the free space, with the least plane value of every cell it passes)",
+                    budget_words(s, budget)
+                ));
+            }
+            // Tell "not under the guaranteed planes" from "not under the fit either".
+            let paths = a.path_bounds().map(|p| p.by_arrival());
+            let fit_least = (first..=horizon)
+                .filter_map(|t| {
+                    let path = paths.as_ref().map_or(Some(0.0), |p| p[t])?;
+                    Some(a.least_exposure(t)?.max(path))
+                })
+                .fold(f64::INFINITY, f64::min);
+            let fit = if budget < fit_least {
+                format!(
+                    "under the scenario's own fit no route keeps it either (least {fit_least:e}), \
+                     so objective.cap_on = \"fit\" would not help"
+                )
+            } else {
+                format!(
+                    "under the scenario's own fit a route might keep it (least {fit_least:e}), but that \
+                     fit may under-rate the risk: objective.cap_on = \"fit\" would accept a plan that may \
+                     break the cap in truth"
+                )
+            };
             return Some(format!(
-                "budget too tight: {}, but every trajectory that reaches the target \
-                 within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
-                 the free space, with the least plane value of every cell it passes)",
+                "budget too tight under the guaranteed planes: {}, but every trajectory that \
+                 reaches the target within the horizon has a guaranteed exposure (on conservative \
+                 planes, never below the exact risk) of at least {least:e} (the cheapest route over \
+                 a grid of the free space, with the least plane value of every cell it passes); {fit}",
                 budget_words(s, budget)
             ));
         }
@@ -152,8 +178,14 @@ pub(crate) fn after_infeasible_solve(a: &Analysis) -> String {
     let steps = a.straight().0;
     let mut causes = Vec::new();
     if s.objective.exposure_budget.is_some() {
+        let planes = if a.cap_on_own_planes() {
+            " on the guaranteed planes (objective.cap_on = \"guaranteed\"; \"fit\" sums the \
+             scenario's fit instead, at the risk of a plan that breaks the cap in truth)"
+        } else {
+            ""
+        };
         causes.push(format!(
-            "{} is below the least exposure of any route",
+            "{} is below the least exposure of any route{planes}",
             budget_words(s, s.objective.exposure_budget.unwrap_or(0.0))
         ));
     }

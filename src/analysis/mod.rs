@@ -46,6 +46,11 @@ pub struct Analysis<'a> {
     around: OnceLock<Result<usize, Walled>>,
     /// The grid-path exposure bounds (`None`: too large a grid for the limits).
     path_bounds: OnceLock<Option<PathBounds>>,
+    /// The table's guaranteed planes as a table of their own, where the cap is on them
+    /// (`RiskTable::guaranteed`): what the budget pre-checks bound.
+    cap_table: Option<RiskTable>,
+    /// The grid-path bounds on the cap's planes (kept apart only with `cap_table`).
+    cap_path_bounds: OnceLock<Option<PathBounds>>,
 }
 
 impl<'a> Analysis<'a> {
@@ -59,6 +64,64 @@ impl<'a> Analysis<'a> {
             straight: OnceLock::new(),
             around: OnceLock::new(),
             path_bounds: OnceLock::new(),
+            cap_table: table.guaranteed.as_ref().map(|planes| RiskTable {
+                cells: table
+                    .cells
+                    .iter()
+                    .zip(planes)
+                    .map(|(c, &plane)| crate::risk::Cell { plane, ..*c })
+                    .collect(),
+                heading: None,
+                guaranteed: None,
+                ..table.clone()
+            }),
+            cap_path_bounds: OnceLock::new(),
+        }
+    }
+
+    /// The planes the budget row sums: the guaranteed ones where the table has them, else the
+    /// table's own.
+    pub(crate) fn cap_table(&self) -> &RiskTable {
+        self.cap_table.as_ref().unwrap_or(self.table)
+    }
+
+    /// True when the budget row sums planes other than the objective's.
+    pub(crate) fn cap_on_own_planes(&self) -> bool {
+        self.cap_table.is_some()
+    }
+
+    /// The grid-path bounds on the budget row's planes ([`Analysis::path_bounds`] when they
+    /// are the objective's).
+    pub(crate) fn cap_path_bounds(&self) -> Option<&PathBounds> {
+        match &self.cap_table {
+            None => self.path_bounds(),
+            Some(cap) => self
+                .cap_path_bounds
+                .get_or_init(|| PathBounds::of(self.scenario, cap, &self.reach))
+                .as_ref(),
+        }
+    }
+
+    /// A lower bound on the budget row's sum (Σ g_t, or Σ e_t when the cap is on the fit's
+    /// planes) of every trajectory that arrives at step `arrival`: the boxes' least plane
+    /// values, and the cheapest grid path where `with_paths`; `None` when no trajectory can
+    /// arrive then (or no hop path reaches the target then).
+    pub(crate) fn least_cap_exposure(&self, arrival: usize, with_paths: bool) -> Option<f64> {
+        let boxes = self.toward_arrival(arrival)?;
+        let rates: f64 = rate_bounds(self.scenario, self.cap_table(), &boxes)
+            .iter()
+            .sum();
+        if !with_paths {
+            return Some(rates);
+        }
+        match self.cap_path_bounds() {
+            Some(p) => p
+                .by_arrival()
+                .get(arrival)
+                .copied()
+                .flatten()
+                .map(|p| p.max(rates)),
+            None => Some(rates),
         }
     }
 
@@ -121,36 +184,7 @@ impl<'a> Analysis<'a> {
     /// Per step t = 0..=T, a lower bound on Δt·max(0, D_L) for positions in `boxes` (cut by
     /// the region): the least plane value over the cells each box meets.
     pub(crate) fn exposure_rate_bounds(&self, boxes: &Reach) -> Vec<f64> {
-        let (s, table) = (self.scenario, self.table);
-        let v_bar = s.vehicle.v_component_bound_kms();
-        let (rx, ry) = (s.region.x_km, s.region.y_km);
-        (0..boxes.x.len())
-            .map(|t| {
-                if t == 0 {
-                    return 0.0;
-                }
-                let (bx, by) = (boxes.x[t], boxes.y[t]);
-                let (x0, x1) = (bx.lo.max(rx[0]), bx.hi.min(rx[1]));
-                let (y0, y1) = (by.lo.max(ry[0]), by.hi.min(ry[1]));
-                let least = table
-                    .cells
-                    .iter()
-                    .filter(|c| {
-                        c.x_km[0] <= x1 && c.x_km[1] >= x0 && c.y_km[0] <= y1 && c.y_km[1] >= y0
-                    })
-                    .map(|c| {
-                        let x = [c.x_km[0].max(x0), c.x_km[1].min(x1)];
-                        let y = [c.y_km[0].max(y0), c.y_km[1].min(y1)];
-                        c.plane.min_over(x, y, v_bar)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                if least.is_finite() {
-                    s.time.dt_s * least.max(0.0)
-                } else {
-                    0.0
-                }
-            })
-            .collect()
+        rate_bounds(self.scenario, self.table, boxes)
     }
 
     /// A lower bound on the linearised exposure of any trajectory that arrives at step
@@ -166,4 +200,38 @@ impl<'a> Analysis<'a> {
     pub fn obvious_infeasibility(&self) -> Option<String> {
         diagnose::obvious_infeasibility(self)
     }
+}
+
+/// Per step, a lower bound on Δt·max(0, plane) for positions in `boxes` (cut by the region),
+/// over the cells of `table` each box meets.
+fn rate_bounds(s: &Scenario, table: &RiskTable, boxes: &Reach) -> Vec<f64> {
+    let v_bar = s.vehicle.v_component_bound_kms();
+    let (rx, ry) = (s.region.x_km, s.region.y_km);
+    (0..boxes.x.len())
+        .map(|t| {
+            if t == 0 {
+                return 0.0;
+            }
+            let (bx, by) = (boxes.x[t], boxes.y[t]);
+            let (x0, x1) = (bx.lo.max(rx[0]), bx.hi.min(rx[1]));
+            let (y0, y1) = (by.lo.max(ry[0]), by.hi.min(ry[1]));
+            let least = table
+                .cells
+                .iter()
+                .filter(|c| {
+                    c.x_km[0] <= x1 && c.x_km[1] >= x0 && c.y_km[0] <= y1 && c.y_km[1] >= y0
+                })
+                .map(|c| {
+                    let x = [c.x_km[0].max(x0), c.x_km[1].min(x1)];
+                    let y = [c.y_km[0].max(y0), c.y_km[1].min(y1)];
+                    c.plane.min_over(x, y, v_bar)
+                })
+                .fold(f64::INFINITY, f64::min);
+            if least.is_finite() {
+                s.time.dt_s * least.max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }

@@ -38,6 +38,9 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))
         .collect();
     print!("{}", tradeoff::table("budget ε", &rows));
+    if let Some(caps) = tradeoff::caps_line(&scenario, true) {
+        println!("{caps}");
+    }
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points

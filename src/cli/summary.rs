@@ -62,12 +62,36 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
             ),
         );
         if let Some(p) = e.detection_probability {
+            let cap = s
+                .objective
+                .detection_probability_max
+                .map_or(String::new(), |p_max| {
+                    format!(" (cap {} %, {})", 100.0 * p_max, s.objective.cap_on.word())
+                });
             line(
                 "detection",
                 format!(
-                    "P_detect {:.4} % along the trajectory (exact, 1 − Π(1 − p_t)); exposure above is Σ g_t = −ln(1 − P_detect)",
+                    "P_detect {:.4} %{cap} along the trajectory (exact, 1 − Π(1 − p_t)); exposure above is Σ g_t = −ln(1 − P_detect)",
                     100.0 * p
                 ),
+            );
+        }
+        if let Some(b) = s.objective.exposure_budget {
+            line(
+                "cap",
+                format!(
+                    "true exposure {:.6e} (cap {b:e}, {})",
+                    e.exposure_true,
+                    s.objective.cap_on.word()
+                ),
+            );
+        }
+    }
+    if let Some(excess) = r.verification.as_ref().and_then(|v| v.cap_excess.as_ref()) {
+        if s.objective.cap_on == uavmilp::scenario::CapOn::Fit {
+            line(
+                "WARNING",
+                format!("the plan breaks the cap in truth — {}", excess.message),
             );
         }
     }

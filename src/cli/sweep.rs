@@ -32,6 +32,9 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
         .collect();
     print!("{}", tradeoff::table("μ2", &rows));
+    if let Some(caps) = tradeoff::caps_line(&scenario, false) {
+        println!("{caps}");
+    }
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points

@@ -132,7 +132,8 @@ impl Builder<'_> {
         })
     }
 
-    /// Rescales the exposure, then adds the optional budget Σ e_t ≤ B and stores the layout.
+    /// Rescales the exposure, then adds the optional budget Σ e_t ≤ B (Σ g_t ≤ B on the
+    /// guaranteed columns where the layout has them) and stores the layout.
     ///
     /// Exposure values are D × seconds: their size follows the radars' σ and range, from
     /// 1e-12 to 1e6 and beyond, and HiGHS treats matrix entries below 1e-9 as zero. So every
@@ -141,7 +142,13 @@ impl Builder<'_> {
     /// then relative to the step's largest risk, whatever the scenario's scale. The cost
     /// becomes μ2·S and the budget B/S; the optimum is unchanged.
     pub(super) fn finish_risk(&mut self, mut layout: RiskLayout) {
-        let columns: Vec<Var> = layout.exposure.iter().flatten().copied().collect();
+        let objective_columns: Vec<Var> = layout.exposure.iter().flatten().copied().collect();
+        let cap_columns: Vec<Var> = layout.guaranteed.iter().flatten().copied().collect();
+        let columns: Vec<Var> = objective_columns
+            .iter()
+            .chain(&cap_columns)
+            .copied()
+            .collect();
         let scale = columns
             .iter()
             .map(|e| self.milp.columns[e.0].upper)
@@ -173,7 +180,13 @@ impl Builder<'_> {
         };
         layout.exposure_unit = unit;
         if let Some(budget) = self.s.objective.exposure_budget {
-            let terms = columns.iter().map(|&e| (e, 1.0)).collect();
+            // The cap sums the guaranteed columns where the table has them (`RiskTable::guaranteed`).
+            let summed = if cap_columns.is_empty() {
+                &objective_columns
+            } else {
+                &cap_columns
+            };
+            let terms = summed.iter().map(|&e| (e, 1.0)).collect();
             self.milp
                 .row("exposure_budget".into(), NEG, terms, budget / unit);
         }

@@ -6,7 +6,7 @@
 //! The paper's own encoding of the same cells is [`super::paper`].
 
 use super::builder::Builder;
-use super::milp::Milp;
+use super::milp::{Milp, Var};
 use super::{RiskLayout, heading};
 use crate::analysis::reach::Interval;
 use crate::risk::RiskTable;
@@ -25,8 +25,11 @@ impl Builder<'_> {
             cell: vec![Vec::new(); h + 1],
             fixed_cell: vec![None; h + 1],
             exposure: vec![None; h + 1],
+            guaranteed: vec![None; h + 1],
             exposure_unit: 1.0,
         };
+        // The cap's planes where they differ from the objective's (RiskTable::guaranteed).
+        let cap_planes = table.guaranteed.as_deref();
         for t in 1..=h {
             let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
             // Candidate cells: all, or (pruned) those the pre-arrival box meets.
@@ -77,6 +80,17 @@ impl Builder<'_> {
                 })
                 .fold(0.0, f64::max);
             let m_exposure = dt * d_max;
+            // Largest guaranteed exposure of the step over the candidate cells: its column's
+            // bound and the M that voids its row after arrival (the copies stay in their cell).
+            let m_cap = cap_planes.map_or(0.0, |planes| {
+                dt * candidates
+                    .iter()
+                    .map(|&i| {
+                        let (x, y) = cell_box(i);
+                        planes[i].max_over([x.lo, x.hi], [y.lo, y.hi], v_bar)
+                    })
+                    .fold(0.0, f64::max)
+            });
             let e = self
                 .milp
                 .continuous(format!("exposure[t={t}]"), 0.0, m_exposure);
@@ -84,6 +98,9 @@ impl Builder<'_> {
             layout.exposure[t] = Some(e);
             let mut exposure = vec![(e, 1.0)];
             let mut exposure_rhs = 0.0;
+            // The guaranteed exposure's row g_t ≥ Δt·(plane' of the chosen cell), built alongside.
+            let mut cap_row: Vec<(Var, f64)> = Vec::new();
+            let mut cap_rhs = 0.0;
             let single = candidates.len() == 1;
             if single && self.fixed() {
                 // One cell and no arrival to relax: the plane applies to r_t, v_t directly.
@@ -97,6 +114,15 @@ impl Builder<'_> {
                     (self.layout.vy[t], -p.d),
                 ]);
                 exposure_rhs = dt * p.e;
+                if let Some(g) = cap_planes.map(|planes| planes[i]) {
+                    cap_row.extend([
+                        (self.layout.x[t], -dt * g.a),
+                        (self.layout.y[t], -dt * g.b),
+                        (self.layout.vx[t], -g.c),
+                        (self.layout.vy[t], -g.d),
+                    ]);
+                    cap_rhs = dt * g.e;
+                }
                 layout.fixed_cell[t] = Some(i);
             } else {
                 let mut once = Vec::new();
@@ -142,6 +168,12 @@ impl Builder<'_> {
                     tie[0].push((xc, -1.0));
                     tie[1].push((yc, -1.0));
                     exposure.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
+                    let g = cap_planes.map(|planes| planes[i]);
+                    if let Some(g) = g {
+                        // Conservative planes have no velocity terms (risk::conservative).
+                        debug_assert!(g.c == 0.0 && g.d == 0.0);
+                        cap_row.extend([(xc, -dt * g.a), (yc, -dt * g.b)]);
+                    }
                     if with_velocity {
                         let [vbx, vby] = self.s.vehicle.velocity_box_kms();
                         let step = |b: [f64; 2]| Interval {
@@ -157,10 +189,16 @@ impl Builder<'_> {
                     match delta {
                         Some(d) => {
                             exposure.push((d, -dt * p.e));
+                            if let Some(g) = g {
+                                cap_row.push((d, -dt * g.e));
+                            }
                             layout.cell[t].push((i, d));
                         }
                         None => {
                             exposure_rhs += dt * p.e;
+                            if let Some(g) = g {
+                                cap_rhs += dt * g.e;
+                            }
                             layout.fixed_cell[t] = Some(i);
                         }
                     }
@@ -216,6 +254,18 @@ impl Builder<'_> {
             exposure.extend(self.arrived_before(t, m_after));
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
+            if cap_planes.is_some() {
+                let g = self
+                    .milp
+                    .continuous(format!("exposure_guaranteed[t={t}]"), 0.0, m_cap);
+                layout.guaranteed[t] = Some(g);
+                let mut row = vec![(g, 1.0)];
+                row.extend(cap_row);
+                let m_after = if single && self.fixed() { 0.0 } else { m_cap };
+                row.extend(self.arrived_before(t, m_after));
+                self.milp
+                    .row(format!("exposure_guaranteed[t={t}]"), cap_rhs, row, POS);
+            }
         }
         self.finish_risk(layout);
     }

@@ -31,7 +31,11 @@
 //!   |x_t − Σ_i x_{i,t}| ≤ M·A_t (likewise y; the velocity ties need no relaxation since
 //!   |v_t| ≤ v̄ always holds);
 //! - exposure: e_t ≥ Δt·Σ_i (a_i x_{i,t} + b_i y_{i,t} + c_i vx_{i,t} + d_i vy_{i,t} + e_i δ_{i,t}) − M_e·A_t, e_t ≥ 0;
-//! - objective (Eqn 6): μ1·Δt·Σ t·λ_t + μ2·Σ e_t; optional budget Σ e_t ≤ B.
+//! - objective (Eqn 6): μ1·Δt·Σ t·λ_t + μ2·Σ e_t; optional budget Σ e_t ≤ B, or, with
+//!   `objective.cap_on = "guaranteed"` (the default) and a fit that may under-rate the risk,
+//!   Σ g_t ≤ B on a second exposure g_t ≥ Δt·Σ_i (a'_i x_{i,t} + b'_i y_{i,t} + e'_i δ_{i,t}) − M_g·A_t
+//!   from the conservative planes (a', b', e') of the same cells (`RiskTable::guaranteed`):
+//!   the same copies and binaries, one column and one row more per step.
 //!
 //! Every M is the smallest value that voids its row over the reachable set (the boxes of
 //! `analysis/reach.rs`, from the scenario's [`Analysis`]), never a blanket constant.
@@ -109,6 +113,11 @@ pub struct RiskLayout {
     pub fixed_cell: Vec<Option<usize>>,
     /// e_t indexed by t (`None` at t = 0).
     pub exposure: Vec<Option<Var>>,
+    /// The cap's own exposure g_t on the table's guaranteed planes, indexed by t, where the
+    /// table has them (`RiskTable::guaranteed`; empty otherwise, and then the budget sums e_t):
+    /// g_t ≥ Δt·(guaranteed plane of the chosen cell) − M·A_t, on the same cell choice and
+    /// copies as e_t, no cost. The budget row sums these.
+    pub guaranteed: Vec<Option<Var>>,
     /// The exposure columns hold e_t in units of this much D·s (see
     /// `Builder::finish_risk`: the rows stay well scaled whatever σ is).
     pub exposure_unit: f64,

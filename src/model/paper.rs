@@ -51,8 +51,19 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         cell: vec![Vec::new(); h + 1],
         fixed_cell: vec![None; h + 1],
         exposure: vec![None; h + 1],
+        guaranteed: vec![None; h + 1],
         exposure_unit: 1.0,
     };
+    // The cap's planes where they differ from the objective's (RiskTable::guaranteed).
+    let cap_planes = table.guaranteed.as_deref();
+    let m_cap = cap_planes.map_or(0.0, |planes| {
+        dt * table
+            .cells
+            .iter()
+            .zip(planes)
+            .map(|(c, g)| g.max_over(c.x_km, c.y_km, v_bar))
+            .fold(0.0, f64::max)
+    });
     for t in 1..=h {
         let state = [b.layout.x[t], b.layout.y[t], b.layout.vx[t], b.layout.vy[t]];
         let names = ["x", "y", "vx", "vy"];
@@ -89,6 +100,13 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         b.milp.add_cost(e, mu_risk);
         layout.exposure[t] = Some(e);
         let mut exposure = vec![(e, 1.0)];
+        // g_t ≥ Δt·(plane' of the chosen cell) on the same W and δ (no velocity terms).
+        let cap_column = cap_planes.map(|_| {
+            b.milp
+                .continuous(format!("exposure_guaranteed[t={t}]"), 0.0, m_cap)
+        });
+        layout.guaranteed[t] = cap_column;
+        let mut cap_row: Vec<(Var, f64)> = cap_column.into_iter().map(|g| (g, 1.0)).collect();
         let mut once = Vec::new();
         let mut select = [
             [vec![(scaled[0], -1.0)], vec![(scaled[0], -1.0)]],
@@ -111,6 +129,9 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
             // Per unit of V^b: the plane's slope times the range; velocity columns are per step.
             let slopes = [p.a, p.b, p.c / dt, p.d / dt];
             let mut constant = p.e;
+            let g = cap_planes.map(|planes| planes[i]);
+            let cap_slopes = g.map(|g| [g.a, g.b, g.c / dt, g.d / dt]);
+            let mut cap_constant = g.map_or(0.0, |g| g.e);
             for k in 0..4 {
                 let (lo, hi) = (ranges[k][0], ranges[k][1]);
                 let w = b
@@ -129,8 +150,15 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
                 );
                 exposure.push((w, -dt * slopes[k] * (hi - lo)));
                 constant += slopes[k] * lo;
+                if let Some(cs) = cap_slopes.filter(|cs| cs[k] != 0.0) {
+                    cap_row.push((w, -dt * cs[k] * (hi - lo)));
+                    cap_constant += cs[k] * lo;
+                }
             }
             exposure.push((delta, -dt * constant));
+            if g.is_some() {
+                cap_row.push((delta, -dt * cap_constant));
+            }
         }
         b.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
         for (axis, label) in [(0, "x"), (1, "y")] {
@@ -153,6 +181,11 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         let sectors_m = super::heading::add_sectors(b, table, t, e, &cells_t, None, &mut exposure);
         exposure.extend(b.arrived_before(t, m_exposure + sectors_m));
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
+        if cap_column.is_some() {
+            cap_row.extend(b.arrived_before(t, m_cap));
+            b.milp
+                .row(format!("exposure_guaranteed[t={t}]"), 0.0, cap_row, POS);
+        }
     }
     b.finish_risk(layout);
 }

@@ -15,7 +15,24 @@ pub use detection::{DetectionModel, RadarSite};
 pub use fit::Plane;
 pub use probability::{RiskFunction, RiskModel};
 
-use crate::scenario::{FitKind, Scenario};
+use crate::scenario::{CapOn, FitKind, Scenario};
+
+/// True when the scenario's cap must be enforced on planes of its own
+/// ([`RiskTable::guaranteed`]): it states a cap (`exposure_budget` or
+/// `detection_probability_max`), `objective.cap_on = "guaranteed"`, and its fit is not the
+/// conservative one (which never under-rates the risk, so its planes serve the cap too).
+pub fn needs_guaranteed_planes(s: &Scenario) -> bool {
+    probability::effective_exposure_budget(s).is_some()
+        && s.objective.cap_on == CapOn::Guaranteed
+        && s.risk.fit != FitKind::Conservative
+}
+
+/// Whether a scenario's cap holds in truth when its linearised figure does: with
+/// `cap_on = "guaranteed"` the cap sums conservative planes (the table's `guaranteed` ones or,
+/// with `risk.fit = "conservative"`, its own), which never under-rate the risk.
+pub fn cap_is_guaranteed(s: &Scenario) -> bool {
+    s.objective.cap_on == CapOn::Guaranteed
+}
 
 /// One cell of the risk grid and its plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,6 +66,12 @@ pub struct RiskTable {
     pub cells: Vec<Cell>,
     /// Heading sectors (`risk.heading_sectors`), where the scenario asks for them.
     pub heading: Option<heading::HeadingOffsets>,
+    /// Per cell, the conservative plane ([`conservative`]: never below the exact risk at any
+    /// position of the cell, heading or speed) the cap is enforced on, where the scenario
+    /// states a cap with `objective.cap_on = "guaranteed"` and its own fit may under-rate
+    /// the risk; `None` otherwise (no cap, `cap_on = "fit"`, or the fit is already
+    /// conservative, when the cells' own planes serve both).
+    pub guaranteed: Option<Vec<Plane>>,
 }
 
 impl RiskTable {
@@ -68,6 +91,22 @@ impl RiskTable {
             }
         };
         let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
+        if needs_guaranteed_planes(s) {
+            table.guaranteed = Some(
+                table
+                    .cells
+                    .iter()
+                    .map(|c| {
+                        conservative::conservative(
+                            model,
+                            c.x_km,
+                            c.y_km,
+                            &conservative::Sampling::default(),
+                        )
+                    })
+                    .collect(),
+            );
+        }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(heading::HeadingOffsets::fit(
                 model,
@@ -112,6 +151,7 @@ impl RiskTable {
             y_breaks_km,
             cells,
             heading: None,
+            guaranteed: None,
         }
     }
 

@@ -321,6 +321,34 @@ pub struct Objective {
     /// models. Becomes the budget Σ_t g_t ≤ −ln(1 − p) on the linearised g = −ln(1 − p_t).
     #[serde(default)]
     pub detection_probability_max: Option<f64>,
+    /// Which planes the cap (`exposure_budget`, `detection_probability_max`) is enforced on.
+    #[serde(default)]
+    pub cap_on: CapOn,
+}
+
+/// Which planes a stated cap is enforced on (`objective.cap_on`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CapOn {
+    /// The budget row sums a second exposure per step from the conservative planes
+    /// (`risk::conservative`, never below the exact risk at any heading and speed), while the
+    /// objective keeps the scenario's fit: the linearised cap implies the true cap, and the
+    /// verifier fails a plan whose exact figure is above it.
+    #[default]
+    Guaranteed,
+    /// The budget row sums the scenario's fit, which may under-rate the risk: the plan may
+    /// break the cap in truth (the verifier then warns instead of failing).
+    Fit,
+}
+
+impl CapOn {
+    /// The word used in summaries and JSON.
+    pub fn word(self) -> &'static str {
+        match self {
+            CapOn::Guaranteed => "guaranteed",
+            CapOn::Fit => "fit",
+        }
+    }
 }
 
 impl Default for Objective {
@@ -330,6 +358,7 @@ impl Default for Objective {
             mu_risk: 0.0,
             exposure_budget: None,
             detection_probability_max: None,
+            cap_on: CapOn::default(),
         }
     }
 }

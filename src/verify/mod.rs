@@ -23,6 +23,10 @@
 //!   (`model.interstep_avoidance`), since the canonical model constrains only the samples.
 //! - **Arrival** — the arrival step is ≥ 1 and its position lies within
 //!   `target_tolerance_km` of the target per axis (∞-norm, Eqn 5).
+//! - **Cap** — with a stated cap (`objective.exposure_budget`, `detection_probability_max`),
+//!   the exact exposure Σ D(r_t, v_t) Δt (or the exact P_detect) is at most the cap (relative
+//!   1e-6); above it is a violation with `objective.cap_on = "guaranteed"` (the default, whose
+//!   model guarantees it) and a warning ([`Verification::cap_excess`]) with `"fit"`.
 //! - **Waypoints** — in order, at steps 1 ≤ s₁ ≤ s₂ ≤ … ≤ arrival, each within its tolerance per
 //!   axis; the earliest greedy assignment decides (it succeeds whenever any assignment does).
 //!
@@ -43,8 +47,9 @@
 
 use serde::Serialize;
 
+use crate::risk::probability::effective_exposure_budget;
 use crate::risk::{RiskFunction, RiskModel};
-use crate::scenario::{Obstacle, Scenario};
+use crate::scenario::{CapOn, Obstacle, Scenario};
 use crate::trajectory::Trajectory;
 
 #[cfg(test)]
@@ -113,6 +118,9 @@ pub enum ViolationKind {
     Waypoint,
     /// The trajectory is malformed: counts, step length, horizon, non-finite numbers.
     Shape,
+    /// The exact exposure (or exact P_detect) lies above the scenario's stated cap
+    /// (`exposure_budget`, `detection_probability_max`).
+    Cap,
 }
 
 /// One failed check.
@@ -139,8 +147,13 @@ pub struct Verification {
     /// True when there are no violations.
     pub passed: bool,
     /// Every failed check, in the order: shape, start, dynamics, limits, region, obstacles,
-    /// segments (with inter-step avoidance), arrival, waypoints.
+    /// segments (with inter-step avoidance), arrival, waypoints, cap (with
+    /// `objective.cap_on = "guaranteed"`, the default).
     pub violations: Vec<Violation>,
+    /// The exact exposure or P_detect above the stated cap, whatever `objective.cap_on` says
+    /// (kind [`ViolationKind::Cap`]): also in `violations` with `cap_on = "guaranteed"`, only
+    /// here (a warning) with `cap_on = "fit"`, which accepts that risk.
+    pub cap_excess: Option<Violation>,
     /// Segments between consecutive samples that pass through an obstacle's interior, whether
     /// or not the scenario forbids them (kind [`ViolationKind::ObstacleSegment`]).
     pub segment_crossings: Vec<Violation>,
@@ -192,15 +205,72 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         .iter()
         .map(|&u| norm(u) * 1000.0)
         .fold(0.0, f64::max);
+    let exposure_true = true_exposure(scenario, trajectory);
+    let detection_probability = detection_probability(scenario, trajectory);
+    let cap_excess = cap_excess(scenario, exposure_true, detection_probability);
+    if let Some(v) = &cap_excess {
+        if scenario.objective.cap_on == CapOn::Guaranteed {
+            c.violations.push(v.clone());
+        }
+    }
     Verification {
         passed: c.violations.is_empty(),
-        exposure_true: true_exposure(scenario, trajectory),
-        detection_probability: detection_probability(scenario, trajectory),
+        cap_excess,
+        exposure_true,
+        detection_probability,
         max_speed_kmh,
         max_accel_ms2,
         violations: c.violations,
         segment_crossings: c.crossings,
     }
+}
+
+/// Relative slack on a cap: the solver meets the budget row only up to its feasibility
+/// tolerance (about 1e-7 of the largest step exposure, `Builder::finish_risk`).
+const CAP_REL_TOL: f64 = 1e-6;
+
+/// The exact figures against the stated cap, where they exceed it: the exposure against
+/// `exposure_budget` and −ln(1 − p) of `detection_probability_max` (the smaller binds; the
+/// two tests are one, since the exact exposure is −ln(1 − P_detect) with P_D models).
+fn cap_excess(s: &Scenario, exposure_true: f64, p_detect: Option<f64>) -> Option<Violation> {
+    let cap = effective_exposure_budget(s)?;
+    if exposure_true <= cap * (1.0 + CAP_REL_TOL) {
+        return None;
+    }
+    let how = match s.objective.cap_on {
+        CapOn::Guaranteed => "objective.cap_on = \"guaranteed\"",
+        CapOn::Fit => {
+            "objective.cap_on = \"fit\": the cap was enforced on the fitted planes, which under-rate the risk here"
+        }
+    };
+    let mut figures = Vec::new();
+    if let (Some(p_max), Some(p)) = (s.objective.detection_probability_max, p_detect) {
+        if p > p_max * (1.0 + CAP_REL_TOL) {
+            figures.push(format!(
+                "exact P_detect {:.4} % above the cap objective.detection_probability_max = {} %",
+                100.0 * p,
+                num(100.0 * p_max)
+            ));
+        }
+    }
+    if let Some(b) = s.objective.exposure_budget {
+        if exposure_true > b * (1.0 + CAP_REL_TOL) {
+            figures.push(format!(
+                "exact exposure {exposure_true:.6e} above the cap objective.exposure_budget = {b:e}"
+            ));
+        }
+    }
+    if figures.is_empty() {
+        // The cap came from p alone and the probability is not at hand: say it on the exposure.
+        figures.push(format!(
+            "exact exposure {exposure_true:.6e} above the cap {cap:e}"
+        ));
+    }
+    Some(Violation {
+        kind: ViolationKind::Cap,
+        step: None,
+        message: format!("cap: {} ({how})", figures.join("; ")),
+    })
 }
 
 /// True exposure Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact detection function D and the

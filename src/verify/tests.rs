@@ -517,3 +517,38 @@ fn numbers_in_messages_are_short() {
     assert_eq!(num(0.0), "0");
     assert_eq!(num(2e-6), "2.000e-6");
 }
+
+#[test]
+fn an_exact_exposure_above_the_cap_fails_unless_the_cap_is_on_the_fit() {
+    let tr = straight();
+    let exact = true_exposure(&scenario(), &tr);
+    assert!(exact > 0.0);
+    // At the cap (within its slack) passes, with no excess either way.
+    let mut s = scenario();
+    s.objective.exposure_budget = Some(exact);
+    let v = verify(&s, &tr);
+    assert_passes(&v);
+    assert!(v.cap_excess.is_none());
+    // Below the true figure: a violation of kind cap naming both figures.
+    s.objective.exposure_budget = Some(0.9 * exact);
+    let v = verify(&s, &tr);
+    assert!(!v.passed);
+    assert_eq!(only(&v, ViolationKind::Cap), vec![None]);
+    let message = &v.violations[0].message;
+    assert!(
+        message.contains(&format!("{exact:.6e}"))
+            && message.contains(&format!("{:e}", 0.9 * exact)),
+        "{message}"
+    );
+    // cap_on = "fit" accepts the risk: passed, the excess kept as a warning.
+    s.objective.cap_on = CapOn::Fit;
+    let v = verify(&s, &tr);
+    assert_passes(&v);
+    let warning = v.cap_excess.expect("the excess is reported");
+    assert_eq!(warning.kind, ViolationKind::Cap);
+    assert!(
+        warning.message.contains("cap_on = \"fit\""),
+        "{}",
+        warning.message
+    );
+}
