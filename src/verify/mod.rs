@@ -47,7 +47,7 @@
 
 use serde::Serialize;
 
-use crate::risk::probability::effective_exposure_budget;
+use crate::risk::probability::{effective_exposure_budget, exposure_of_probability};
 use crate::risk::{RiskFunction, RiskModel};
 use crate::scenario::{CapOn, Obstacle, Scenario};
 use crate::trajectory::Trajectory;
@@ -253,7 +253,12 @@ fn cap_excess(s: &Scenario, exposure_true: f64, p_detect: Option<f64>) -> Option
             ));
         }
     }
-    if let Some(b) = s.objective.exposure_budget {
+    // A budget that only restates p (`plan` does so) is the same test: said once, as p.
+    let from_p = s
+        .objective
+        .detection_probability_max
+        .map(exposure_of_probability);
+    if let Some(b) = s.objective.exposure_budget.filter(|&b| Some(b) != from_p) {
         if exposure_true > b * (1.0 + CAP_REL_TOL) {
             figures.push(format!(
                 "exact exposure {exposure_true:.6e} above the cap objective.exposure_budget = {b:e}"

@@ -6,6 +6,7 @@ mod common;
 
 mod bad_corpus;
 mod bad_input;
+mod caps;
 mod docs_links;
 mod export;
 mod feasible;
