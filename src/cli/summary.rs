@@ -87,13 +87,13 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
             );
         }
     }
-    if let Some(excess) = r.verification.as_ref().and_then(|v| v.cap_excess.as_ref()) {
-        if s.objective.cap_on == uavmilp::scenario::CapOn::Fit {
-            line(
-                "WARNING",
-                format!("the plan breaks the cap in truth — {}", excess.message),
-            );
-        }
+    if let Some(excess) = r.verification.as_ref().and_then(|v| v.cap_excess.as_ref())
+        && s.objective.cap_on == uavmilp::scenario::CapOn::Fit
+    {
+        line(
+            "WARNING",
+            format!("the plan breaks the cap in truth — {}", excess.message),
+        );
     }
     let solved = r
         .subproblems

@@ -208,10 +208,11 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
     let exposure_true = true_exposure(scenario, trajectory);
     let detection_probability = detection_probability(scenario, trajectory);
     let cap_excess = cap_excess(scenario, exposure_true, detection_probability);
-    if let Some(v) = &cap_excess {
-        if scenario.objective.cap_on == CapOn::Guaranteed {
-            c.violations.push(v.clone());
-        }
+    if let Some(v) = cap_excess
+        .as_ref()
+        .filter(|_| scenario.objective.cap_on == CapOn::Guaranteed)
+    {
+        c.violations.push(v.clone());
     }
     Verification {
         passed: c.violations.is_empty(),
@@ -244,26 +245,26 @@ fn cap_excess(s: &Scenario, exposure_true: f64, p_detect: Option<f64>) -> Option
         }
     };
     let mut figures = Vec::new();
-    if let (Some(p_max), Some(p)) = (s.objective.detection_probability_max, p_detect) {
-        if p > p_max * (1.0 + CAP_REL_TOL) {
-            figures.push(format!(
-                "exact P_detect {:.4} % above the cap objective.detection_probability_max = {} %",
-                100.0 * p,
-                num(100.0 * p_max)
-            ));
-        }
+    if let (Some(p_max), Some(p)) = (s.objective.detection_probability_max, p_detect)
+        && p > p_max * (1.0 + CAP_REL_TOL)
+    {
+        figures.push(format!(
+            "exact P_detect {:.4} % above the cap objective.detection_probability_max = {} %",
+            100.0 * p,
+            num(100.0 * p_max)
+        ));
     }
     // A budget that only restates p (`plan` does so) is the same test: said once, as p.
     let from_p = s
         .objective
         .detection_probability_max
         .map(exposure_of_probability);
-    if let Some(b) = s.objective.exposure_budget.filter(|&b| Some(b) != from_p) {
-        if exposure_true > b * (1.0 + CAP_REL_TOL) {
-            figures.push(format!(
-                "exact exposure {exposure_true:.6e} above the cap objective.exposure_budget = {b:e}"
-            ));
-        }
+    if let Some(b) = s.objective.exposure_budget.filter(|&b| Some(b) != from_p)
+        && exposure_true > b * (1.0 + CAP_REL_TOL)
+    {
+        figures.push(format!(
+            "exact exposure {exposure_true:.6e} above the cap objective.exposure_budget = {b:e}"
+        ));
     }
     if figures.is_empty() {
         // The cap came from p alone and the probability is not at hand: say it on the exposure.
