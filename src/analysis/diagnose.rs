@@ -436,4 +436,62 @@ mod tests {
         s.objective.exposure_budget = Some(1.8e-2);
         assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
     }
+
+    /// The least Σ over arrival steps of the budget row's planes, and of the fit's.
+    fn least_cap_and_fit(s: &Scenario, table: &RiskTable) -> (f64, f64) {
+        let a = Analysis::of(s, table);
+        let h = s.time.horizon_steps as usize;
+        let paths = a.path_bounds().map(|p| p.by_arrival()).unwrap();
+        let cap = (1..=h)
+            .filter_map(|t| a.least_cap_exposure(t, true))
+            .fold(f64::INFINITY, f64::min);
+        let fit = (1..=h)
+            .filter_map(|t| Some(a.least_exposure(t)?.max(paths[t]?)))
+            .fold(f64::INFINITY, f64::min);
+        (cap, fit)
+    }
+
+    #[test]
+    fn a_budget_too_tight_on_the_guaranteed_planes_says_whether_the_fit_would_keep_it() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.exposure_budget = Some(1.0);
+        let (cap, fit) = least_cap_and_fit(&s, &table(&s));
+        assert!(cap > fit, "guaranteed {cap} vs fit {fit}");
+        // Between the two: the fit might keep it, the guaranteed planes cannot.
+        s.objective.exposure_budget = Some(0.5 * (cap + fit));
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("below the guaranteed bound");
+        assert!(
+            msg.starts_with("budget too tight under the guaranteed planes")
+                && msg.contains("a route might keep it"),
+            "{msg}"
+        );
+        // Below both: the fit would not help either.
+        s.objective.exposure_budget = Some(0.5 * fit);
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("below both bounds");
+        assert!(msg.contains("would not help"), "{msg}");
+        // On the fit, the budget between the two is not caught.
+        s.objective.exposure_budget = Some(0.5 * (cap + fit));
+        s.objective.cap_on = crate::scenario::CapOn::Fit;
+        assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
+    }
+
+    #[test]
+    fn the_guaranteed_bound_is_below_a_real_route_on_those_planes() {
+        // The least-risk route under the conservative fit (whose planes are the guaranteed
+        // ones) arrives at t* with Σ e_t = E: the bound for arrival at t* is at most E.
+        let mut calm = Scenario::paper_fig6();
+        calm.risk.fit = crate::scenario::FitKind::Conservative;
+        calm.objective.mu_risk = 1e5;
+        let r = crate::plan::plan(&calm, &crate::plan::PlanOptions::default()).unwrap();
+        let arrival = r.arrival_step().unwrap();
+        let e = r.exposure.unwrap().exposure_linear;
+        let mut s = Scenario::paper_fig6();
+        s.objective.exposure_budget = Some(1.0);
+        let t = table(&s);
+        let bound = Analysis::of(&s, &t)
+            .least_cap_exposure(arrival, true)
+            .unwrap();
+        assert!(bound <= e * (1.0 + 1e-7), "bound {bound} vs route {e}");
+        assert!(bound > 0.0);
+    }
 }
