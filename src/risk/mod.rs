@@ -20,18 +20,13 @@ use crate::scenario::{CapOn, FitKind, Scenario};
 /// True when the scenario's cap must be enforced on planes of its own
 /// ([`RiskTable::guaranteed`]): it states a cap (`exposure_budget` or
 /// `detection_probability_max`), `objective.cap_on = "guaranteed"`, and its fit is not the
-/// conservative one (which never under-rates the risk, so its planes serve the cap too).
+/// conservative one (which never under-rates the risk, so its planes serve the cap too) — or
+/// it is, but with heading sectors, whose fit folds the least sector constant into the plane
+/// and may so lower it (`--fit conservative` on a scenario with `risk.heading_sectors`).
 pub fn needs_guaranteed_planes(s: &Scenario) -> bool {
     probability::effective_exposure_budget(s).is_some()
         && s.objective.cap_on == CapOn::Guaranteed
-        && s.risk.fit != FitKind::Conservative
-}
-
-/// Whether a scenario's cap holds in truth when its linearised figure does: with
-/// `cap_on = "guaranteed"` the cap sums conservative planes (the table's `guaranteed` ones or,
-/// with `risk.fit = "conservative"`, its own), which never under-rate the risk.
-pub fn cap_is_guaranteed(s: &Scenario) -> bool {
-    s.objective.cap_on == CapOn::Guaranteed
+        && (s.risk.fit != FitKind::Conservative || s.risk.heading_sectors.is_some())
 }
 
 /// One cell of the risk grid and its plane.

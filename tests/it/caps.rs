@@ -107,3 +107,21 @@ fn every_formulation_keeps_the_guaranteed_cap_and_finds_the_same_optimum() {
     let fit = optimal(&on_fit, Formulation::Decomposed, "on the fit");
     assert!(fit.objective.unwrap() <= objectives[0] * (1.0 + 1e-9));
 }
+
+#[test]
+fn a_conservative_fit_with_heading_sectors_still_keeps_the_cap() {
+    // The sectors' fit folds the least sector constant into each plane and may lower it, so
+    // the conservative fit's own planes no longer bound the risk: the cap needs planes of
+    // its own (before, this plan had P_detect 12.8 % against the 5 % cap).
+    let mut s = Scenario::from_file(Path::new("scenarios/radar-heading.toml")).unwrap();
+    assert!(s.risk.heading_sectors.is_some());
+    s.risk.fit = FitKind::Conservative;
+    let r = optimal(&s, Formulation::Decomposed, "conservative with sectors");
+    let v = r.verification.as_ref().unwrap();
+    let p = v.detection_probability.unwrap();
+    assert!(
+        p <= s.objective.detection_probability_max.unwrap(),
+        "P_detect {p}"
+    );
+    assert!(v.passed, "{:?}", v.violations);
+}
