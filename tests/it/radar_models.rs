@@ -432,7 +432,10 @@ fn the_probability_budget_binds_the_linearised_g_and_p_detect_is_exact() {
 
 #[test]
 fn two_radars_with_tables_combine_per_step_and_the_verifier_agrees() {
-    let s = file("scenarios/radar-tables.toml");
+    // The combination per step is under test, on the fit's plan: on this 6 × 4 grid no route
+    // keeps the 5 % cap under the guaranteed planes (tests/it/caps.rs, docs/radar-models.md).
+    let mut s = file("scenarios/radar-tables.toml");
+    s.objective.cap_on = uavmilp::scenario::CapOn::Fit;
     let r = plan(&s, &options()).unwrap();
     assert_eq!(r.status, PlanStatus::Optimal);
     assert!(r.has_verified_trajectory());
@@ -864,7 +867,10 @@ fn heading_sectors_turn_the_tail_to_the_radar_and_lower_the_true_exposure() {
 #[test]
 fn refinement_on_the_detection_probability_converges_where_the_error_does_not() {
     use uavmilp::refine::RefineCriterion;
-    let s = file("scenarios/radar-probability.toml");
+    // Refinement of the fit's plan (the cap on the fit, whose error refinement shrinks; the
+    // guaranteed cap's plan flies far from the radars, where P_lin is already close).
+    let mut s = file("scenarios/radar-probability.toml");
+    s.objective.cap_on = uavmilp::scenario::CapOn::Fit;
     let opts = RefineOptions {
         criterion: RefineCriterion::Probability,
         ..RefineOptions::new(0.5)
@@ -891,13 +897,19 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
     assert!(last.max_rel_error.unwrap() > 0.5, "{last:?}");
     // The JSON carries the same rounds in its refinement section.
     let out = std::env::temp_dir().join(format!("uavmilp-refine-p-{}.json", std::process::id()));
+    // The same scenario with the cap on the fit, as above (it names no file of its own).
+    let on_fit = std::env::temp_dir().join(format!("uavmilp-refine-p-{}.toml", std::process::id()));
+    std::fs::write(
+        &on_fit,
+        std::fs::read_to_string("scenarios/radar-probability.toml")
+            .unwrap()
+            .replace("[objective]", "[objective]\ncap_on = \"fit\""),
+    )
+    .unwrap();
     let status = crate::common::command()
-        .args([
-            "solve",
-            "scenarios/radar-probability.toml",
-            "--refine",
-            "0.5",
-        ])
+        .args(["solve"])
+        .arg(&on_fit)
+        .args(["--refine", "0.5"])
         .args(["--refine-on", "probability", "--quiet", "--json"])
         .arg(&out)
         .status()
@@ -906,6 +918,7 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     std::fs::remove_file(&out).ok();
+    std::fs::remove_file(&on_fit).ok();
     let section = &v["refinement"];
     assert_eq!(section["criterion"], "probability");
     assert_eq!(section["converged"], true);

@@ -160,7 +160,10 @@ fn a_tiny_budget_binds_like_its_unscaled_twin() {
     for r in &mut s.radars {
         r.sigma *= k;
     }
+    // The scaling of the fit's budget row is under test (0.9 of the fit's exposure is below
+    // the guaranteed planes' least here); the guaranteed row shares its unit.
     s.objective.exposure_budget = Some(0.9 * e_fast * k);
+    s.objective.cap_on = uavmilp::scenario::CapOn::Fit;
     let report = solved(&s);
     let e = report.exposure.as_ref().unwrap().exposure_linear;
     assert!(
