@@ -115,19 +115,45 @@ pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
         ));
     }
     if let Some(budget) = s.objective.exposure_budget {
-        let paths = a.path_bounds().map(|p| p.by_arrival());
-        let path_bound = |t: usize| match &paths {
-            Some(p) => p[t],
-            None => Some(0.0),
-        };
-        let least = (steps.max(1)..=horizon)
-            .filter_map(|t| Some(a.least_exposure(t)?.max(path_bound(t)?)))
+        let first = steps.max(1);
+        // The budget row's planes: the guaranteed ones by default (Analysis::least_cap_exposure).
+        let least = (first..=horizon)
+            .filter_map(|t| a.least_cap_exposure(t, true))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
+            if !a.cap_on_own_planes() {
+                return Some(format!(
+                    "budget too tight: {}, but every trajectory that reaches the target \
+                     within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
+                     the free space, with the least plane value of every cell it passes)",
+                    budget_words(s, budget)
+                ));
+            }
+            // Tell "not under the guaranteed planes" from "not under the fit either".
+            let paths = a.path_bounds().map(|p| p.by_arrival());
+            let fit_least = (first..=horizon)
+                .filter_map(|t| {
+                    let path = paths.as_ref().map_or(Some(0.0), |p| p[t])?;
+                    Some(a.least_exposure(t)?.max(path))
+                })
+                .fold(f64::INFINITY, f64::min);
+            let fit = if budget < fit_least {
+                format!(
+                    "under the scenario's own fit no route keeps it either (least {fit_least:e}), \
+                     so objective.cap_on = \"fit\" would not help"
+                )
+            } else {
+                format!(
+                    "under the scenario's own fit a route might keep it (least {fit_least:e}), but that \
+                     fit may under-rate the risk: objective.cap_on = \"fit\" would accept a plan that may \
+                     break the cap in truth"
+                )
+            };
             return Some(format!(
-                "budget too tight: {}, but every trajectory that reaches the target \
-                 within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
-                 the free space, with the least plane value of every cell it passes)",
+                "budget too tight under the guaranteed planes: {}, but every trajectory that \
+                 reaches the target within the horizon has a guaranteed exposure (on conservative \
+                 planes, never below the exact risk) of at least {least:e} (the cheapest route over \
+                 a grid of the free space, with the least plane value of every cell it passes); {fit}",
                 budget_words(s, budget)
             ));
         }
@@ -152,8 +178,14 @@ pub(crate) fn after_infeasible_solve(a: &Analysis) -> String {
     let steps = a.straight().0;
     let mut causes = Vec::new();
     if s.objective.exposure_budget.is_some() {
+        let planes = if a.cap_on_own_planes() {
+            " on the guaranteed planes (objective.cap_on = \"guaranteed\"; \"fit\" sums the \
+             scenario's fit instead, at the risk of a plan that breaks the cap in truth)"
+        } else {
+            ""
+        };
         causes.push(format!(
-            "{} is below the least exposure of any route",
+            "{} is below the least exposure of any route{planes}",
             budget_words(s, s.objective.exposure_budget.unwrap_or(0.0))
         ));
     }
@@ -403,5 +435,63 @@ mod tests {
         // The fastest route's exposure (1.78e-2 at μ2 = 2.7e4) is within any budget above it.
         s.objective.exposure_budget = Some(1.8e-2);
         assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
+    }
+
+    /// The least Σ over arrival steps of the budget row's planes, and of the fit's.
+    fn least_cap_and_fit(s: &Scenario, table: &RiskTable) -> (f64, f64) {
+        let a = Analysis::of(s, table);
+        let h = s.time.horizon_steps as usize;
+        let paths = a.path_bounds().map(|p| p.by_arrival()).unwrap();
+        let cap = (1..=h)
+            .filter_map(|t| a.least_cap_exposure(t, true))
+            .fold(f64::INFINITY, f64::min);
+        let fit = (1..=h)
+            .filter_map(|t| Some(a.least_exposure(t)?.max(paths[t]?)))
+            .fold(f64::INFINITY, f64::min);
+        (cap, fit)
+    }
+
+    #[test]
+    fn a_budget_too_tight_on_the_guaranteed_planes_says_whether_the_fit_would_keep_it() {
+        let mut s = Scenario::paper_fig6();
+        s.objective.exposure_budget = Some(1.0);
+        let (cap, fit) = least_cap_and_fit(&s, &table(&s));
+        assert!(cap > fit, "guaranteed {cap} vs fit {fit}");
+        // Between the two: the fit might keep it, the guaranteed planes cannot.
+        s.objective.exposure_budget = Some(0.5 * (cap + fit));
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("below the guaranteed bound");
+        assert!(
+            msg.starts_with("budget too tight under the guaranteed planes")
+                && msg.contains("a route might keep it"),
+            "{msg}"
+        );
+        // Below both: the fit would not help either.
+        s.objective.exposure_budget = Some(0.5 * fit);
+        let msg = obvious_infeasibility(&s, &table(&s)).expect("below both bounds");
+        assert!(msg.contains("would not help"), "{msg}");
+        // On the fit, the budget between the two is not caught.
+        s.objective.exposure_budget = Some(0.5 * (cap + fit));
+        s.objective.cap_on = crate::scenario::CapOn::Fit;
+        assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
+    }
+
+    #[test]
+    fn the_guaranteed_bound_is_below_a_real_route_on_those_planes() {
+        // The least-risk route under the conservative fit (whose planes are the guaranteed
+        // ones) arrives at t* with Σ e_t = E: the bound for arrival at t* is at most E.
+        let mut calm = Scenario::paper_fig6();
+        calm.risk.fit = crate::scenario::FitKind::Conservative;
+        calm.objective.mu_risk = 1e5;
+        let r = crate::plan::plan(&calm, &crate::plan::PlanOptions::default()).unwrap();
+        let arrival = r.arrival_step().unwrap();
+        let e = r.exposure.unwrap().exposure_linear;
+        let mut s = Scenario::paper_fig6();
+        s.objective.exposure_budget = Some(1.0);
+        let t = table(&s);
+        let bound = Analysis::of(&s, &t)
+            .least_cap_exposure(arrival, true)
+            .unwrap();
+        assert!(bound <= e * (1.0 + 1e-7), "bound {bound} vs route {e}");
+        assert!(bound > 0.0);
     }
 }

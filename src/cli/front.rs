@@ -8,7 +8,7 @@ use uavmilp::output::plot::{self, Track};
 use uavmilp::tradeoff;
 
 use super::args::{FrontArgs, load};
-use super::outputs::{self, Kind, Outputs, say, tellln};
+use super::outputs::{self, Kind, Outputs, say, sayln, tellln};
 use super::progress;
 
 /// The most budgets `--points` takes: a front of 100 points costs 200 solves already.
@@ -55,6 +55,9 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(p.budget, &p.report, Some(p.supported)))
         .collect();
     say!("{}", tradeoff::table("budget ε", &rows));
+    if let Some(caps) = tradeoff::caps_line(&scenario, true) {
+        sayln!("{caps}");
+    }
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points

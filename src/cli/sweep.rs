@@ -8,7 +8,7 @@ use uavmilp::output::plot::{self, Track};
 use uavmilp::tradeoff;
 
 use super::args::{SweepArgs, load};
-use super::outputs::{self, Kind, Outputs, say};
+use super::outputs::{self, Kind, Outputs, say, sayln};
 use super::{exit_code, progress};
 
 pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
@@ -37,6 +37,9 @@ pub(crate) fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         .map(|p| tradeoff::Row::of(Some(p.parameter), &p.report, None))
         .collect();
     say!("{}", tradeoff::table("μ2", &rows));
+    if let Some(caps) = tradeoff::caps_line(&scenario, false) {
+        sayln!("{caps}");
+    }
     let mut files = Vec::new();
     if let Some(path) = &args.json {
         let entries: Vec<serde_json::Value> = points

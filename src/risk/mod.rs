@@ -53,7 +53,19 @@ impl RiskQuantity {
     }
 }
 
-use crate::scenario::{FitKind, Scenario};
+use crate::scenario::{CapOn, FitKind, Scenario};
+
+/// True when the scenario's cap must be enforced on planes of its own
+/// ([`RiskTable::guaranteed`]): it states a cap (`exposure_budget` or
+/// `detection_probability_max`), `objective.cap_on = "guaranteed"`, and its fit is not the
+/// conservative one (which never under-rates the risk, so its planes serve the cap too) — or
+/// it is, but with heading sectors, whose fit folds the least sector constant into the plane
+/// and may so lower it (`--fit conservative` on a scenario with `risk.heading_sectors`).
+pub fn needs_guaranteed_planes(s: &Scenario) -> bool {
+    probability::effective_exposure_budget(s).is_some()
+        && s.objective.cap_on == CapOn::Guaranteed
+        && (s.risk.fit != FitKind::Conservative || s.risk.heading_sectors.is_some())
+}
 
 /// Why an optimistic table cannot be built: validation refuses such scenarios when they are
 /// read (`risk.fit = "optimistic"` with tabulated RCS or P_D).
@@ -92,6 +104,12 @@ pub struct RiskTable {
     pub cells: Vec<Cell>,
     /// Heading sectors (`risk.heading_sectors`), where the scenario asks for them.
     pub heading: Option<heading::HeadingOffsets>,
+    /// Per cell, the conservative plane ([`conservative`]: never below the exact risk at any
+    /// position of the cell, heading or speed) the cap is enforced on, where the scenario
+    /// states a cap with `objective.cap_on = "guaranteed"` and its own fit may under-rate
+    /// the risk; `None` otherwise (no cap, `cap_on = "fit"`, or the fit is already
+    /// conservative, when the cells' own planes serve both).
+    pub guaranteed: Option<Vec<Plane>>,
 }
 
 impl RiskTable {
@@ -112,6 +130,22 @@ impl RiskTable {
             FitKind::Optimistic => optimistic::optimistic(model, x, y).expect(NOT_PROVABLE),
         };
         let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
+        if needs_guaranteed_planes(s) {
+            table.guaranteed = Some(
+                table
+                    .cells
+                    .iter()
+                    .map(|c| {
+                        conservative::conservative(
+                            model,
+                            c.x_km,
+                            c.y_km,
+                            &conservative::Sampling::default(),
+                        )
+                    })
+                    .collect(),
+            );
+        }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(if s.risk.fit == FitKind::Optimistic {
                 optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max)
@@ -156,6 +190,7 @@ impl RiskTable {
             y_breaks_km,
             cells,
             heading: None,
+            guaranteed: None,
         }
     }
 
