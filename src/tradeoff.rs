@@ -113,6 +113,9 @@ pub enum FrontError {
     Plan(#[from] crate::Error),
 }
 
+/// An inner budget's point, where one was found, and the notes of its solves.
+type InnerPoint = (Option<FrontPoint>, Vec<String>);
+
 /// Relative slack on a budget set to the least exposure found, for the re-solve that looks for
 /// the earliest arrival at that exposure. The least exposure is proven only within the MIP gap
 /// (1e-6 by default) and the re-solve's rows hold within HiGHS's feasibility tolerance (1e-7
@@ -277,7 +280,7 @@ pub fn front(
             .map(|k| e_min + (e_max - e_min) * k as f64 / (inner + 1) as f64)
             .filter(|b| *b > e_min && *b < e_max)
             .collect();
-        let inner_points: Vec<Result<(Option<FrontPoint>, Vec<String>), crate::Error>> = budgets
+        let inner_points: Vec<Result<InnerPoint, crate::Error>> = budgets
             .par_iter()
             .enumerate()
             .map(|(k, &b)| {
