@@ -373,6 +373,19 @@ pub fn plan_receding_with(
             expected: issue.expected,
         }
     })?;
+    if !s.polygons.is_empty() {
+        // The exit points and the visibility graph know only the rectangles' corners.
+        return Err(crate::scenario::ScenarioError::Invalid {
+            source_name: s.display_name().to_string(),
+            field: "obstacles".into(),
+            value: format!("{} polygon zone(s)", s.polygons.len()),
+            expected: "rectangles only with receding-horizon planning: its exit points and \
+                       visibility graph do not handle polygon zones yet (plan the whole \
+                       horizon in one model instead)"
+                .into(),
+        }
+        .into());
+    }
     if crate::risk::probability::effective_exposure_budget(s).is_some() {
         // Each H-step model would get the whole mission's budget: not the same problem.
         return Err(crate::scenario::ScenarioError::Invalid {

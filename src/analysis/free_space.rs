@@ -88,7 +88,7 @@ impl FreeSpace {
                 );
                 blocked[j * nx + i] = s.obstacles.iter().any(|o| {
                     o.x_km[0] < cx[0] && cx[1] < o.x_km[1] && o.y_km[0] < cy[0] && cy[1] < o.y_km[1]
-                });
+                }) || s.polygons.iter().any(|z| z.contains_box(cx, cy));
             }
         }
         let (hx, hy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);

@@ -67,6 +67,7 @@ pub mod milp;
 mod mission;
 mod paper;
 pub(crate) mod path_cuts;
+mod polygons;
 pub(crate) mod terminal;
 
 pub use milp::{Column, Milp, Row, Var};
@@ -227,6 +228,7 @@ fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfe
     b.arrival();
     b.region();
     b.obstacles()?;
+    b.polygons()?;
     b.waypoints()?;
     let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
     if !(opts.drop_idle_risk && idle) {

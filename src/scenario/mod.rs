@@ -10,11 +10,13 @@
 mod detection;
 mod latlon;
 mod parse;
+mod polygon;
 mod validate;
 
 pub use crate::geo::Geo;
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
+pub use polygon::{ConvexPiece, HalfPlane, PIECE_OVERLAP_KM, PolygonZone};
 pub(crate) use validate::receding as validate_receding;
 pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS};
 
@@ -24,6 +26,7 @@ use serde::{Deserialize, Serialize};
 /// failure is returned.
 pub fn validate(s: &Scenario) -> Result<(), validate::Issue> {
     validate::checks(s)?;
+    polygon::checks(s)?;
     detection::validate(s)
 }
 
@@ -48,6 +51,10 @@ pub struct Scenario {
     /// Rectangular obstacles (open rectangles: touching the boundary is allowed).
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Polygonal no-fly zones (open: touching the boundary is allowed), written in a file as
+    /// `[[obstacles]]` entries with `polygon_km` or `polygon_latlon_deg` (`polygon.rs`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<PolygonZone>,
     /// Ground radars; their detection risks add.
     #[serde(default)]
     pub radars: Vec<Radar>,

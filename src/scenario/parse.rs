@@ -62,8 +62,18 @@ impl Scenario {
             source_name: source_name.to_string(),
             message: describe_toml_error(&e),
         };
-        let mut scenario: Scenario = match super::latlon::resolve(text, source_name)? {
-            Some(table) => table.try_into().map_err(parse_error)?,
+        let mut table = super::latlon::resolve(text, source_name)?;
+        if table.is_none()
+            && let Ok(t) = text.parse::<toml::Table>()
+            && super::polygon::has_polygons(&t)
+        {
+            table = Some(t);
+        }
+        let mut scenario: Scenario = match table {
+            Some(mut table) => {
+                super::polygon::resolve(&mut table, source_name)?;
+                table.try_into().map_err(parse_error)?
+            }
             None => toml::from_str(text).map_err(parse_error)?,
         };
         let invalid = |issue: super::validate::Issue| ScenarioError::Invalid {
@@ -98,7 +108,18 @@ impl Scenario {
     /// The scenario as a TOML table of the file's fields, absent optional fields left out;
     /// [`Scenario::from_toml_table_in`] reads it back into an equal scenario.
     pub fn to_toml_table(&self) -> toml::Table {
-        toml::Table::try_from(self).expect("every scenario field is representable in TOML")
+        let mut table =
+            toml::Table::try_from(self).expect("every scenario field is representable in TOML");
+        // Polygon zones go back where a file writes them: `[[obstacles]]` entries.
+        if let Some(toml::Value::Array(zones)) = table.remove("polygons") {
+            let obstacles = table
+                .entry("obstacles")
+                .or_insert_with(|| toml::Value::Array(Vec::new()));
+            if let toml::Value::Array(list) = obstacles {
+                list.extend(zones);
+            }
+        }
+        table
     }
 
     /// Reads, parses and validates a scenario file.

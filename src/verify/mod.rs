@@ -178,6 +178,7 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         c.acceleration_limit();
         c.region();
         c.obstacles();
+        c.polygons();
         c.segments();
         c.arrival();
         c.waypoints();
@@ -510,6 +511,58 @@ impl Checker<'_> {
                         ),
                     );
                 }
+            }
+        }
+    }
+
+    fn polygons(&mut self) {
+        let margin = self.tol.position_km;
+        for t in 1..self.tr.states.len() {
+            let p = self.tr.states[t].position_km;
+            for (k, z) in self.s.polygons.iter().enumerate() {
+                if z.contains_strictly(p[0], p[1], margin) {
+                    self.push(
+                        ViolationKind::Obstacle,
+                        Some(t),
+                        format!(
+                            "step {t}: position {} km is {} km inside polygons[{k}]",
+                            pt(p),
+                            num(z.depth_km(p)),
+                        ),
+                    );
+                }
+            }
+        }
+        let forbidden = self.s.model.interstep_avoidance;
+        for t in 1..self.tr.states.len() {
+            let (a, b) = (
+                self.tr.states[t - 1].position_km,
+                self.tr.states[t].position_km,
+            );
+            for (k, z) in self.s.polygons.iter().enumerate() {
+                let Some((s0, s1)) = z.segment_inside(a, b, margin) else {
+                    continue;
+                };
+                let at = |s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                let (p, q) = (at(s0), at(s1));
+                let v = Violation {
+                    kind: ViolationKind::ObstacleSegment,
+                    step: Some(t),
+                    message: format!(
+                        "step {t}: the segment from step {} at {} km to step {t} at {} km passes \
+                         through polygons[{k}] for {} km, from {} to {} km",
+                        t - 1,
+                        pt(a),
+                        pt(b),
+                        num(norm([q[0] - p[0], q[1] - p[1]])),
+                        pt(p),
+                        pt(q)
+                    ),
+                };
+                if forbidden {
+                    self.violations.push(v.clone());
+                }
+                self.crossings.push(v);
             }
         }
     }

@@ -15,6 +15,7 @@ mod observe;
 mod outputs;
 mod paper;
 mod plots;
+mod polygons;
 mod properties;
 mod radar_models;
 mod receding;
