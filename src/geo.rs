@@ -173,9 +173,17 @@ impl LocalFrame {
             [x_km[1], y_km[1]],
             [x_km[0], y_km[1]],
         ];
+        self.polygon_ring_with(&corners, max_piece_km)
+    }
+
+    /// The closed ring of a polygon given by its corners in km (not repeated), each side cut
+    /// into pieces of at most `max_piece_km` so that the ring follows the local frame's
+    /// straight sides on a map.
+    pub fn polygon_ring_with(&self, corners: &[[f64; 2]], max_piece_km: f64) -> Vec<LatLon> {
+        let n = corners.len();
         let mut ring = Vec::new();
-        for k in 0..4 {
-            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        for k in 0..n {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
             let len = (b[0] - a[0]).hypot(b[1] - a[1]);
             let pieces = (len / max_piece_km).ceil().max(1.0) as usize;
             for i in 0..pieces {

@@ -76,6 +76,18 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
         ));
     }
 
+    for (k, z) in scenario.polygons.iter().enumerate() {
+        let ring: Vec<Value> = frame
+            .polygon_ring_with(&z.ring(), crate::geo::RING_SEGMENT_KM)
+            .into_iter()
+            .map(position)
+            .collect();
+        features.push(feature(
+            json!({"type": "Polygon", "coordinates": [ring]}),
+            json!({"kind": "obstacle", "polygon_index": k, "polygon_km": z.polygon_km}),
+        ));
+    }
+
     let rows = trajectory_rows(report);
     let detection = DetectionModel::from_scenario(scenario);
     let table = RiskTable::from_scenario(scenario, &detection);

@@ -173,6 +173,24 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
             &geometry,
         );
     }
+    for (k, z) in scenario.polygons.iter().enumerate() {
+        let coordinates = frame
+            .polygon_ring_with(&z.ring(), crate::geo::RING_SEGMENT_KM)
+            .into_iter()
+            .map(|p| coordinate(p, flight_alt_m))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let geometry = format!(
+            "      <Polygon>\n        <extrude>1</extrude>\n        <altitudeMode>absolute</altitudeMode>\n        <outerBoundaryIs><LinearRing><coordinates>{coordinates}</coordinates></LinearRing></outerBoundaryIs>\n      </Polygon>\n"
+        );
+        placemark(
+            &mut out,
+            &format!("polygon zone {k}"),
+            &format!("{} vertices", z.ring().len()),
+            "obstacle",
+            &geometry,
+        );
+    }
     let r = &scenario.region;
     let region = format!(
         "      <Polygon>\n        <altitudeMode>absolute</altitudeMode>\n        <outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>\n      </Polygon>\n",

@@ -787,10 +787,21 @@ fn draw_cell_text<DB: DrawingBackend>(
 }
 
 fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> Drawn {
+    let fill = RGBColor(110, 110, 120).mix(0.85);
+    if !s.polygons.is_empty() {
+        chart.draw_series(s.polygons.iter().flat_map(|z| {
+            let ring: Vec<(f64, f64)> = z.ring().iter().map(|p| (p[0], p[1])).collect();
+            let mut outline = ring.clone();
+            outline.push(ring[0]);
+            [
+                Polygon::new(ring, fill.filled()).into_dyn(),
+                PathElement::new(outline, BLACK.stroke_width(2)).into_dyn(),
+            ]
+        }))?;
+    }
     if s.obstacles.is_empty() {
         return Ok(());
     }
-    let fill = RGBColor(110, 110, 120).mix(0.85);
     chart
         .draw_series(s.obstacles.iter().flat_map(|o| {
             let corners = [(o.x_km[0], o.y_km[0]), (o.x_km[1], o.y_km[1])];

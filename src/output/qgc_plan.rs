@@ -93,6 +93,15 @@ pub fn to_qgc_plan(scenario: &Scenario, report: &Report) -> Result<String, crate
                 .collect();
             json!({"inclusion": false, "polygon": points, "version": 1})
         })
+        .chain(scenario.polygons.iter().map(|z| {
+            let mut ring = frame.polygon_ring_with(&z.ring(), FENCE_PIECE_KM);
+            ring.pop();
+            let points: Vec<Value> = ring
+                .iter()
+                .map(|p| json!([deg(p.lat_deg), deg(p.lon_deg)]))
+                .collect();
+            json!({"inclusion": false, "polygon": points, "version": 1})
+        }))
         .collect();
     let speed = metres(m.cruise_speed_ms);
     let plan = json!({

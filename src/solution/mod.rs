@@ -147,7 +147,7 @@ pub fn scenario_line(s: &Scenario) -> String {
         s.display_name(),
         s.time.horizon_steps,
         s.time.dt_s,
-        s.obstacles.len(),
+        s.obstacles.len() + s.polygons.len(),
         s.radars.len(),
         (s.x_breaks_km().len() - 1) * (s.y_breaks_km().len() - 1),
         s.objective.mu_time,

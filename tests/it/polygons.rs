@@ -294,3 +294,32 @@ fn polygons_in_latitude_and_longitude_and_back_through_a_table() {
         Scenario::from_toml_table_in(s.to_toml_table(), "table", std::path::Path::new("")).unwrap();
     assert_eq!(back, s);
 }
+
+#[test]
+fn the_example_zones_reach_the_map_exports() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/polygon-zones.toml");
+    let s = Scenario::from_file(&path).expect("the example reads");
+    assert_eq!((s.obstacles.len(), s.polygons.len()), (0, 3));
+    assert_eq!(
+        s.polygons[0].convex_pieces().len(),
+        2,
+        "the L is two convex pieces"
+    );
+    let r = solve(&s);
+    assert!(r.has_verified_trajectory());
+    let geojson: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::geojson::to_geojson(&s, &r).unwrap()).unwrap();
+    let zones = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["polygon_index"].is_u64())
+        .count();
+    assert_eq!(zones, 3);
+    let plan: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::qgc_plan::to_qgc_plan(&s, &r).unwrap()).unwrap();
+    assert_eq!(plan["geoFence"]["polygons"].as_array().unwrap().len(), 3);
+    let kml = uavmilp::output::kml::to_kml(&s, &r).unwrap();
+    assert_eq!(kml.matches("polygon zone ").count(), 3);
+}
