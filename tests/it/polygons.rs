@@ -74,15 +74,16 @@ fn a_rectangle_as_a_polygon_has_the_rectangles_optimum() {
     }
 }
 
-/// A rectangle 2·0.4 × 2·0.1 km rotated by 30° about its centre c. Its corners are
-/// c + a·0.4·(cos 30°, sin 30°) + b·0.1·(−sin 30°, cos 30°), a, b = ±1; on the line y = c_y
-/// it spans x ∈ [c_x − 0.2, c_x + 0.2] km (the long edges cross it 0.1/sin 30° = 0.2 km from c).
-fn rotated(c: [f64; 2]) -> Vec<[f64; 2]> {
+/// A rectangle 2·hu × 2·hv km rotated by 30° about its centre c. Its corners are
+/// c + a·hu·(cos 30°, sin 30°) + b·hv·(−sin 30°, cos 30°), a, b = ±1; for (hu, hv) =
+/// (0.4, 0.1) it spans x ∈ [c_x − 0.2, c_x + 0.2] km on the line y = c_y (the long edges
+/// cross it 0.1/sin 30° = 0.2 km from c).
+fn rotated(c: [f64; 2], hu: f64, hv: f64) -> Vec<[f64; 2]> {
     let (c30, s30) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
     let corner = |a: f64, b: f64| {
         [
-            c[0] + a * 0.4 * c30 - b * 0.1 * s30,
-            c[1] + a * 0.4 * s30 + b * 0.1 * c30,
+            c[0] + a * hu * c30 - b * hv * s30,
+            c[1] + a * hu * s30 + b * hv * c30,
         ]
     };
     vec![
@@ -106,15 +107,15 @@ fn with_zone(base: &str, ring: &[[f64; 2]]) -> Scenario {
 
 /// Straight line (0, 0) → (2, 0). Hand check: centred at (2.25, 0) the rotated rectangle
 /// meets the route's line only at x ≥ 2.05 km, beyond the target, though its bounding box
-/// reaches back to x = 1.854 km: the optimum is the obstacle-free one. Centred at (1, 0) it
-/// cuts the route for x ∈ [0.8, 1.2] km: the trajectory goes round it (every sample and,
+/// reaches back to x = 1.854 km: the optimum is the obstacle-free one. A larger one
+/// (0.6, 0.4) centred at (1, 0) cuts the route for x ∈ [0.2, 1.8] km: the trajectory goes round it (every sample and,
 /// with inter-step avoidance, every leg clear), no faster than free flight and no slower
 /// than around the (larger) bounding box.
 #[test]
 fn a_rectangle_rotated_by_30_degrees_is_avoided_exactly() {
-    let base = straight_line(2.0, 26);
+    let base = straight_line(2.0, 34);
     let free = optimum(&scenario(&base));
-    let beyond = rotated([2.25, 0.0]);
+    let beyond = rotated([2.25, 0.0], 0.4, 0.1);
     let (bx, _) = PolygonZone {
         polygon_km: beyond.clone(),
     }
@@ -131,7 +132,7 @@ fn a_rectangle_rotated_by_30_degrees_is_avoided_exactly() {
             (optimum(&s) - free).abs() <= 1e-6 * free,
             "interstep {interstep}"
         );
-        let across = rotated([1.0, 0.0]);
+        let across = rotated([1.0, 0.0], 0.6, 0.4);
         let s = with_zone(&base, &across);
         let detour = optimum(&s);
         assert!(detour >= free - 1e-6 * free, "{detour} vs {free}");
@@ -281,7 +282,7 @@ fn bad_polygons_are_refused_with_the_field_named() {
 fn polygons_in_latitude_and_longitude_and_back_through_a_table() {
     let text = format!(
         "{}\n[geo]\norigin_lat_deg = 45.0\norigin_lon_deg = 7.0\norigin_alt_m = 0.0\n[[obstacles]]\npolygon_latlon_deg = [[45.005, 7.01], [45.015, 7.01], [45.01, 7.02]]\n",
-        straight_line(2.0, 26)
+        straight_line(2.0, 34)
     );
     let s = scenario(&text);
     assert_eq!(s.polygons.len(), 1);
