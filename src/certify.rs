@@ -3,7 +3,7 @@
 //!
 //! # What is certified
 //!
-//! The exact-risk problem is MODEL.md's problem with the exact risk function f in the
+//! The exact-risk problem is docs/model.md's problem with the exact risk function f in the
 //! objective, J = μ1·t_arrival + μ2·Σ_{t=1..arrival} f(r_t, v_t)·Δt, and in the budget where
 //! there is one. Its optimum J* is bracketed by
 //!
@@ -38,6 +38,7 @@ use crate::plan::{PlanOptions, plan};
 use crate::polish::{PolishOptions, Polished, polish};
 use crate::report::{PlanStatus, Report};
 use crate::risk::{RiskFunction, RiskModel, RiskTable, optimistic};
+use crate::scenario::CapOn;
 use crate::scenario::{FitKind, Scenario};
 use crate::solution;
 use crate::verify;
@@ -370,13 +371,23 @@ pub fn certify(
     let mut last_report: Option<Report> = None;
     let mut own_fit = None;
     if scenario.risk.fit != FitKind::Optimistic {
-        let report = plan(
-            scenario,
-            &PlanOptions {
-                time_limit_s: Some(0.2 * remaining()),
-                ..plan_options.clone()
-            },
-        )?;
+        let own = |q: &Scenario, share: f64| {
+            plan(
+                q,
+                &PlanOptions {
+                    time_limit_s: Some(share * remaining()),
+                    ..plan_options.clone()
+                },
+            )
+        };
+        let mut report = own(scenario, 0.2)?;
+        if report.trajectory.is_none() && scenario.objective.cap_on == CapOn::Guaranteed {
+            // The guaranteed planes may leave no route under the cap on a coarse grid; any
+            // trajectory will do as a start, since the polish enforces the exact cap itself.
+            let mut on_fit = scenario.clone();
+            on_fit.objective.cap_on = CapOn::Fit;
+            report = own(&on_fit, 0.2)?;
+        }
         let p = consider(
             scenario,
             &report,
@@ -394,6 +405,10 @@ pub fn certify(
     }
     let mut s = scenario.clone();
     s.risk.fit = FitKind::Optimistic;
+    // The lower bound needs a relaxation of the exact cap: a cap on planes never above the
+    // exact risk is one (every trajectory within the exact cap is within it), a cap on the
+    // guaranteed planes (cap_on = "guaranteed", which never under-rate the risk) is not.
+    s.objective.cap_on = CapOn::Fit;
     let mut lower: Option<f64> = None;
     let mut rounds = Vec::new();
     let mut build_estimate_s = 1.0;
@@ -528,7 +543,15 @@ pub fn certify(
             report.mip_gap = gap;
             (report, Some(p))
         }
-        (None, Some(report)) => (report, None),
+        (None, Some(mut report)) => {
+            // No polished trajectory met the exact constraints: the last MILP's trajectory is
+            // judged against the scenario as stated (its cap included), not the relaxed one.
+            report.verification = report
+                .trajectory
+                .as_ref()
+                .map(|tr| crate::verify::verify(scenario, tr));
+            (report, None)
+        }
         (None, None) => {
             return Err(crate::Error::Certify(format!(
                 "the time limit of {} s ran out before any MILP was solved",

@@ -6,7 +6,7 @@
 //! The arrival step T*, one side per (step, obstacle) and the step of every waypoint are
 //! read off the given trajectory and kept (the side that holds with the largest margin, with
 //! inter-step avoidance one that holds at both ends of the segment, as the MILP's rows ask).
-//! With those fixed, every constraint of MODEL.md is linear (dynamics, speed and acceleration
+//! With those fixed, every constraint of docs/model.md is linear (dynamics, speed and acceleration
 //! polygons, region, the kept obstacle sides, waypoint and target boxes), and the objective
 //!
 //! ```text
@@ -530,7 +530,14 @@ pub fn polish_with(
     solver: &dyn MilpSolver,
 ) -> Result<Polished, crate::Error> {
     let clock = Instant::now();
-    let first = verify::verify(s, start);
+    // Every constraint is the verifier's to judge but the cap: restoring a broken cap is this
+    // method's first phase, and every accepted step is tested on the exact budget below.
+    let without_cap_check = {
+        let mut q = s.clone();
+        q.objective.cap_on = crate::scenario::CapOn::Fit;
+        q
+    };
+    let first = verify::verify(&without_cap_check, start);
     if !first.passed {
         return Err(refuse(format!(
             "the trajectory to polish fails the verifier: {}",
@@ -605,7 +612,7 @@ pub fn polish_with(
         } else {
             cj < j && within(ce)
         };
-        if better && verify::verify(s, &candidate).passed {
+        if better && verify::verify(&without_cap_check, &candidate).passed {
             let actual = if restoring { e - ce } else { j - cj };
             if actual >= 0.5 * -predicted {
                 radius *= 2.0;

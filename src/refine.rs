@@ -1,12 +1,12 @@
 //! Iterative refinement of the risk cells along the planned trajectory (`--refine TOL`).
 //!
 //! Round k plans the scenario with its current breakpoints ([`crate::plan`], unchanged), then
-//! looks at the largest relative error |D_L − D| / D along the trajectory (MODEL.md, "What a
+//! looks at the largest relative error |D_L − D| / D along the trajectory (docs/model.md, "What a
 //! solution reports"). If it is at most TOL the refinement has converged. Otherwise every cell
 //! that holds a step with an error above TOL (and that a smaller cell can still improve, see
 //! below) is halved in x and in y — its midpoints become
 //! explicit breakpoints `risk.x_breaks_km` / `risk.y_breaks_km`, so the grid stays a grid and
-//! the model stays the canonical one (MODEL.md allows any breakpoints) — and the scenario is
+//! the model stays the canonical one (docs/model.md allows any breakpoints) — and the scenario is
 //! planned again. Each round is reported.
 //!
 //! It stops without converging, and says why, when

@@ -18,7 +18,7 @@ def test_tiny_plan_is_verified_optimal(tiny_report, tiny):
     assert r.status == "optimal"
     assert r.verified
     assert r.formulation == "decomposed"
-    # J = μ1·t_arrival + μ2·Σ e_t (MODEL.md, Eqn 6), recomputed from the report's own figures.
+    # J = μ1·t_arrival + μ2·Σ e_t (docs/model.md, Eqn 6), recomputed from the report's own figures.
     obj = tiny.to_dict()["objective"]
     assert r.objective == pytest.approx(
         obj["mu_time"] * r.arrival_time_s + obj["mu_risk"] * r.exposure_linear, rel=1e-6

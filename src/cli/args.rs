@@ -248,7 +248,7 @@ pub(crate) struct SolveArgs {
 pub(crate) enum FormulationArg {
     /// One strengthened MILP per arrival step, stopped by a bound (default).
     Decomposed,
-    /// The canonical model of MODEL.md as one MILP.
+    /// The canonical model of docs/model.md as one MILP.
     Canonical,
     /// The canonical model with the paper's cell encoding (Eqn 11, McCormick).
     Paper,

@@ -34,7 +34,7 @@ pub struct BuildOptions {
 }
 
 impl BuildOptions {
-    /// The literal canonical model of MODEL.md.
+    /// The literal canonical model of docs/model.md.
     pub fn canonical() -> BuildOptions {
         BuildOptions::default()
     }

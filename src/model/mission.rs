@@ -9,7 +9,7 @@ use crate::scenario::Obstacle;
 const NEG: f64 = f64::NEG_INFINITY;
 const POS: f64 = f64::INFINITY;
 
-/// Which obstacle side a binary relaxes (MODEL.md's δ₁..δ₄).
+/// Which obstacle side a binary relaxes (docs/model.md's δ₁..δ₄).
 const SIDES: [&str; 4] = ["left", "right", "below", "above"];
 
 impl Builder<'_> {

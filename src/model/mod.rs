@@ -1,5 +1,5 @@
 //! The MILP formulation, built without any solver ([`milp::Milp`] is plain data): the MILP of
-//! MODEL.md, row by row, with switchable exact strengthenings.
+//! docs/model.md, row by row, with switchable exact strengthenings.
 //!
 //! [`build`] turns a validated scenario and its fitted [`RiskTable`] into the canonical model,
 //! [`build_paper`] into the same model with the paper's cell encoding, and [`build_with`] into
@@ -144,7 +144,7 @@ pub fn build_paper(scenario: &Scenario, table: &RiskTable) -> Built {
         .expect("the paper build proves nothing infeasible")
 }
 
-/// Builds the literal canonical model of MODEL.md (one MILP over the whole horizon).
+/// Builds the literal canonical model of docs/model.md (one MILP over the whole horizon).
 pub fn build(scenario: &Scenario, table: &RiskTable) -> Built {
     assemble(&Analysis::of(scenario, table), BuildOptions::canonical())
         .expect("the canonical build proves nothing infeasible")

@@ -1,4 +1,4 @@
-//! The exact detection function D of MODEL.md (the paper's Eqn 10 with its exponent fixed).
+//! The exact detection function D of docs/model.md (the paper's Eqn 10 with its exponent fixed).
 //!
 //! For a radar at ground position (x_R, y_R), the vehicle h km above it, ρ = (x − x_R, y − y_R),
 //! slant range R = √(|ρ|² + h²) and velocity v:

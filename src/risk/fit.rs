@@ -1,7 +1,7 @@
 //! Plane fits of D per cell (Eqn 11): D_L = a·x + b·y + c·vx + d·vy + e, x and y in km,
 //! velocity in km/s.
 //!
-//! - **least-squares** (canonical, MODEL.md): the cell's 3×3 points x ∈ {lo, mid, hi},
+//! - **least-squares** (canonical, docs/model.md): the cell's 3×3 points x ∈ {lo, mid, hi},
 //!   y ∈ {lo, mid, hi}, each with the 8 headings 0°, 45°, …, 315° at speed v_max; 72 samples.
 //!   The headings come in opposite pairs and D is even in v, so c = d = 0 (up to rounding).
 //! - **five-point** (the paper's "selecting five points over the hyper-surface of D"):

@@ -1,7 +1,7 @@
 //! Heading sectors (`risk.heading_sectors = K`): the risk per (cell, sector).
 //!
 //! D is even in the velocity, so a plane linear in (vx, vy) fitted honestly has no heading
-//! term (MODEL.md): Eqn 11 cannot see the aspect angle. With K sectors the heading θ of the
+//! term (docs/model.md): Eqn 11 cannot see the aspect angle. With K sectors the heading θ of the
 //! velocity lies in one of K cones S_k = [θ_k − π/K, θ_k + π/K], θ_k = 2πk/K, and cell i
 //! carries one plane per sector, sharing the slopes:
 //!
@@ -17,7 +17,7 @@
 //! between two sectors the velocity lies in both and the smaller offset counts, as the MILP
 //! chooses.
 //!
-//! **At rest.** The exact D takes sin²β = 1 at |v| = 0 (MODEL.md): a vehicle at rest shows
+//! **At rest.** The exact D takes sin²β = 1 at |v| = 0 (docs/model.md): a vehicle at rest shows
 //! its broadside, whatever the sector. So that no plan buys the nose-on offset by stopping,
 //! with K ≥ 3 a velocity counts as moving in sector k only if its component along the
 //! sector's centre is at least ρ = 5 % of v_max (c_k·v ≥ ρ), and a further choice, *at rest*,

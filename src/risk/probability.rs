@@ -2,7 +2,7 @@
 //!
 //! # From per-look probabilities to a sum the MILP can carry
 //!
-//! Each radar r takes one look per time step (independent looks; MODEL.md's steps t = 1..arrival,
+//! Each radar r takes one look per time step (independent looks; docs/model.md's steps t = 1..arrival,
 //! the start state not counted, as for the exposure). Its probability of detection at step t is
 //! P_D,r(t) = P_D,r(RCS_r(t), R_r(t)) from its model: the radar equation with Swerling I
 //! ([`super::radar_equation`]) or a table ([`super::table::PdTable`]). The vehicle escapes step t
@@ -38,7 +38,7 @@
 //! The RCS is either the ellipsoid's, RCS = rcs_broadside_m2 · √(sin²β + (b/a)² cos²β) with
 //! cos²β = (ρ·v)² / (R²|v|²) as in D (so the radar-equation SNR is proportional to D), or the
 //! tabulated T_RCS(θ, φ). At |v| = 0 the heading is undefined: the ellipsoid takes sin²β = 1
-//! as MODEL.md does, the table θ = 90° (broadside).
+//! as docs/model.md does, the table θ = 90° (broadside).
 
 use std::sync::Arc;
 
@@ -215,7 +215,7 @@ impl ProbabilityModel {
 /// The risk function of a scenario: the paper's D, or the detection rate g/Δt.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RiskFunction {
-    /// D summed over radars (MODEL.md), no probability.
+    /// D summed over radars (docs/model.md), no probability.
     Ellipsoid(DetectionModel),
     /// Radars with P_D models; the value is g/Δt per second.
     Probability(ProbabilityModel),

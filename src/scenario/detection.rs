@@ -40,7 +40,7 @@ use crate::risk::table::{PdTable, RcsTable, TableError};
 #[serde(deny_unknown_fields)]
 pub struct Detection {
     /// Broadside RCS of the ellipsoid signature in m²; at aspect β the ellipsoid shows
-    /// rcs_broadside_m2 · √(sin²β + (b/a)² cos²β), the factor of D (MODEL.md).
+    /// rcs_broadside_m2 · √(sin²β + (b/a)² cos²β), the factor of D (docs/model.md).
     #[serde(default = "one")]
     pub rcs_broadside_m2: f64,
     /// A tabulated RCS (CSV: rows elevation, columns azimuth, vehicle frame) instead of the
@@ -74,7 +74,7 @@ impl Default for Detection {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RadarModelKind {
-    /// The paper's ellipsoid risk D (MODEL.md): no probability.
+    /// The paper's ellipsoid risk D (docs/model.md): no probability.
     #[default]
     Ellipsoid,
     /// SNR from the radar equation, P_D from Swerling I ([`crate::risk::radar_equation`]).

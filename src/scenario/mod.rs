@@ -30,7 +30,7 @@ pub fn validate(s: &Scenario) -> Result<(), validate::Issue> {
     detection::validate(s)
 }
 
-/// The built-in scenario of the paper's Figure 6, as reconstructed in MODEL.md.
+/// The built-in scenario of the paper's Figure 6, as reconstructed in docs/model.md.
 pub const PAPER_FIG6_TOML: &str = include_str!("../../scenarios/paper-fig6.toml");
 
 /// A whole planning problem.
@@ -422,7 +422,7 @@ impl Default for SolverSettings {
     }
 }
 
-/// How the model is encoded; every choice is an exact reformulation of MODEL.md.
+/// How the model is encoded; every choice is an exact reformulation of docs/model.md.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Formulation {
@@ -430,7 +430,7 @@ pub enum Formulation {
     /// pruning, stopped by a bound: the fastest exact encoding (the default).
     #[default]
     Decomposed,
-    /// The canonical model of MODEL.md as one MILP over the whole horizon, literally.
+    /// The canonical model of docs/model.md as one MILP over the whole horizon, literally.
     Canonical,
     /// The canonical model with the cells encoded as the paper writes Eqn 11: variables
     /// scaled to [0, 1] and McCormick products W = V·δ (the baseline for comparisons).

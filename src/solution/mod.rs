@@ -1,5 +1,5 @@
 //! Reading a solver's point back as a trajectory, and the figures a solution reports
-//! (MODEL.md, "What a solution reports").
+//! (docs/model.md, "What a plan reports").
 
 use serde::Serialize;
 

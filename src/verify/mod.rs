@@ -5,7 +5,7 @@
 //!
 //! The verifier reads only the [`Scenario`] and the [`Trajectory`]; it never looks at the MILP or
 //! the solver, so a wrong model or a wrong extraction of the solution shows up here. It checks
-//! the constraints of MODEL.md ("Constraints"), each binding from step 1 up to and including the
+//! the constraints of docs/model.md ("Constraints"), each binding from step 1 up to and including the
 //! arrival step (the last state; nothing after arrival exists in a trajectory):
 //!
 //! - **Shape** — at least one state, one control fewer than states, `dt_s` equal to the
@@ -281,7 +281,7 @@ fn cap_excess(s: &Scenario, exposure_true: f64, p_detect: Option<f64>) -> Option
 }
 
 /// True exposure Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact detection function D and the
-/// scenario's Δt (MODEL.md, "What a solution reports"). The start state is not counted.
+/// scenario's Δt (docs/model.md, "What a plan reports"). The start state is not counted.
 /// With P_D models for the radars, D is the detection rate g/Δt and this sum is
 /// Σ g_t = −ln(1 − P_detect) ([`crate::risk::probability`]).
 pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {

@@ -44,7 +44,7 @@ fn paper_scenario_is_optimal_and_verified_and_risk_never_speeds_it_up() {
     );
 }
 
-/// Canonical (one MILP, MODEL.md literally), paper (Eqn 11's McCormick encoding) and
+/// Canonical (one MILP, docs/model.md literally), paper (Eqn 11's McCormick encoding) and
 /// decomposed (per arrival step, pruned) reach the same optimum.
 fn assert_same_optimum(s: &Scenario) {
     let canonical = solve_with(s, Formulation::Canonical);
