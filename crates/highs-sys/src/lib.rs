@@ -10,7 +10,7 @@
 #![allow(non_snake_case)]
 #![allow(missing_docs)]
 
-#[allow(clippy::all, unsafe_op_in_unsafe_fn)]
+#[allow(clippy::all, unsafe_op_in_unsafe_fn, rustdoc::all)]
 mod bindings {
     include!("bindings.rs");
 }
