@@ -237,16 +237,7 @@ pub fn polished_report(s: &Scenario, report: &Report, polished: &Polished) -> Re
     let model = RiskFunction::from_scenario(s);
     let table = RiskTable::from_scenario(s, &model);
     let tr = polished.trajectory.clone();
-    let cells: Vec<Option<usize>> = tr
-        .states
-        .iter()
-        .enumerate()
-        .map(|(t, st)| {
-            (t > 0)
-                .then(|| table.cell_at(st.position_km[0], st.position_km[1]))
-                .flatten()
-        })
-        .collect();
+    let cells = table.cells_along(&tr);
     let mut out = report.clone();
     out.exposure = Some(solution::exposure_figures(&tr, &cells, &table, &model));
     out.verification = Some(verify::verify(s, &tr));

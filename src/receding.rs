@@ -608,16 +608,7 @@ pub fn plan_receding_with(
             nodes: 0,
         })
         .collect();
-    let cells: Vec<Option<usize>> = trajectory
-        .states
-        .iter()
-        .enumerate()
-        .map(|(t, st)| {
-            (t > 0)
-                .then(|| table.cell_at(st.position_km[0], st.position_km[1]))
-                .flatten()
-        })
-        .collect();
+    let cells = table.cells_along(&trajectory);
     let exposure = solution::exposure_figures(&trajectory, &cells, &table, &detection);
     report.status = match status {
         RecedingStatus::Arrived | RecedingStatus::StepLimit => PlanStatus::Receding,

@@ -217,6 +217,21 @@ impl RiskTable {
         Some(ix + self.nx() * iy)
     }
 
+    /// The cell holding each step's position, for a trajectory that no MILP chose cells for
+    /// (stitched, polished): `None` at step 0, which is not counted, and outside the cells.
+    pub fn cells_along(&self, trajectory: &crate::trajectory::Trajectory) -> Vec<Option<usize>> {
+        trajectory
+            .states
+            .iter()
+            .enumerate()
+            .map(|(t, st)| {
+                (t > 0)
+                    .then(|| self.cell_at(st.position_km[0], st.position_km[1]))
+                    .flatten()
+            })
+            .collect()
+    }
+
     /// D_L at a point, with the cell that holds it; `None` outside the grid.
     pub fn eval(&self, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> Option<f64> {
         self.cell_at(x_km, y_km)
