@@ -412,11 +412,14 @@ pub fn certify(
                 format!("time limit of {} s", options.time_limit_s),
             );
         }
+        // The last plan's trajectory (the previous round's, or the own fit's) is a point
+        // of this model (only the cells and their planes differ): its MIP start.
+        let start = last_report.as_ref().and_then(|r| r.trajectory.as_ref());
         let report = plan(
             &s,
             &PlanOptions {
                 time_limit_s: Some(solve_s),
-                ..plan_options.clone()
+                ..plan_options.starting_from(start)
             },
         )?;
         // The next, finer grid takes longer to fit and build.

@@ -37,6 +37,26 @@ pub struct PlanOptions {
     /// Leave out the grid-path exposure bounds and their inequalities in the decomposed
     /// search (an exact strengthening, on by default; off to measure what it brings).
     pub without_path_bounds: bool,
+    /// A trajectory feasible for the scenario to start from (a MIP start: a previous
+    /// refinement or certificate round's plan, a neighbouring weight's). It settles one model
+    /// at once and is the cutoff of the others, so it only saves time: the optimum is the
+    /// same (up to the gap). Ignored where it is not a point of the model (e.g. it breaks a
+    /// cap this scenario has).
+    pub start: Option<crate::Trajectory>,
+    /// Never hand a [`start`](PlanOptions::start) from one plan to the next in runs of many
+    /// plans (refinement and certificate rounds, sweeps, fronts): to measure what the warm
+    /// starts bring.
+    pub without_warm_starts: bool,
+}
+
+impl PlanOptions {
+    /// These options with `start` as the MIP start, unless warm starts are off.
+    pub(crate) fn starting_from(&self, start: Option<&crate::Trajectory>) -> PlanOptions {
+        PlanOptions {
+            start: start.filter(|_| !self.without_warm_starts).cloned(),
+            ..self.clone()
+        }
+    }
 }
 
 impl PlanOptions {
@@ -124,12 +144,13 @@ pub fn plan_with(
 
     // Search.
     let base = options.solve_options(scenario);
+    let start = options.start.as_ref();
     let found = match formulation {
         Formulation::Decomposed => {
-            search::decomposed(&analysis, &base, solver, path_bounds_in_search)?
+            search::decomposed(&analysis, &base, solver, path_bounds_in_search, start)?
         }
-        Formulation::Canonical => search::single(&analysis, false, &base, solver)?,
-        Formulation::Paper => search::single(&analysis, true, &base, solver)?,
+        Formulation::Canonical => search::single(&analysis, false, &base, solver, start)?,
+        Formulation::Paper => search::single(&analysis, true, &base, solver, start)?,
     };
     report.status = found.status;
     report.message = found.message;

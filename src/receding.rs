@@ -606,6 +606,7 @@ pub fn plan_receding_with(
             model: i.model,
             solve_time_s: i.solve_time_s,
             nodes: 0,
+            root_bound: None,
         })
         .collect();
     let cells = table.cells_along(&trajectory);

@@ -194,9 +194,15 @@ pub fn refine(
     let mut rounds = Vec::new();
     // The last round that gave a trajectory, kept in case a finer grid gives none.
     let mut last_good: Option<(Report, Scenario)> = None;
+    // The previous round's trajectory is a point of the next, finer model (only the cells
+    // differ): its MIP start.
+    let mut previous: Option<crate::Trajectory> = None;
     loop {
         observer.started(rounds.len());
-        let report = plan(&s, plan_options)?;
+        let report = plan(&s, &plan_options.starting_from(previous.as_ref()))?;
+        if report.trajectory.is_some() {
+            previous = report.trajectory.clone();
+        }
         let round = Round::of(rounds.len(), &s, &report);
         observer.finished(round.round, &round);
         rounds.push(round);

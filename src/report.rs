@@ -242,6 +242,9 @@ pub struct Subproblem {
     pub solve_time_s: f64,
     /// Branch-and-bound nodes.
     pub nodes: u64,
+    /// The solver's bound on J at the end of the root node (after its cuts), where it gave
+    /// one: how much the formulation left for the tree to close.
+    pub root_bound: Option<f64>,
 }
 
 #[cfg(test)]

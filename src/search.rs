@@ -11,6 +11,7 @@ use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
 use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
 use crate::solver::{MilpSolver, Outcome, SolveOptions};
+use crate::trajectory::Trajectory;
 
 /// The best point found so far, in the model it belongs to.
 pub(crate) struct Best {
@@ -59,6 +60,7 @@ impl Search {
         base: &SolveOptions,
         deadline: Instant,
         solver: &dyn MilpSolver,
+        start: Option<&Trajectory>,
     ) -> Result<bool, crate::Error> {
         let remaining = deadline
             .saturating_duration_since(Instant::now())
@@ -70,12 +72,24 @@ impl Search {
             self.subproblem_bound_given = false;
             return Ok(false);
         }
+        let initial_solution = match start {
+            Some(trajectory) => {
+                let (values, time_s) = start_values(&built, trajectory, base, remaining, solver)?;
+                self.solve_time_s += time_s;
+                values
+            }
+            None => None,
+        };
+        let remaining = deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
         let options = SolveOptions {
             time_limit_s: remaining,
             objective_cutoff: self
                 .best
                 .as_ref()
                 .map(|b| b.objective - built.objective_offset),
+            initial_solution,
             ..base.clone()
         };
         let result = solver.solve(&built.milp, &options)?;
@@ -87,6 +101,7 @@ impl Search {
             model: size,
             solve_time_s: result.stats.time_s,
             nodes: result.stats.nodes,
+            root_bound: result.stats.root_bound.map(|b| b + built.objective_offset),
         });
         let offset = built.objective_offset;
         if let Some(inc) = result.outcome.incumbent() {
@@ -123,7 +138,75 @@ impl Search {
     }
 }
 
-/// The decomposition by arrival step: for t* = earliest..T, solve the model with the
+/// How far a start's states may lie from the trajectory it comes from, km (and km per step
+/// for v·Δt): 1 mm, the verifier's tolerance, ten times the solver's feasibility tolerance.
+const START_SLACK_KM: f64 = 1e-6;
+
+/// Longest time a start may take to complete, seconds (it is one small MILP whose states are
+/// held; typically milliseconds).
+const START_TIME_LIMIT_S: f64 = 5.0;
+
+/// A MIP start for `built` from `trajectory`, a trajectory feasible for the scenario (a
+/// previous round's plan, a neighbouring weight's): the model solved with its states held
+/// within [`START_SLACK_KM`] of the trajectory's, which settles every binary (cells, sides,
+/// sectors, arrival) and the exposures. `None` when the trajectory cannot be a point of this
+/// model (another arrival step than a fixed one, beyond the horizon) or the held model has
+/// no point (e.g. a cap the trajectory breaks). Also returns the time it took.
+pub(crate) fn start_values(
+    built: &model::Built,
+    trajectory: &Trajectory,
+    base: &SolveOptions,
+    remaining_s: f64,
+    solver: &dyn MilpSolver,
+) -> Result<(Option<Vec<f64>>, f64), crate::Error> {
+    let layout = &built.layout;
+    let horizon = layout.x.len().saturating_sub(1);
+    let arrival = trajectory.arrival_step();
+    let fixed_arrival = layout.arrival.iter().all(Option::is_none);
+    let fits = if fixed_arrival {
+        arrival == horizon
+    } else {
+        layout.arrival.get(arrival).copied().flatten().is_some()
+    };
+    if !fits || arrival == 0 {
+        return Ok((None, 0.0));
+    }
+    let mut held = built.milp.clone();
+    let mut hold = |var: model::Var, value: f64| {
+        let c = &mut held.columns[var.0];
+        c.lower = c.lower.max(value - START_SLACK_KM);
+        c.upper = c.upper.min(value + START_SLACK_KM);
+    };
+    let dt = trajectory.dt_s;
+    for (t, state) in trajectory.states.iter().enumerate().skip(1) {
+        hold(layout.x[t], state.position_km[0]);
+        hold(layout.y[t], state.position_km[1]);
+        hold(layout.vx[t], state.velocity_kms[0] * dt);
+        hold(layout.vy[t], state.velocity_kms[1] * dt);
+    }
+    if let Some(lambda) = layout.arrival.get(arrival).copied().flatten() {
+        held.columns[lambda.0].lower = 1.0;
+    }
+    if held.columns.iter().any(|c| c.lower > c.upper) {
+        // A state outside the model's own bounds: not a point of this model.
+        return Ok((None, 0.0));
+    }
+    let options = SolveOptions {
+        time_limit_s: START_TIME_LIMIT_S.min(0.25 * remaining_s),
+        initial_solution: None,
+        objective_cutoff: None,
+        log: false,
+        ..base.clone()
+    };
+    let result = solver.solve(&held, &options)?;
+    Ok((
+        result.outcome.incumbent().map(|i| i.values.clone()),
+        result.stats.time_s,
+    ))
+}
+
+/// The decomposition by arrival step: for t* = earliest..T (a `start`'s own step first, with
+/// the start as its MIP start), solve the model with the
 /// arrival fixed at t* (no λ, no relaxations, pruned), with the incumbent as cutoff. Exact:
 /// every feasible trajectory arrives at some t*. Bounds spare solves: a t* whose own bound
 /// μ1·t*·Δt + μ2·(a lower bound on its exposure) is no better than the incumbent is skipped,
@@ -137,6 +220,7 @@ pub(crate) fn decomposed(
     base: &SolveOptions,
     solver: &dyn MilpSolver,
     use_path_bounds: bool,
+    start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
     let s = analysis.scenario();
     let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
@@ -168,8 +252,21 @@ pub(crate) fn decomposed(
         best.as_ref()
             .is_some_and(|b| lower >= b.objective - base.mip_rel_gap * b.objective.abs())
     };
-    for t in earliest..=horizon {
-        if !from_here_on[t].is_finite() || no_better(from_here_on[t], &search.best) {
+    // A start's own arrival step goes first, so that its point is the cutoff of every other
+    // step; then the steps in order, as without one.
+    let start_step = start
+        .map(Trajectory::arrival_step)
+        .filter(|a| (earliest..=horizon).contains(a));
+    let order: Vec<usize> = start_step
+        .into_iter()
+        .chain((earliest..=horizon).filter(|&t| Some(t) != start_step))
+        .collect();
+    let mut solved = vec![false; horizon + 1];
+    for (k, &t) in order.iter().enumerate() {
+        let first_of_start = k == 0 && start_step.is_some();
+        if !first_of_start
+            && (!from_here_on[t].is_finite() || no_better(from_here_on[t], &search.best))
+        {
             break;
         }
         let own_bound = exposure_floor[t].and_then(|floor| {
@@ -198,7 +295,9 @@ pub(crate) fn decomposed(
                 model: ModelSize::default(),
                 solve_time_s: 0.0,
                 nodes: 0,
+                root_bound: None,
             });
+            solved[t] = true;
             continue;
         }
         let build_start = Instant::now();
@@ -216,28 +315,34 @@ pub(crate) fn decomposed(
             });
         search.build_time_s += build_start.elapsed().as_secs_f64();
         match built {
-            Err(ProvenInfeasible(_)) => search.subproblems.push(Subproblem {
-                arrival_step: Some(t),
-                status: SubproblemStatus::Pruned,
-                model: ModelSize::default(),
-                solve_time_s: 0.0,
-                nodes: 0,
-            }),
+            Err(ProvenInfeasible(_)) => {
+                search.subproblems.push(Subproblem {
+                    arrival_step: Some(t),
+                    status: SubproblemStatus::Pruned,
+                    model: ModelSize::default(),
+                    solve_time_s: 0.0,
+                    nodes: 0,
+                    root_bound: None,
+                });
+                solved[t] = true;
+            }
             Ok(built) => {
-                if !search.solve(built, Some(t), base, deadline, solver)? {
-                    // Arrival steps after t are bounded by their floors; t itself by the
+                let own_start = start.filter(|_| first_of_start);
+                if !search.solve(built, Some(t), base, deadline, solver, own_start)? {
+                    // The steps not solved yet are bounded by their floors; t itself by the
                     // solver's bound, or by its floor when the solver gave none.
-                    let unexplored = if search.subproblem_bound_given {
-                        from_here_on[t + 1]
-                    } else {
-                        from_here_on[t]
-                    };
+                    solved[t] = search.subproblem_bound_given;
+                    let unexplored = (earliest..=horizon)
+                        .filter(|&u| !solved[u])
+                        .filter_map(objective_floor)
+                        .fold(f64::INFINITY, f64::min);
                     if unexplored.is_finite() {
                         search.best_bound =
                             Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
                     }
                     return Ok(search);
                 }
+                solved[t] = true;
             }
         }
     }
@@ -254,6 +359,7 @@ pub(crate) fn single(
     paper: bool,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
+    start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut search = Search::new();
@@ -266,7 +372,7 @@ pub(crate) fn single(
     let built = model::build_from(analysis, options)
         .expect("the canonical and paper builds prove nothing infeasible");
     search.build_time_s = build_start.elapsed().as_secs_f64();
-    if search.solve(built, None, base, deadline, solver)?
+    if search.solve(built, None, base, deadline, solver, start)?
         && let Some(best) = &search.best
     {
         search.status = PlanStatus::Optimal;

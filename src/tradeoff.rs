@@ -204,20 +204,25 @@ fn fastest_within(
 /// The point of the earliest arrival within `budget`, with the least exposure at that arrival
 /// (the two ε-constraint solves); `None` where the first found nothing. When the second finds
 /// nothing the first's trajectory stands for the point.
+///
+/// `start`, a trajectory within `budget` (the least-exposure extreme's), is the first solve's
+/// MIP start; the first's trajectory is the second's.
 fn pareto_point(
     s: &Scenario,
     budget: Option<f64>,
     options: &PlanOptions,
     notes: &mut Vec<String>,
+    start: Option<&crate::Trajectory>,
 ) -> Result<Option<Report>, crate::Error> {
-    let Some(first) = fastest_within(s, budget, options, notes)? else {
+    let Some(first) = fastest_within(s, budget, &options.starting_from(start), notes)? else {
         return Ok(None);
     };
     let arrival = first
         .arrival_step()
         .expect("a verified report has a trajectory");
+    let second = options.starting_from(first.trajectory.as_ref());
     Ok(Some(
-        least_exposure_by(s, arrival, options, notes)?.unwrap_or(first),
+        least_exposure_by(s, arrival, &second, notes)?.unwrap_or(first),
     ))
 }
 
@@ -254,19 +259,24 @@ pub fn front(
     let mut notes = Vec::new();
     // Fastest, then the least exposure among the fastest.
     observer.started(0);
-    let fast = pareto_point(scenario, None, options, &mut notes)?.map(|r| point(None, r));
+    let fast = pareto_point(scenario, None, options, &mut notes, None)?.map(|r| point(None, r));
     if let Some(p) = &fast {
         observer.finished(0, p);
     }
     // Least exposure within the horizon, then the earliest arrival with that exposure.
     observer.started(1);
     let horizon = scenario.time.horizon_steps as usize;
-    let calm = match least_exposure_by(scenario, horizon, options, &mut notes)? {
+    let from_fast = options.starting_from(fast.as_ref().and_then(|p| p.report.trajectory.as_ref()));
+    let calm = match least_exposure_by(scenario, horizon, &from_fast, &mut notes)? {
         None => None,
         Some(least) => {
             let e_min = least.exposure.as_ref().expect("verified").exposure_linear;
             let budget = e_min * (1.0 + LEAST_EXPOSURE_BUDGET_SLACK);
-            Some(pareto_point(scenario, Some(budget), options, &mut notes)?.unwrap_or(least))
+            let start = least.trajectory.clone();
+            Some(
+                pareto_point(scenario, Some(budget), options, &mut notes, start.as_ref())?
+                    .unwrap_or(least),
+            )
         }
     }
     .map(|r| point(None, r));
@@ -286,7 +296,9 @@ pub fn front(
             .map(|(k, &b)| {
                 observer.started(2 + k);
                 let mut notes = Vec::new();
-                let p = pareto_point(scenario, Some(b), options, &mut notes)?
+                // The least-exposure point is within every inner budget.
+                let start = calm.report.trajectory.as_ref();
+                let p = pareto_point(scenario, Some(b), options, &mut notes, start)?
                     .map(|r| point(Some(b), r));
                 if let Some(p) = &p {
                     observer.finished(2 + k, p);

@@ -83,6 +83,11 @@ pub(crate) struct SolverArgs {
     /// for measuring what they bring).
     #[arg(long)]
     pub(crate) no_path_bounds: bool,
+    /// Plans that follow another (refinement and certificate rounds, the front's second
+    /// solves and inner budgets) start without the previous trajectory as MIP start (the
+    /// optimum is the same; for measuring what the warm starts bring).
+    #[arg(long)]
+    pub(crate) no_warm_start: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -312,6 +317,7 @@ impl SolverArgs {
             mip_rel_gap: self.gap,
             formulation: self.formulation.map(Formulation::from),
             without_path_bounds: self.no_path_bounds,
+            without_warm_starts: self.no_warm_start,
             ..PlanOptions::default()
         })
     }

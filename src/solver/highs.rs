@@ -9,7 +9,7 @@
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 
 use highs::{ColProblem, Model, Sense};
@@ -49,12 +49,15 @@ struct Guard {
     log: bool,
     stopped_for_time: AtomicBool,
     stopped_for_interrupt: AtomicBool,
+    /// The MIP's dual bound while no node had been searched (f64 bits; NaN until seen): at
+    /// the last such callback, the root's bound after HiGHS's cuts.
+    root_bound_bits: AtomicU64,
 }
 
 unsafe extern "C" fn on_callback(
     kind: c_int,
     message: *const c_char,
-    _out: *const ffi::HighsCallbackDataOut,
+    out: *const ffi::HighsCallbackDataOut,
     data_in: *mut ffi::HighsCallbackDataIn,
     user: *mut c_void,
 ) {
@@ -67,6 +70,15 @@ unsafe extern "C" fn on_callback(
             eprint!("{text}");
         }
         return;
+    }
+    if kind == CALLBACK_MIP_INTERRUPT && !out.is_null() {
+        // SAFETY: HiGHS fills the output struct before a MIP interrupt callback.
+        let (nodes, bound) = unsafe { ((*out).mip_node_count, (*out).mip_dual_bound) };
+        if nodes == 0 && bound.is_finite() {
+            guard
+                .root_bound_bits
+                .store(bound.to_bits(), Ordering::Relaxed);
+        }
     }
     if data_in.is_null() {
         return;
@@ -275,6 +287,7 @@ impl Highs {
             log: options.log,
             stopped_for_time: AtomicBool::new(false),
             stopped_for_interrupt: AtomicBool::new(false),
+            root_bound_bits: AtomicU64::new(f64::NAN.to_bits()),
         });
         let ptr = model.as_mut_ptr();
         let guard_ptr = &*guard as *const Guard as *mut c_void;
@@ -318,6 +331,10 @@ impl Highs {
             },
             presolved_rows: None,
             presolved_columns: None,
+            root_bound: Some(f64::from_bits(
+                guard.root_bound_bits.load(Ordering::Relaxed),
+            ))
+            .filter(|b| b.is_finite()),
         };
         let outcome = match status {
             ffi::MODEL_STATUS_OPTIMAL => match incumbent {

@@ -106,6 +106,10 @@ pub struct SolveStats {
     /// Columns of the model after the solver's presolve, where the backend reports it (as
     /// [`presolved_rows`](SolveStats::presolved_rows)).
     pub presolved_columns: Option<usize>,
+    /// The bound at the end of the root node (after the solver's cuts), where the backend
+    /// reports it: with [`best_bound`](SolveStats::best_bound) and the optimum it says how
+    /// much of a solve's work was the formulation's gap and how much the tree's.
+    pub root_bound: Option<f64>,
 }
 
 /// Outcome and figures.

@@ -24,3 +24,4 @@ mod receding;
 mod reports;
 mod scales;
 mod tradeoff;
+mod warm_start;

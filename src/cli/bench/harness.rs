@@ -109,6 +109,10 @@ pub struct BenchRow {
     pub solve_times_s: Vec<f64>,
     /// Branch-and-bound nodes.
     pub nodes: u64,
+    /// (J − root bound) / |J| of the MILP that holds the trajectory found (for the
+    /// decomposition, the one of its arrival step): the share of the answer the formulation and
+    /// the solver's root cuts left to the tree. `None` without a trajectory or a root bound.
+    pub root_gap: Option<f64>,
     /// True when there is a trajectory and the independent verifier passed it.
     pub verified: bool,
     /// The time limit the run had, seconds.
@@ -285,6 +289,7 @@ fn row_from(
         wall_time_s: median(&walls),
         solve_times_s,
         nodes: 0,
+        root_gap: None,
         verified: false,
         time_limit_s,
     };
@@ -307,10 +312,24 @@ fn row_from(
                 .count();
             row.milps_solved = r.subproblems.len() - row.milps_pruned;
             row.nodes = r.nodes;
+            row.root_gap = root_gap(r);
             row.verified = r.has_verified_trajectory();
         }
     }
     row
+}
+
+/// The root gap of the MILP that holds the report's trajectory ([`BenchRow::root_gap`]).
+fn root_gap(r: &Report) -> Option<f64> {
+    let j = r.objective?;
+    let arrival = r.arrival_step();
+    let holder = r
+        .subproblems
+        .iter()
+        .rev()
+        .find(|p| p.arrival_step.is_none() || p.arrival_step == arrival)?;
+    let bound = holder.root_bound?;
+    Some(((j - bound) / j.abs().max(1e-12)).max(0.0))
 }
 
 fn describe(m: &Measured) -> String {
@@ -768,6 +787,36 @@ pub fn markdown(rows: &[BenchRow], options: &BenchOptions) -> String {
             );
         }
     }
+    // Root gaps.
+    let _ = writeln!(
+        out,
+        "\n## Root gap and nodes\n\nRoot gap: (J − the solver's bound when the root node \
+         was done) / J, for the MILP that holds the answer (for the decomposed formulation, the \
+         one of its arrival step); nodes: branch-and-bound nodes of the whole run. A small root \
+         gap with many nodes points at the tree, a large one at the formulation.\n"
+    );
+    let mut header = String::from("| scenario |");
+    let mut rule = String::from("|---|");
+    for f in &formulations {
+        let _ = write!(header, " {} root gap | nodes |", formulation_name(*f));
+        rule.push_str("---:|---:|");
+    }
+    let _ = writeln!(out, "{header}\n{rule}");
+    for name in &names {
+        let mut line = format!("| {name} |");
+        for f in &formulations {
+            match find(name, *f) {
+                Some(r) => {
+                    let gap = r
+                        .root_gap
+                        .map_or("—".to_string(), |g| format!("{:.1} %", 100.0 * g));
+                    let _ = write!(line, " {gap} | {} |", r.nodes);
+                }
+                None => line.push_str(" — | — |"),
+            }
+        }
+        let _ = writeln!(out, "{line}");
+    }
     // Proven optimal.
     let _ = writeln!(
         out,
@@ -869,6 +918,7 @@ mod tests {
             wall_time_s: t + 0.01,
             solve_times_s: vec![t],
             nodes: 1,
+            root_gap: None,
             verified: j.is_some(),
             time_limit_s: 60.0,
         }
