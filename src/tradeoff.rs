@@ -286,9 +286,13 @@ pub fn front(
     let mut points: Vec<FrontPoint> = fast.iter().chain(calm.iter()).cloned().collect();
     if let (Some(fast), Some(calm)) = (&fast, &calm) {
         let (e_min, e_max) = (calm.exposure_linear, fast.exposure_linear);
+        // A budget within the solver's tolerances of the least exposure is that extreme again
+        // (and may be infeasible by round-off): where the fastest route is also the least
+        // exposed (the paper's scenario), the front is that one point.
+        let floor = e_min * (1.0 + LEAST_EXPOSURE_BUDGET_SLACK);
         let budgets: Vec<f64> = (1..=inner)
             .map(|k| e_min + (e_max - e_min) * k as f64 / (inner + 1) as f64)
-            .filter(|b| *b > e_min && *b < e_max)
+            .filter(|b| *b > floor && *b < e_max)
             .collect();
         let inner_points: Vec<Result<InnerPoint, crate::Error>> = budgets
             .par_iter()
