@@ -73,6 +73,7 @@ impl<'a> Analysis<'a> {
                     .collect(),
                 heading: None,
                 guaranteed: None,
+                lower_planes: None,
                 ..table.clone()
             }),
             cap_path_bounds: OnceLock::new(),
@@ -218,13 +219,14 @@ fn rate_bounds(s: &Scenario, table: &RiskTable, boxes: &Reach) -> Vec<f64> {
             let least = table
                 .cells
                 .iter()
-                .filter(|c| {
+                .enumerate()
+                .filter(|(_, c)| {
                     c.x_km[0] <= x1 && c.x_km[1] >= x0 && c.y_km[0] <= y1 && c.y_km[1] >= y0
                 })
-                .map(|c| {
+                .map(|(i, c)| {
                     let x = [c.x_km[0].max(x0), c.x_km[1].min(x1)];
                     let y = [c.y_km[0].max(y0), c.y_km[1].min(y1)];
-                    c.plane.min_over(x, y, v_bar)
+                    table.min_over(i, x, y, v_bar)
                 })
                 .fold(f64::INFINITY, f64::min);
             if least.is_finite() {

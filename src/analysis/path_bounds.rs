@@ -297,10 +297,11 @@ fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
             let mut least = f64::INFINITY;
             for rj in j0..=j1 {
                 for ri in i0..=i1 {
-                    let c = &table.cells[rj * table.nx() + ri];
+                    let i = rj * table.nx() + ri;
+                    let c = &table.cells[i];
                     let x = [c.x_km[0].max(gx[0]), c.x_km[1].min(gx[1])];
                     let y = [c.y_km[0].max(gy[0]), c.y_km[1].min(gy[1])];
-                    least = least.min(c.plane.min_over(x, y, v_bar));
+                    least = least.min(table.min_over(i, x, y, v_bar));
                 }
             }
             if least.is_finite() {

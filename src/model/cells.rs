@@ -74,9 +74,7 @@ impl Builder<'_> {
                 .iter()
                 .map(|&i| {
                     let (x, y) = cell_box(i);
-                    table.cells[i]
-                        .plane
-                        .max_over([x.lo, x.hi], [y.lo, y.hi], v_bar)
+                    table.max_over(i, [x.lo, x.hi], [y.lo, y.hi], v_bar)
                 })
                 .fold(0.0, f64::max);
             let m_exposure = dt * d_max;
@@ -102,6 +100,9 @@ impl Builder<'_> {
             let mut cap_row: Vec<(Var, f64)> = Vec::new();
             let mut cap_rhs = 0.0;
             let single = candidates.len() == 1;
+            // Where the copies of each candidate cell live, for the extra planes' rows: (cell,
+            // x copy, y copy, its binary); with one cell and no arrival, r_t itself.
+            let mut copies: Vec<(usize, Var, Var, Option<Var>)> = Vec::new();
             if single && self.fixed() {
                 // One cell and no arrival to relax: the plane applies to r_t, v_t directly.
                 let i = candidates[0];
@@ -114,6 +115,7 @@ impl Builder<'_> {
                     (self.layout.vy[t], -p.d),
                 ]);
                 exposure_rhs = dt * p.e;
+                copies.push((i, self.layout.x[t], self.layout.y[t], None));
                 if let Some(g) = cap_planes.map(|planes| planes[i]) {
                     cap_row.extend([
                         (self.layout.x[t], -dt * g.a),
@@ -167,6 +169,7 @@ impl Builder<'_> {
                     let yc = copy(&mut self.milp, "cell_y", cy);
                     tie[0].push((xc, -1.0));
                     tie[1].push((yc, -1.0));
+                    copies.push((i, xc, yc, delta));
                     exposure.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
                     let g = cap_planes.map(|planes| planes[i]);
                     if let Some(g) = g {
@@ -254,6 +257,26 @@ impl Builder<'_> {
             exposure.extend(self.arrived_before(t, m_after));
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
+            // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes).
+            let extra_count = table.lower_planes.as_ref().map_or(0, |l| {
+                copies.iter().map(|c| l[c.0].len()).min().unwrap_or(0)
+            });
+            for k in 0..extra_count {
+                let extra = table.lower_planes.as_ref().expect("counted above");
+                let mut row = vec![(e, 1.0)];
+                let mut rhs = 0.0;
+                for &(i, xc, yc, delta) in &copies {
+                    let p = extra[i][k];
+                    row.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
+                    match delta {
+                        Some(d) => row.push((d, -dt * p.e)),
+                        None => rhs += dt * p.e,
+                    }
+                }
+                row.extend(self.arrived_before(t, m_after));
+                self.milp
+                    .row(format!("exposure_lower[t={t}][plane={k}]"), rhs, row, POS);
+            }
             if cap_planes.is_some() {
                 let g = self
                     .milp

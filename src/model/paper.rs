@@ -40,10 +40,11 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         [vby[0] * dt, vby[1] * dt],
     ];
     let v_bar = b.s.vehicle.v_component_bound_kms();
-    let d_max = table
-        .cells
-        .iter()
-        .map(|c| c.plane.max_over(c.x_km, c.y_km, v_bar))
+    let d_max = (0..table.cells.len())
+        .map(|i| {
+            let c = &table.cells[i];
+            table.max_over(i, c.x_km, c.y_km, v_bar)
+        })
         .fold(0.0, f64::max);
     let m_exposure = dt * d_max;
     let mu_risk = b.s.objective.mu_risk;
@@ -108,6 +109,8 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         layout.guaranteed[t] = cap_column;
         let mut cap_row: Vec<(Var, f64)> = cap_column.into_iter().map(|g| (g, 1.0)).collect();
         let mut once = Vec::new();
+        // Per cell, its binary and its four W columns, for the extra planes' rows.
+        let mut products: Vec<(usize, Var, Vec<Var>)> = Vec::new();
         let mut select = [
             [vec![(scaled[0], -1.0)], vec![(scaled[0], -1.0)]],
             [vec![(scaled[1], -1.0)], vec![(scaled[1], -1.0)]],
@@ -132,6 +135,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
             let g = cap_planes.map(|planes| planes[i]);
             let cap_slopes = g.map(|g| [g.a, g.b, g.c / dt, g.d / dt]);
             let mut cap_constant = g.map_or(0.0, |g| g.e);
+            let mut ws = Vec::with_capacity(4);
             for k in 0..4 {
                 let (lo, hi) = (ranges[k][0], ranges[k][1]);
                 let w = b
@@ -148,6 +152,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
                     vec![(w, 1.0), (scaled[k], -1.0), (delta, -1.0)],
                     POS,
                 );
+                ws.push(w);
                 exposure.push((w, -dt * slopes[k] * (hi - lo)));
                 constant += slopes[k] * lo;
                 if let Some(cs) = cap_slopes.filter(|cs| cs[k] != 0.0) {
@@ -155,6 +160,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
                     cap_constant += cs[k] * lo;
                 }
             }
+            products.push((i, delta, ws));
             exposure.push((delta, -dt * constant));
             if g.is_some() {
                 cap_row.push((delta, -dt * cap_constant));
@@ -181,6 +187,32 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         let sectors_m = super::heading::add_sectors(b, table, t, e, &cells_t, None, &mut exposure);
         exposure.extend(b.arrived_before(t, m_exposure + sectors_m));
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
+        // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes),
+        // on the same W and δ.
+        let extra_count = table
+            .lower_planes
+            .as_ref()
+            .map_or(0, |l| l.iter().map(Vec::len).min().unwrap_or(0));
+        for k in 0..extra_count {
+            let extra = table.lower_planes.as_ref().expect("counted above");
+            let mut row = vec![(e, 1.0)];
+            for (i, delta, ws) in &products {
+                let p = extra[*i][k];
+                let slopes = [p.a, p.b, p.c / dt, p.d / dt];
+                let mut constant = p.e;
+                for (j, w) in ws.iter().enumerate() {
+                    let (lo, hi) = (ranges[j][0], ranges[j][1]);
+                    if slopes[j] != 0.0 {
+                        row.push((*w, -dt * slopes[j] * (hi - lo)));
+                    }
+                    constant += slopes[j] * lo;
+                }
+                row.push((*delta, -dt * constant));
+            }
+            row.extend(b.arrived_before(t, m_exposure));
+            b.milp
+                .row(format!("exposure_lower[t={t}][plane={k}]"), 0.0, row, POS);
+        }
         if cap_column.is_some() {
             cap_row.extend(b.arrived_before(t, m_cap));
             b.milp

@@ -54,6 +54,7 @@ impl RiskQuantity {
 }
 
 use crate::scenario::{CapOn, FitKind, Scenario};
+use rayon::prelude::*;
 
 /// True when the scenario's cap must be enforced on planes of its own
 /// ([`RiskTable::guaranteed`]): it states a cap (`exposure_budget` or
@@ -110,11 +111,15 @@ pub struct RiskTable {
     /// the risk; `None` otherwise (no cap, `cap_on = "fit"`, or the fit is already
     /// conservative, when the cells' own planes serve both).
     pub guaranteed: Option<Vec<Plane>>,
+    /// Per cell, extra planes on or below the exact risk ([`optimistic::extra_planes`]), where
+    /// the fit is the optimistic one without heading sectors: the MILP's exposure is at least
+    /// each of them too (rows, no binaries), so D_L is the largest of the cell's planes.
+    pub lower_planes: Option<Vec<Vec<Plane>>>,
 }
 
 impl RiskTable {
     /// Fits every cell of a (validated) scenario with the scenario's fit.
-    pub fn from_scenario<M: RiskModel + ?Sized>(s: &Scenario, model: &M) -> RiskTable {
+    pub fn from_scenario<M: RiskModel + Sync + ?Sized>(s: &Scenario, model: &M) -> RiskTable {
         let v_max = s.vehicle.v_max_kms();
         let five_point_speed = s
             .risk
@@ -146,6 +151,19 @@ impl RiskTable {
                     .collect(),
             );
         }
+        if s.risk.fit == FitKind::Optimistic && s.risk.heading_sectors.is_none() {
+            // One proof per cell and plane, the bulk of the fit: both cores.
+            table.lower_planes = Some(
+                table
+                    .cells
+                    .par_iter()
+                    .map(|c| {
+                        optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane)
+                            .expect(NOT_PROVABLE)
+                    })
+                    .collect(),
+            );
+        }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(if s.risk.fit == FitKind::Optimistic {
                 optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max)
@@ -161,11 +179,38 @@ impl RiskTable {
     /// has sectors (the least offset among the choices that hold v, as the MILP would choose;
     /// see [`heading`] for the choice "at rest").
     pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
-        let plane = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms);
+        let plane = self.planes_of(i).fold(f64::NEG_INFINITY, |m, p| {
+            m.max(p.eval(x_km, y_km, vx_kms, vy_kms))
+        });
         match &self.heading {
             Some(h) => plane + h.offset(i, vx_kms, vy_kms),
             None => plane,
         }
+    }
+
+    /// Cell i's plane and its extra lower planes, if any ([`RiskTable::lower_planes`]).
+    pub fn planes_of(&self, i: usize) -> impl Iterator<Item = &Plane> {
+        std::iter::once(&self.cells[i].plane).chain(
+            self.lower_planes
+                .as_ref()
+                .map_or(&[][..], |extra| &extra[i][..]),
+        )
+    }
+
+    /// The least D_L of cell i (without sector offsets) over a box of positions and
+    /// |vx|, |vy| ≤ v_bound_kms: a lower bound, the largest of its planes' minima.
+    pub fn min_over(&self, i: usize, x_km: [f64; 2], y_km: [f64; 2], v_bound_kms: f64) -> f64 {
+        self.planes_of(i)
+            .map(|p| p.min_over(x_km, y_km, v_bound_kms))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The largest D_L of cell i (without sector offsets) over such a box: the largest of its
+    /// planes' maxima.
+    pub fn max_over(&self, i: usize, x_km: [f64; 2], y_km: [f64; 2], v_bound_kms: f64) -> f64 {
+        self.planes_of(i)
+            .map(|p| p.max_over(x_km, y_km, v_bound_kms))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// A table from breakpoints and a fit per cell box.
@@ -191,6 +236,7 @@ impl RiskTable {
             cells,
             heading: None,
             guaranteed: None,
+            lower_planes: None,
         }
     }
 

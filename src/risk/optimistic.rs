@@ -43,6 +43,13 @@
 //! any direction and v = 0, so its offset is the minimum over every heading and v = 0. The
 //! least offset is folded into e, leaving every Δ ≥ 0 as `risk::heading` requires.
 //!
+//! # Extra planes
+//!
+//! Without heading sectors each cell also gets [`EXTRA_PLANES`] more planes
+//! ([`extra_planes`]), each proven exactly as the cell's own plane, each highest at the centre
+//! of one quarter of the cell; the model's exposure is at least every one of them, so D_L is
+//! their maximum with the own plane — still on or below f, so the argument above holds.
+//!
 //! # The lower bound of f on a box
 //!
 //! For one radar (ground offset ρ = (x, y) − (x_R, y_R), height h, R² = |ρ|² + h², ψ the
@@ -421,9 +428,14 @@ fn scale_of(envelope: &[f64]) -> f64 {
 /// searches find the maximum; they start from the least-squares slopes' neighbourhood. Only
 /// the slopes matter: the constant is proven afterwards ([`min_excess`]).
 fn best_lower_plane(sample: &CellSample, envelope: &[f64]) -> Plane {
+    best_lower_plane_at(sample, envelope, sample.centre())
+}
+
+/// As [`best_lower_plane`], with the largest value at `anchor` instead of the centre.
+fn best_lower_plane_at(sample: &CellSample, envelope: &[f64], anchor: (f64, f64)) -> Plane {
     let ls = sample.least_squares(envelope);
     let n = sample.n;
-    let (xc, yc) = sample.centre();
+    let (xc, yc) = anchor;
     let points: Vec<(f64, f64, f64)> = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
         .map(|(i, j)| {
@@ -498,6 +510,63 @@ pub fn optimistic<M: RiskModel + ?Sized>(
     plane.e += moving.min(rest);
     Some(plane)
 }
+
+/// How many extra lower planes a heading-blind optimistic cell gets (one per quarter of the
+/// cell, [`extra_planes`]).
+pub const EXTRA_PLANES: usize = 4;
+
+/// Extra planes of one cell, each on or below f over the whole cell and every velocity
+/// (proven as the cell's own plane is, [`min_excess`]), each as high as it can be at the centre
+/// of one quarter of the cell. One plane under a peaked f (a radar in or near the cell) is
+/// far below it in most of the cell; the MILP's exposure is at least each of these planes as
+/// well, so it rises to their maximum, still on or below f: a tighter relaxation, no binary
+/// more. `None` when the model has no proven lower bound.
+pub fn extra_planes<M: RiskModel + ?Sized>(
+    model: &M,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    main: &Plane,
+) -> Option<Vec<Plane>> {
+    let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
+    let envelope = sample.envelope(f64::min, f64::INFINITY);
+    let scale = scale_of(&envelope);
+    // Where the cell's own plane already follows the envelope (the risk is nearly flat on
+    // the cell, as far from a radar), more planes gain little and their proofs cost the
+    // most of the fit: the cell keeps its own plane in every slot.
+    let n = sample.n;
+    let shortfall = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let (x, y) = sample.pos(i, j);
+            envelope[i * n + j] - main.eval(x, y, 0.0, 0.0)
+        })
+        .fold(0.0, f64::max);
+    if shortfall <= EXTRA_PLANES_WORTH * scale {
+        return Some(vec![*main; EXTRA_PLANES]);
+    }
+    let (w, l) = (x_km[1] - x_km[0], y_km[1] - y_km[0]);
+    let mut planes = Vec::with_capacity(EXTRA_PLANES);
+    for (qx, qy) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
+        let anchor = (x_km[0] + qx * w, y_km[0] + qy * l);
+        let mut plane = best_lower_plane_at(&sample, &envelope, anchor);
+        let moving = min_excess(
+            model,
+            &plane,
+            x_km,
+            y_km,
+            Headings::Within([0.0, TAU]),
+            scale,
+        )?;
+        let rest = min_excess(model, &plane, x_km, y_km, Headings::Rest, scale)?;
+        plane.e += moving.min(rest);
+        planes.push(plane);
+    }
+    Some(planes)
+}
+
+/// A cell whose own plane is within this share of f's scale of the sampled envelope
+/// everywhere gets no extra planes of its own ([`extra_planes`]).
+const EXTRA_PLANES_WORTH: f64 = 0.1;
 
 /// The optimistic sector offsets of every cell (module docs): each cell's plane is lowered by
 /// its least offset so that every Δ ≥ 0; `None` when the model has no proven lower bound.
@@ -633,6 +702,46 @@ mod tests {
                         tightest < 0.4,
                         "h = {h}, k = {ratio}, cell {cell:?}: {tightest}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn extra_planes_never_rise_above_d_and_lift_the_bound_where_d_peaks() {
+        for h in [0.5, 1.5, 10.0] {
+            for ratio in [0.5, 1.6] {
+                let m = radar(h, ratio);
+                for (c, &cell) in CELLS.iter().enumerate() {
+                    let main = optimistic(&m, cell.0, cell.1).unwrap();
+                    let extra =
+                        extra_planes(&m, cell.0, cell.1, &main).expect("D has a proven bound");
+                    assert_eq!(extra.len(), EXTRA_PLANES);
+                    for (k, p) in extra.iter().enumerate() {
+                        let (worst, _) =
+                            worst_excess(&m, p, cell, 0x51ed + 7 * c as u64 + k as u64);
+                        assert!(
+                            worst <= 0.0,
+                            "h = {h}, k = {ratio}, cell {cell:?}, plane {k}: above D by {worst:e}"
+                        );
+                    }
+                    if (h - 0.5).abs() < 1e-12 && c == 0 {
+                        // The radar (0.3, −0.2) lies in this cell: one plane under its peak is
+                        // far below D at the quarters' centres; the quarter planes are not.
+                        let gain: f64 = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)]
+                            .iter()
+                            .map(|&(qx, qy)| {
+                                let x = cell.0[0] + qx * (cell.0[1] - cell.0[0]);
+                                let y = cell.1[0] + qy * (cell.1[1] - cell.1[0]);
+                                let best = extra
+                                    .iter()
+                                    .map(|p| p.eval(x, y, 0.0, 0.0))
+                                    .fold(f64::NEG_INFINITY, f64::max);
+                                best - main.eval(x, y, 0.0, 0.0)
+                            })
+                            .sum();
+                        assert!(gain > 0.0, "the quarter planes add nothing: {gain:e}");
+                    }
                 }
             }
         }

@@ -257,3 +257,38 @@ fn the_cli_prints_the_certificate_line_and_writes_its_json() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The optimistic model charges each step the largest of its cell's planes (the cell's own
+/// and its extra lower planes, `RiskTable::lower_planes`): the MILP's optimum is then exactly
+/// μ1·t + μ2·(the linearised exposure the report recomputes from the table) in every
+/// formulation. Rows left out of a model would show here as an objective below that sum.
+#[test]
+fn the_optimistic_objective_counts_every_extra_plane() {
+    let s = with_fit(&small(1.0, 20.0), FitKind::Optimistic);
+    for formulation in [
+        uavmilp::scenario::Formulation::Decomposed,
+        uavmilp::scenario::Formulation::Paper,
+    ] {
+        let r = plan(
+            &s,
+            &PlanOptions {
+                formulation: Some(formulation),
+                ..options()
+            },
+        )
+        .unwrap();
+        verified(&r, "optimistic");
+        let j = r.objective.expect("an objective");
+        let e = r
+            .exposure
+            .as_ref()
+            .expect("exposure figures")
+            .exposure_linear;
+        let t = r.arrival_time_s().expect("arrived");
+        let sum = s.objective.mu_time * t + s.objective.mu_risk * e;
+        assert!(
+            (j - sum).abs() <= 1e-5 * j.abs(),
+            "{formulation:?}: J = {j} but μ1·t + μ2·E_L = {sum}"
+        );
+    }
+}

@@ -528,7 +528,7 @@ fn xorshift(state: &mut u64) -> f64 {
 
 /// Every plane of the table at or above f on a dense random sample of each cell's positions
 /// and of velocities in the speed polygon.
-fn assert_never_below<M: RiskModel>(s: &Scenario, f: &M, samples_per_cell: usize) {
+fn assert_never_below<M: RiskModel + Sync>(s: &Scenario, f: &M, samples_per_cell: usize) {
     let table = RiskTable::from_scenario(s, f);
     let v = s.vehicle.v_component_bound_kms();
     let mut state = 0x2545_f491_4f6c_dd1d;
