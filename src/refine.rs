@@ -359,7 +359,7 @@ fn next_grid(
             false,
             match floor_worst {
                 Some((t, f)) => format!(
-                    "cannot reach {:.2} %: at step {t} even a cell shrunk to a point leaves {:.2} % error with the {:?} fit \
+                    "cannot reach {:.2} %: at step {t} even a cell shrunk to a point leaves {:.2} % error with the {} fit \
                      (its plane cannot follow D at the heading flown; a finer grid does not remove this)",
                     100.0 * tol,
                     100.0 * f,

@@ -38,12 +38,7 @@ pub(crate) fn run(args: RiskMapArgs) -> anyhow::Result<ExitCode> {
     sayln!("{}", summary::fit_grid(&table, &fit.per_cell));
     sayln!(
         "largest relative error of the {} fit: {:.2} % (cell {})",
-        match scenario.risk.fit {
-            uavmilp::scenario::FitKind::LeastSquares => "least-squares",
-            uavmilp::scenario::FitKind::FivePoint => "five-point",
-            uavmilp::scenario::FitKind::Conservative => "conservative",
-            uavmilp::scenario::FitKind::Optimistic => "optimistic",
-        },
+        scenario.risk.fit,
         100.0 * fit.max_rel_error,
         fit.worst_cell
     );

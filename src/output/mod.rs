@@ -8,6 +8,7 @@ pub mod json;
 pub mod kml;
 pub mod mission;
 pub mod plot;
+mod plot_text;
 pub mod qgc_plan;
 pub mod wpl;
 

@@ -21,6 +21,7 @@ use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -37,7 +38,8 @@ pub struct Track<'a> {
     pub report: &'a Report,
 }
 
-/// Size of every figure in pixels (width, height).
+/// Size in pixels (width, height) of the front figure. A map's size follows its region's
+/// aspect ratio: at most 975 × 880, its plot at most 760 × 620 pixels.
 pub const FIGURE_SIZE: (u32, u32) = (900, 800);
 
 /// The accepted file extensions.
@@ -107,15 +109,9 @@ pub fn render_trajectories(
         [one] => title.push(format!("{}: {}", one.label, figures(one.report))),
         _ => title.push(format!("{} trajectories", tracks.len())),
     }
-    let figure = Figure {
+    let mut figure = Figure {
         title,
-        subtitle: format!(
-            "heat map: exact {} at {} km altitude, worst heading; grid: risk cells; \
-             arrows: velocity × {} s",
-            q.symbol,
-            scenario.vehicle.altitude_km,
-            fmt_num(arrow_s)
-        ),
+        subtitle: String::new(),
         scenario,
         heat,
         scale,
@@ -125,6 +121,7 @@ pub fn render_trajectories(
             .iter()
             .enumerate()
             .map(|(i, t)| DrawnTrack {
+                name: t.label.clone(),
                 label: if tracks.len() == 1 {
                     t.label.to_string()
                 } else {
@@ -136,6 +133,19 @@ pub fn render_trajectories(
             .collect(),
         arrow_s,
     };
+    let stride = figure.arrow_stride();
+    figure.subtitle = format!(
+        "heat map: exact {} at {} km altitude, worst heading; grid: risk cells; \
+         arrows: velocity × {} s{}",
+        q.symbol,
+        fmt_num(scenario.vehicle.altitude_km),
+        fmt_num(arrow_s),
+        if stride > 1 {
+            format!(", dots and arrows every {stride} steps")
+        } else {
+            String::new()
+        }
+    );
     render_bytes(&figure, path, format)
 }
 
@@ -546,12 +556,12 @@ impl ColourScale {
             };
             let pct = 100.0 * v;
             if pct.abs() >= 1e4 {
-                format!("{pct:.0e}%")
+                format!("{}%", fmt_sig(pct, 1))
             } else {
                 format!("{}%", fmt_num(pct))
             }
         } else if self.log {
-            format!("{:.1e}", 10f64.powf(axis_value))
+            fmt_sig(10f64.powf(axis_value), 2)
         } else if self.hi <= 1.0 {
             format!("{:.1}%", 100.0 * axis_value)
         } else {
@@ -562,6 +572,9 @@ impl ColourScale {
 
 /// A trajectory as drawn.
 struct DrawnTrack<'a> {
+    /// The track's name as given (what another track's legend entry refers to it by).
+    name: String,
+    /// The legend label: the name and, with several tracks, the figures.
     label: String,
     report: &'a Report,
     colour: RGBColor,
@@ -604,6 +617,11 @@ impl<'a> Figure<'a> {
 
 /// Something drawn on any backend, so that one piece of code makes both SVG and PNG.
 trait Drawable {
+    /// The picture's (width, height) in pixels.
+    fn size(&self) -> (u32, u32) {
+        FIGURE_SIZE
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn;
 }
 
@@ -615,13 +633,13 @@ fn render_bytes(
 ) -> Result<Vec<u8>, crate::Error> {
     {
         fonts().map_err(|m| output_error(path, m))?;
-        let (w, h) = FIGURE_SIZE;
+        let (w, h) = item.size();
         let fail = |e: DrawError| output_error(path, format!("cannot draw: {}", e.0));
         let bytes = match format {
             Format::Svg => {
                 let mut svg = String::new();
                 {
-                    let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
+                    let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
                     item.draw(&root).map_err(fail)?;
                     root.present().map_err(|e| fail(e.into()))?;
                 }
@@ -630,8 +648,13 @@ fn render_bytes(
             Format::Png => {
                 let mut rgb = vec![0u8; w as usize * h as usize * 3];
                 {
-                    let root =
-                        BitMapBackend::with_buffer(&mut rgb, FIGURE_SIZE).into_drawing_area();
+                    // Text through GlyphText: plotters' own rasteriser misplaces glyphs.
+                    let backend = super::plot_text::GlyphText::new(BitMapBackend::with_buffer(
+                        &mut rgb,
+                        (w, h),
+                    ))
+                    .map_err(|m| output_error(path, m))?;
+                    let root = backend.into_drawing_area();
                     item.draw(&root).map_err(fail)?;
                     root.present().map_err(|e| fail(e.into()))?;
                 }
@@ -643,31 +666,48 @@ fn render_bytes(
 }
 
 impl Drawable for Figure<'_> {
-    /// The whole figure: titles, chart with its layers, colour bar.
+    fn size(&self) -> (u32, u32) {
+        self.boxes().size
+    }
+
+    /// The whole figure: titles, chart with its layers, colour bar, legend under the chart.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         root.fill(&WHITE)?;
-        let mut area = root.margin(8, 4, 8, 8);
-        for (i, line) in self.title.iter().enumerate() {
-            let style = if i == 0 {
-                ("sans-serif", 22, FontStyle::Bold).into_font()
+        let boxes = self.boxes();
+        let mut y = boxes.title.y;
+        for (i, line) in self.title_lines().iter().enumerate() {
+            let (size, bold, colour) = TITLE_STYLES[i.min(TITLE_STYLES.len() - 1)];
+            let style = if bold {
+                ("sans-serif", size, FontStyle::Bold).into_font()
             } else {
-                ("sans-serif", 17).into_font()
+                ("sans-serif", size).into_font()
             };
-            area = area.titled(line, style)?;
+            let style = style
+                .color(&colour)
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            let h = title_line_height(size);
+            root.draw(&Text::new(
+                line.clone(),
+                (boxes.size.0 as i32 / 2, y + h / 2),
+                style,
+            ))?;
+            y += h;
         }
-        area = area.titled(
-            &self.subtitle,
-            ("sans-serif", 13).into_font().color(&GREY_TEXT),
-        )?;
-        let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - COLOUR_BAR_WIDTH);
-        let layout = self.layout(main.dim_in_pixel());
+        let plot = boxes.plot;
+        // The chart's area: the plot box with the axes' label areas left of and under it,
+        // and room above and right for the tick labels at the ends.
+        let area = root.clone().shrink(
+            (plot.x - Y_LABEL_AREA as i32, plot.y - PAD as i32),
+            (
+                (plot.w + Y_LABEL_AREA as i32 + PAD as i32) as u32,
+                (plot.h + X_LABEL_AREA as i32 + PAD as i32) as u32,
+            ),
+        );
         let [x0, x1] = self.scenario.region.x_km;
         let [y0, y1] = self.scenario.region.y_km;
-        let mut chart = ChartBuilder::on(&main)
-            .margin_top(layout.top)
-            .margin_bottom(layout.bottom)
-            .margin_left(layout.left)
-            .margin_right(layout.right)
+        let mut chart = ChartBuilder::on(&area)
+            .margin_top(PAD)
+            .margin_right(PAD)
             .x_label_area_size(X_LABEL_AREA)
             .y_label_area_size(Y_LABEL_AREA)
             .build_cartesian_2d(x0..x1, y0..y1)?;
@@ -676,6 +716,8 @@ impl Drawable for Figure<'_> {
             .disable_mesh()
             .x_desc("x [km]")
             .y_desc("y [km]")
+            .x_label_formatter(&|v| fmt_num(*v))
+            .y_label_formatter(&|v| fmt_num(*v))
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 17))
             .draw()?;
@@ -687,92 +729,449 @@ impl Drawable for Figure<'_> {
         }
         draw_radars(&mut chart, self.scenario)?;
         if self.mission {
-            for track in &self.tracks {
-                draw_track(&mut chart, track, self.arrow_s)?;
+            let drawn = self.drawn_tracks();
+            let stride = self.arrow_stride();
+            for (track, over) in self.tracks.iter().zip(&drawn) {
+                draw_track(&mut chart, track, self.arrow_s, stride, *over)?;
             }
             draw_mission(&mut chart, self.scenario)?;
-            chart
-                .configure_series_labels()
-                .position(self.legend_corner())
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .margin(8)
-                .draw()?;
         }
-        draw_colour_bar(&bar, &self.scale, layout.top, layout.bottom + X_LABEL_AREA)
+        let bar = root.clone().shrink(
+            (boxes.bar.x, boxes.bar.y),
+            (boxes.bar.w as u32, boxes.bar.h as u32),
+        );
+        draw_colour_bar(&bar, &self.scale)?;
+        draw_legend(root, boxes.legend, &self.legend_rows())
     }
 }
 
-impl Figure<'_> {
-    /// The corner of the chart where the legend hides the fewest states and mission points.
-    fn legend_corner(&self) -> SeriesLabelPosition {
-        let [x0, x1] = self.scenario.region.x_km;
-        let [y0, y1] = self.scenario.region.y_km;
-        let m = &self.scenario.mission;
-        let points: Vec<[f64; 2]> = self
-            .tracks
-            .iter()
-            .filter_map(|t| t.report.trajectory.as_ref())
-            .flat_map(|t| t.states.iter().map(|s| s.position_km))
-            .chain([m.start_km, m.target_km])
-            .chain(m.waypoints.iter().map(|w| w.position_km))
-            .collect();
-        // About the legend's size: most of the width, a third of the height.
-        let (w, h) = (0.7 * (x1 - x0), 0.35 * (y1 - y0));
-        let corners = [
-            (SeriesLabelPosition::UpperLeft, [x0, x0 + w], [y1 - h, y1]),
-            (SeriesLabelPosition::UpperRight, [x1 - w, x1], [y1 - h, y1]),
-            (SeriesLabelPosition::LowerLeft, [x0, x0 + w], [y0, y0 + h]),
-            (SeriesLabelPosition::LowerRight, [x1 - w, x1], [y0, y0 + h]),
-        ];
-        let hidden = |xr: [f64; 2], yr: [f64; 2]| {
-            points
-                .iter()
-                .filter(|p| p[0] >= xr[0] && p[0] <= xr[1] && p[1] >= yr[0] && p[1] <= yr[1])
-                .count()
-        };
-        corners
-            .into_iter()
-            .min_by_key(|(_, xr, yr)| hidden(*xr, *yr))
-            .map_or(SeriesLabelPosition::UpperLeft, |c| c.0)
+/// Title lines: (size in pixels, bold, colour) of the first, the second and the subtitle.
+const TITLE_STYLES: [(u32, bool, RGBColor); 3] = [
+    (22, true, BLACK),
+    (17, false, BLACK),
+    (13, false, GREY_TEXT),
+];
+
+/// The height of a title line of `size` pixels.
+fn title_line_height(size: u32) -> i32 {
+    (size as f64 * 1.45).round() as i32
+}
+
+/// A box in pixels: left, top, width, height.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Rect {
+    x: i32,
+    y: i32,
+    w: i32,
+    h: i32,
+}
+
+impl Rect {
+    fn right(&self) -> i32 {
+        self.x + self.w
     }
 
-    /// Margins of the chart in an area of `(w, h)` pixels so that one km has the same length
-    /// on both axes: the roomier axis gets the extra margin, half on each side.
-    fn layout(&self, (w, h): (u32, u32)) -> Margins {
-        let [x0, x1] = self.scenario.region.x_km;
-        let [y0, y1] = self.scenario.region.y_km;
-        let inner_w = f64::from(w.saturating_sub(Y_LABEL_AREA + 2 * PAD).max(1));
-        let inner_h = f64::from(h.saturating_sub(X_LABEL_AREA + 2 * PAD).max(1));
-        let ratio = (x1 - x0) / (y1 - y0);
-        let (extra_w, extra_h) = if inner_w / inner_h > ratio {
-            ((inner_w - inner_h * ratio) as u32, 0)
-        } else {
-            (0, (inner_h - inner_w / ratio) as u32)
-        };
-        Margins {
-            top: PAD + extra_h / 2,
-            bottom: PAD + extra_h - extra_h / 2,
-            left: PAD + extra_w / 2,
-            right: PAD + extra_w - extra_w / 2,
-        }
+    fn bottom(&self) -> i32 {
+        self.y + self.h
+    }
+
+    /// Whether the two boxes share any pixel.
+    #[cfg(test)]
+    fn overlaps(&self, o: &Rect) -> bool {
+        self.w > 0
+            && self.h > 0
+            && o.w > 0
+            && o.h > 0
+            && self.x < o.right()
+            && o.x < self.right()
+            && self.y < o.bottom()
+            && o.y < self.bottom()
     }
 }
 
-/// Chart margins in pixels.
-struct Margins {
-    top: u32,
-    bottom: u32,
-    left: u32,
-    right: u32,
+/// Where everything of a map figure goes, in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Boxes {
+    /// The figure's (width, height).
+    size: (u32, u32),
+    /// The title lines' band.
+    title: Rect,
+    /// The chart's data area: the region, one km as long on both axes.
+    plot: Rect,
+    /// The colour bar's column (its label on top), level with the plot.
+    bar: Rect,
+    /// The legend's band under the x axis' labels (no height without a legend).
+    legend: Rect,
 }
 
-/// Pixels: padding round the chart, the axes' label areas, the colour bar's column.
+/// Pixels: margin round the figure, padding round the chart, the axes' label areas, the
+/// colour bar's column, the largest plot, a legend row.
+const OUTER: i32 = 8;
 const PAD: u32 = 12;
 const X_LABEL_AREA: u32 = 45;
 const Y_LABEL_AREA: u32 = 60;
-const COLOUR_BAR_WIDTH: u32 = 115;
+const COLOUR_BAR_WIDTH: i32 = 115;
+const MAX_PLOT_W: f64 = 760.0;
+const MAX_PLOT_H: f64 = 620.0;
+/// The colour bar needs this much height for its label and a few ticks.
+const MIN_BAR_H: i32 = 190;
+const LEGEND_ROW: i32 = 22;
+const LEGEND_FONT: u32 = 14;
+
+/// The layout of a map figure: the plot box has the region's aspect ratio (as large as
+/// [`MAX_PLOT_W`] × [`MAX_PLOT_H`] allows), and the figure is cut to fit it, so a wide
+/// region leaves no blank band; the title lines above, the colour bar to the right and
+/// `legend_rows` legend rows under the x axis, outside the map.
+fn layout(region_km: (f64, f64), title_heights: &[i32], legend_rows: usize) -> Boxes {
+    let ratio = (region_km.0 / region_km.1).clamp(1e-3, 1e3);
+    let (mut w, mut h) = (MAX_PLOT_W, MAX_PLOT_W / ratio);
+    if h > MAX_PLOT_H {
+        (w, h) = (MAX_PLOT_H * ratio, MAX_PLOT_H);
+    }
+    let (w, h) = (w.round().max(1.0) as i32, h.round().max(1.0) as i32);
+    let title_h: i32 = title_heights.iter().sum();
+    let title = Rect {
+        x: OUTER,
+        y: OUTER,
+        w: 0,
+        h: title_h,
+    };
+    let plot = Rect {
+        x: OUTER + Y_LABEL_AREA as i32 + PAD as i32,
+        y: title.bottom() + PAD as i32,
+        w,
+        h,
+    };
+    let bar = Rect {
+        x: plot.right() + PAD as i32,
+        y: plot.y,
+        w: COLOUR_BAR_WIDTH,
+        h: h.max(MIN_BAR_H),
+    };
+    let width = bar.right() + OUTER;
+    // Under the x axis' labels and, for a very wide region, under the colour bar too.
+    let below_axis = (plot.bottom() + X_LABEL_AREA as i32).max(bar.bottom() + 4);
+    let legend_h = if legend_rows == 0 {
+        0
+    } else {
+        8 + LEGEND_ROW * legend_rows as i32
+    };
+    let legend = Rect {
+        x: OUTER + PAD as i32,
+        y: below_axis,
+        w: width - 2 * (OUTER + PAD as i32),
+        h: legend_h,
+    };
+    let height = legend.bottom().max(bar.bottom()) + OUTER;
+    Boxes {
+        size: (width as u32, height as u32),
+        title: Rect {
+            w: width - 2 * OUTER,
+            ..title
+        },
+        plot,
+        bar,
+        legend,
+    }
+}
+
+/// What a legend entry shows beside its words.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Swatch {
+    Obstacle,
+    Radar,
+    Start,
+    Target,
+    Waypoint,
+    /// A trajectory's line; dashed when drawn over an earlier one.
+    Track {
+        colour: RGBColor,
+        dashed: bool,
+    },
+    /// A run without a trajectory.
+    Missing {
+        colour: RGBColor,
+    },
+    /// Nothing: the continuation of the entry above.
+    Blank,
+}
+
+/// One legend row: its entries from the left.
+type LegendRow = Vec<(Swatch, String)>;
+
+/// The width of an entry: swatch, gap, words, space after.
+fn legend_entry_width(label: &str) -> i32 {
+    28 + super::plot_text::text_width(LEGEND_FONT as f32, label).ceil() as i32 + 18
+}
+
+/// A legend label in lines that fit `width` pixels as entries, broken after a comma or
+/// before a parenthesis (a word where neither fits).
+fn wrap_label(label: &str, width: i32) -> Vec<String> {
+    let fits = |text: &str| legend_entry_width(text) <= width;
+    let mut lines = Vec::new();
+    let mut rest = label.trim().to_string();
+    while !fits(&rest) {
+        let breaks: Vec<usize> = rest
+            .char_indices()
+            .filter(|&(i, c)| (c == ' ' && rest[..i].ends_with(',')) || rest[i..].starts_with(" ("))
+            .map(|(i, _)| i)
+            .collect();
+        let words: Vec<usize> = rest.match_indices(' ').map(|(i, _)| i).collect();
+        let at = breaks
+            .iter()
+            .rev()
+            .find(|&&i| fits(&rest[..i]))
+            .or_else(|| words.iter().rev().find(|&&i| fits(&rest[..i])))
+            .copied();
+        let Some(at) = at.filter(|&i| i > 0) else {
+            break;
+        };
+        lines.push(rest[..at].trim_end().to_string());
+        rest = format!("  {}", rest[at..].trim_start());
+    }
+    lines.push(rest);
+    lines
+}
+
+impl Figure<'_> {
+    fn title_lines(&self) -> Vec<String> {
+        let mut lines = self.title.clone();
+        lines.push(self.subtitle.clone());
+        lines
+    }
+
+    /// Steps between drawn arrows: [`figure_stride`] at this figure's scale.
+    fn arrow_stride(&self) -> usize {
+        let [x0, x1] = self.scenario.region.x_km;
+        let px_per_km = f64::from(self.boxes().plot.w) / (x1 - x0);
+        figure_stride(&self.tracks, self.arrow_s, px_per_km)
+    }
+
+    fn boxes(&self) -> Boxes {
+        let [x0, x1] = self.scenario.region.x_km;
+        let [y0, y1] = self.scenario.region.y_km;
+        let heights: Vec<i32> = (0..self.title_lines().len())
+            .map(|i| title_line_height(TITLE_STYLES[i.min(TITLE_STYLES.len() - 1)].0))
+            .collect();
+        // The legend's rows depend on the width only, which the rows do not change.
+        let width = layout((x1 - x0, y1 - y0), &heights, 0).legend.w;
+        layout(
+            (x1 - x0, y1 - y0),
+            &heights,
+            self.legend_rows_in(width).len(),
+        )
+    }
+
+    fn legend_rows(&self) -> Vec<LegendRow> {
+        self.legend_rows_in(self.boxes().legend.w)
+    }
+
+    /// The legend in rows of at most `width` pixels: the map's symbols packed side by side,
+    /// then one row per track (its label carries its figures).
+    fn legend_rows_in(&self, width: i32) -> Vec<LegendRow> {
+        if !self.mission {
+            return Vec::new();
+        }
+        let s = self.scenario;
+        let mut symbols: Vec<(Swatch, String)> = Vec::new();
+        if !s.obstacles.is_empty() || !s.polygons.is_empty() {
+            symbols.push((Swatch::Obstacle, "obstacle".into()));
+        }
+        if s.radars.iter().any(|r| on_map(s, r.position_km)) {
+            symbols.push((Swatch::Radar, "radar".into()));
+        }
+        symbols.push((Swatch::Start, "start".into()));
+        let tol = s.mission.target_tolerance_km;
+        symbols.push((
+            Swatch::Target,
+            if tol > 0.0 {
+                format!("target (± {} km)", fmt_num(tol))
+            } else {
+                "target".into()
+            },
+        ));
+        if !s.mission.waypoints.is_empty() {
+            symbols.push((Swatch::Waypoint, "waypoint (in order)".into()));
+        }
+        let mut rows: Vec<LegendRow> = Vec::new();
+        let mut used = width;
+        for entry in symbols {
+            let w = legend_entry_width(&entry.1);
+            match rows.last_mut() {
+                Some(row) if used + w <= width => {
+                    row.push(entry);
+                    used += w;
+                }
+                _ => {
+                    rows.push(vec![entry]);
+                    used = w;
+                }
+            }
+        }
+        let drawn = self.drawn_tracks();
+        for (i, t) in self.tracks.iter().enumerate() {
+            let swatch = if t.report.trajectory.is_some() {
+                Swatch::Track {
+                    colour: t.colour,
+                    dashed: drawn[i].is_some(),
+                }
+            } else {
+                Swatch::Missing { colour: t.colour }
+            };
+            let label = match drawn[i] {
+                Some(Over { under, same: true }) => format!(
+                    "{} (same path as {}: dashed over it)",
+                    t.label, self.tracks[under].name
+                ),
+                Some(Over { under, same: false }) => format!(
+                    "{} (drawn dashed: on top of {})",
+                    t.label, self.tracks[under].name
+                ),
+                None => t.label.clone(),
+            };
+            for (k, line) in wrap_label(&label, width).into_iter().enumerate() {
+                rows.push(vec![(if k == 0 { swatch } else { Swatch::Blank }, line)]);
+            }
+        }
+        rows
+    }
+
+    /// For each track, the earlier track it would hide (see [`Over`]), if any.
+    fn drawn_tracks(&self) -> Vec<Option<Over>> {
+        let [x0, x1] = self.scenario.region.x_km;
+        let [y0, y1] = self.scenario.region.y_km;
+        // Two pixels of the largest plot, in km: paths closer than this look like one.
+        let near_km = 2.0 * (x1 - x0).max(y1 - y0) / MAX_PLOT_W;
+        let paths: Vec<Option<Vec<[f64; 2]>>> = self
+            .tracks
+            .iter()
+            .map(|t| {
+                t.report
+                    .trajectory
+                    .as_ref()
+                    .map(|tr| tr.states.iter().map(|s| s.position_km).collect())
+            })
+            .collect();
+        (0..paths.len())
+            .map(|i| {
+                let mine = paths[i].as_ref()?;
+                (0..i).find_map(|j| {
+                    let theirs = paths[j].as_ref()?;
+                    let gap = path_gap_km(mine, theirs)?;
+                    (gap <= near_km).then_some(Over {
+                        under: j,
+                        same: gap <= SAME_PATH_KM,
+                    })
+                })
+            })
+            .collect()
+    }
+}
+
+/// Paths closer than this (1 mm) are the same path.
+const SAME_PATH_KM: f64 = 1e-6;
+
+/// A track drawn over an earlier one that it would hide: `under` is that track's index,
+/// `same` says the two paths are equal (not merely within two pixels of each other).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Over {
+    under: usize,
+    same: bool,
+}
+
+/// The largest distance between the states of two paths of the same length (`None` for
+/// paths of different lengths, which never look like one).
+fn path_gap_km(a: &[[f64; 2]], b: &[[f64; 2]]) -> Option<f64> {
+    (a.len() == b.len()).then(|| {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
+            .fold(0.0, f64::max)
+    })
+}
+
+/// Whether a point is in the scenario's region.
+fn on_map(s: &Scenario, p: [f64; 2]) -> bool {
+    let ([x0, x1], [y0, y1]) = (s.region.x_km, s.region.y_km);
+    (x0..=x1).contains(&p[0]) && (y0..=y1).contains(&p[1])
+}
+
+/// The legend rows in the band `at`, each entry a swatch and its words.
+fn draw_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    at: Rect,
+    rows: &[LegendRow],
+) -> Drawn {
+    let font = ("sans-serif", LEGEND_FONT)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, row) in (0i32..).zip(rows) {
+        let y = at.y + 8 + r * LEGEND_ROW + LEGEND_ROW / 2;
+        let mut x = at.x;
+        for (swatch, label) in row {
+            draw_swatch(root, *swatch, (x + 11, y))?;
+            root.draw(&Text::new(label.clone(), (x + 28, y), font.clone()))?;
+            x += legend_entry_width(label);
+        }
+    }
+    Ok(())
+}
+
+/// A legend swatch centred at `(x, y)` pixels, drawn as the map draws the thing.
+fn draw_swatch<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    swatch: Swatch,
+    (x, y): (i32, i32),
+) -> Drawn {
+    match swatch {
+        Swatch::Obstacle => {
+            root.draw(&Rectangle::new(
+                [(x - 7, y - 7), (x + 7, y + 7)],
+                OBSTACLE_FILL.filled(),
+            ))?;
+            root.draw(&Rectangle::new(
+                [(x - 7, y - 7), (x + 7, y + 7)],
+                BLACK.stroke_width(1),
+            ))?;
+        }
+        Swatch::Radar => root.draw(&TriangleMarker::new((x, y), 8, RADAR_RED.filled()))?,
+        Swatch::Start => root.draw(&Circle::new((x, y), 6, START_GREEN.filled()))?,
+        Swatch::Target => {
+            root.draw(&Circle::new((x, y), 8, BLACK.stroke_width(2)))?;
+            root.draw(&Cross::new((x, y), 5, BLACK.stroke_width(2)))?;
+        }
+        Swatch::Waypoint => root.draw(&Rectangle::new(
+            [(x - 4, y - 4), (x + 4, y + 4)],
+            WAYPOINT_PURPLE.filled(),
+        ))?,
+        Swatch::Track { colour, dashed } => {
+            if dashed {
+                root.draw(&DashedPathElement::new(
+                    vec![(x - 11, y), (x + 11, y)],
+                    4,
+                    3,
+                    colour.stroke_width(3),
+                ))?;
+            } else {
+                root.draw(&PathElement::new(
+                    vec![(x - 11, y), (x + 11, y)],
+                    colour.stroke_width(3),
+                ))?;
+            }
+        }
+        Swatch::Missing { colour } => {
+            root.draw(&Cross::new((x, y), 4, colour.stroke_width(2)))?;
+        }
+        Swatch::Blank => {}
+    }
+    Ok(())
+}
+
+const OBSTACLE_FILL: RGBColor = RGBColor(130, 130, 140);
+const RADAR_RED: RGBColor = RGBColor(200, 0, 0);
+const START_GREEN: RGBColor = RGBColor(0, 150, 0);
+const WAYPOINT_PURPLE: RGBColor = RGBColor(120, 0, 160);
 
 const GREY_TEXT: RGBColor = RGBColor(70, 70, 70);
 
@@ -842,7 +1241,7 @@ fn draw_cell_text<DB: DrawingBackend>(
 }
 
 fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> Drawn {
-    let fill = RGBColor(110, 110, 120).mix(0.85);
+    let fill = OBSTACLE_FILL.mix(0.85);
     if !s.polygons.is_empty() {
         chart.draw_series(s.polygons.iter().flat_map(|z| {
             let ring: Vec<(f64, f64)> = z.ring().iter().map(|p| (p[0], p[1])).collect();
@@ -857,16 +1256,13 @@ fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -
     if s.obstacles.is_empty() {
         return Ok(());
     }
-    chart
-        .draw_series(s.obstacles.iter().flat_map(|o| {
-            let corners = [(o.x_km[0], o.y_km[0]), (o.x_km[1], o.y_km[1])];
-            [
-                Rectangle::new(corners, fill.filled()),
-                Rectangle::new(corners, BLACK.stroke_width(2)),
-            ]
-        }))?
-        .label("obstacle")
-        .legend(move |(x, y)| Rectangle::new([(x - 6, y - 6), (x + 6, y + 6)], fill.filled()));
+    chart.draw_series(s.obstacles.iter().flat_map(|o| {
+        let corners = [(o.x_km[0], o.y_km[0]), (o.x_km[1], o.y_km[1])];
+        [
+            Rectangle::new(corners, fill.filled()),
+            Rectangle::new(corners, BLACK.stroke_width(2)),
+        ]
+    }))?;
     Ok(())
 }
 
@@ -878,25 +1274,20 @@ fn draw_radars<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> D
     if s.radars.is_empty() {
         return Ok(());
     }
-    let red = RGBColor(200, 0, 0);
+    let red = RADAR_RED;
     let radar = |at| {
         EmptyElement::at(at)
             + TriangleMarker::new((0, 0), 11, WHITE.filled())
             + TriangleMarker::new((0, 0), 8, red.filled())
     };
     let ([x0, x1], [y0, y1]) = (s.region.x_km, s.region.y_km);
-    let inside = |p: [f64; 2]| (x0..=x1).contains(&p[0]) && (y0..=y1).contains(&p[1]);
-    if s.radars.iter().any(|r| inside(r.position_km)) {
-        chart
-            .draw_series(
-                s.radars
-                    .iter()
-                    .filter(|r| inside(r.position_km))
-                    .map(|r| radar((r.position_km[0], r.position_km[1]))),
-            )?
-            .label("radar")
-            .legend(move |(x, y)| TriangleMarker::new((x, y), 8, red.filled()));
-    }
+    let inside = |p: [f64; 2]| on_map(s, p);
+    chart.draw_series(
+        s.radars
+            .iter()
+            .filter(|r| inside(r.position_km))
+            .map(|r| radar((r.position_km[0], r.position_km[1]))),
+    )?;
     let style = ("sans-serif", 13).into_font().color(&red);
     for r in s.radars.iter().filter(|r| !inside(r.position_km)) {
         let [px, py] = r.position_km;
@@ -979,14 +1370,10 @@ fn compass(dx: f64, dy: f64) -> &'static str {
 /// Start (green disc), target (cross in a ring, with its tolerance box) and numbered waypoints.
 fn draw_mission<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> Drawn {
     let m = &s.mission;
-    let green = RGBColor(0, 150, 0);
     let start = (m.start_km[0], m.start_km[1]);
-    chart
-        .draw_series([EmptyElement::at(start)
-            + Circle::new((0, 0), 8, WHITE.filled())
-            + Circle::new((0, 0), 6, green.filled())])?
-        .label("start")
-        .legend(move |(x, y)| Circle::new((x, y), 6, green.filled()));
+    chart.draw_series([EmptyElement::at(start)
+        + Circle::new((0, 0), 8, WHITE.filled())
+        + Circle::new((0, 0), 6, START_GREEN.filled())])?;
 
     let target = (m.target_km[0], m.target_km[1]);
     let tol = m.target_tolerance_km;
@@ -1005,19 +1392,12 @@ fn draw_mission<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> 
             + Circle::new((0, 0), 9, BLACK.stroke_width(2))
             + Cross::new((0, 0), 5, BLACK.stroke_width(2))
     };
-    chart
-        .draw_series([target_mark(target)])?
-        .label(if tol > 0.0 {
-            format!("target (± {} km)", fmt_num(tol))
-        } else {
-            "target".to_string()
-        })
-        .legend(move |(x, y)| Cross::new((x, y), 5, BLACK.stroke_width(2)));
+    chart.draw_series([target_mark(target)])?;
 
     if m.waypoints.is_empty() {
         return Ok(());
     }
-    let purple = RGBColor(120, 0, 160);
+    let purple = WAYPOINT_PURPLE;
     for w in m.waypoints.iter().filter(|w| w.tolerance_km > 0.0) {
         let (x, y, t) = (w.position_km[0], w.position_km[1], w.tolerance_km);
         chart.draw_series([Rectangle::new(
@@ -1025,35 +1405,32 @@ fn draw_mission<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> 
             purple.stroke_width(1),
         )])?;
     }
-    chart
-        .draw_series(m.waypoints.iter().enumerate().map(|(i, w)| {
-            let label_style = ("sans-serif", 14, FontStyle::Bold)
-                .into_font()
-                .color(&purple)
-                .pos(Pos::new(HPos::Left, VPos::Bottom));
-            EmptyElement::at((w.position_km[0], w.position_km[1]))
-                + Rectangle::new([(-5, -5), (5, 5)], WHITE.filled())
-                + Rectangle::new([(-4, -4), (4, 4)], purple.filled())
-                + Text::new(format!("{}", i + 1), (7, -5), label_style)
-        }))?
-        .label("waypoint (in order)")
-        .legend(move |(x, y)| Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], purple.filled()));
+    chart.draw_series(m.waypoints.iter().enumerate().map(|(i, w)| {
+        let label_style = ("sans-serif", 14, FontStyle::Bold)
+            .into_font()
+            .color(&purple)
+            .pos(Pos::new(HPos::Left, VPos::Bottom));
+        EmptyElement::at((w.position_km[0], w.position_km[1]))
+            + Rectangle::new([(-5, -5), (5, 5)], WHITE.filled())
+            + Rectangle::new([(-4, -4), (4, 4)], purple.filled())
+            + Text::new(format!("{}", i + 1), (7, -5), label_style)
+    }))?;
     Ok(())
 }
 
-/// The polyline through the states, a dot per step and a velocity arrow per step.
+/// The polyline through the states, a dot and a velocity arrow every `stride` steps (and at
+/// the last state). A track `over` an earlier one it would hide is drawn as a dashed line
+/// only, so that the earlier track shows between the dashes.
 fn draw_track<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     track: &DrawnTrack,
     arrow_s: f64,
+    stride: usize,
+    over: Option<Over>,
 ) -> Drawn {
     let colour = track.colour;
     let Some(trajectory) = track.report.trajectory.as_ref() else {
         // Listed in the legend only.
-        chart
-            .draw_series(std::iter::empty::<EmptyElement<(f64, f64), DB>>())?
-            .label(track.label.clone())
-            .legend(move |(x, y)| Cross::new((x, y), 4, colour.stroke_width(2)));
         return Ok(());
     };
     let points: Vec<(f64, f64)> = trajectory
@@ -1061,21 +1438,32 @@ fn draw_track<DB: DrawingBackend>(
         .iter()
         .map(|s| (s.position_km[0], s.position_km[1]))
         .collect();
-    chart
-        .draw_series([PathElement::new(points.clone(), colour.stroke_width(2))])?
-        .label(track.label.clone())
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x - 10, y), (x + 10, y)], colour.stroke_width(3))
-        });
+    if over.is_some() {
+        chart.draw_series([DashedPathElement::new(points, 8, 6, colour.stroke_width(3))])?;
+        return Ok(());
+    }
+    chart.draw_series([PathElement::new(points.clone(), colour.stroke_width(2))])?;
+    let last = trajectory.states.len().saturating_sub(1);
+    let marked = |k: usize| k % stride.max(1) == 0 || k == last;
     chart.draw_series(
         points
             .iter()
-            .map(|&p| EmptyElement::at(p) + Circle::new((0, 0), 3, colour.filled())),
+            .enumerate()
+            .filter(|(k, _)| marked(*k))
+            .map(|(_, &p)| EmptyElement::at(p) + Circle::new((0, 0), 3, colour.filled())),
     )?;
+    let states = || {
+        trajectory
+            .states
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| marked(*k))
+            .map(|(_, s)| s)
+    };
     // Arrows: a thin shaft from the state along v·arrow_s and a filled head (fixed size in
     // pixels, wider than the polyline) at its tip, so that the heads stay visible where the
     // shaft runs along the polyline.
-    let arrows = trajectory.states.iter().filter_map(|s| {
+    let arrows = states().filter_map(|s| {
         let (x, y) = (s.position_km[0], s.position_km[1]);
         let (dx, dy) = (s.velocity_kms[0] * arrow_s, s.velocity_kms[1] * arrow_s);
         let length = dx.hypot(dy);
@@ -1096,7 +1484,7 @@ fn draw_track<DB: DrawingBackend>(
         let tip = (x + dx, y + dy);
         Some(EmptyElement::at(tip) + Polygon::new(head(12.0, 5.0), colour.filled()))
     });
-    let shafts = trajectory.states.iter().map(|s| {
+    let shafts = states().map(|s| {
         let (x, y) = (s.position_km[0], s.position_km[1]);
         let tip = (
             x + s.velocity_kms[0] * arrow_s,
@@ -1107,6 +1495,46 @@ fn draw_track<DB: DrawingBackend>(
     chart.draw_series(shafts)?;
     chart.draw_series(arrows)?;
     Ok(())
+}
+
+/// Steps between two drawn arrows (and dots) so that they stand at least
+/// [`MIN_ARROW_SPACING_PX`] apart and do not run into each other: `step_px` is the mean
+/// distance flown in a step, `arrow_px` an arrow's length at that speed, both in pixels.
+fn arrow_stride(step_px: f64, arrow_px: f64) -> usize {
+    let want = MIN_ARROW_SPACING_PX.max(1.2 * arrow_px);
+    if !(step_px > 0.0) || !want.is_finite() {
+        return 1;
+    }
+    ((want / step_px).ceil() as usize).max(1)
+}
+
+/// The closest that two drawn arrows stand, in pixels.
+const MIN_ARROW_SPACING_PX: f64 = 20.0;
+
+/// One arrow stride for all the tracks of a figure, from the track with the shortest mean
+/// step (so that no track is cluttered), at `px_per_km` pixels per km.
+fn figure_stride(tracks: &[DrawnTrack], arrow_s: f64, px_per_km: f64) -> usize {
+    tracks
+        .iter()
+        .filter_map(|t| t.report.trajectory.as_ref())
+        .filter(|tr| tr.states.len() > 1)
+        .map(|tr| {
+            let steps = (tr.states.len() - 1) as f64;
+            let length: f64 = tr
+                .states
+                .windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0].position_km, w[1].position_km);
+                    (b[0] - a[0]).hypot(b[1] - a[1])
+                })
+                .sum();
+            let step_km = length / steps;
+            // At the mean speed of the track an arrow is step_km · arrow_s / dt long.
+            let arrow_km = step_km * arrow_s / tr.dt_s.max(1e-12);
+            arrow_stride(step_km * px_per_km, arrow_km * px_per_km)
+        })
+        .max()
+        .unwrap_or(1)
 }
 
 /// Seconds of flight an arrow shows: half a step, kept so that an arrow at v_max is between
@@ -1131,19 +1559,17 @@ fn round_readable(v: f64) -> f64 {
         .unwrap_or(p)
 }
 
-/// The colour bar: a column of the scale's colours with ticks on its left, level with the
-/// chart (`top` and `bottom` margins in pixels), its label above it.
+/// The colour bar: its label on top of `area`, under it a column of the scale's colours
+/// with ticks on its right, down to the bottom of `area`.
 fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     scale: &ColourScale,
-    top: u32,
-    bottom: u32,
 ) -> Drawn {
     const LABEL_LINES: u32 = 3;
     let (a, b) = scale.axis_range();
     let mut bar = ChartBuilder::on(area)
-        .margin_top(top + 16 * LABEL_LINES)
-        .margin_bottom(bottom)
+        .margin_top(16 * LABEL_LINES)
+        .margin_bottom(0)
         .margin_left(12)
         .margin_right(4)
         .right_y_label_area_size(60)
@@ -1182,7 +1608,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
         }
     }
     for (i, line) in (0i32..).zip(lines.iter().take(LABEL_LINES as usize)) {
-        let at = (w as i32 / 2, top as i32 + 16 * i);
+        let at = (w as i32 / 2, 16 * i);
         area.draw(&Text::new(line.clone(), at, style.clone()))?;
     }
     Ok(())
@@ -1196,15 +1622,71 @@ fn figures(r: &Report) -> String {
     let status = r.status.word();
     match (r.arrival_time_s(), r.exposure.as_ref()) {
         (Some(t), Some(e)) => format!(
-            "{status}, arrival {} s, exposure {:.3e} linearised / {:.3e} true",
+            "{status}, arrival {} s, exposure {} linearised / {} true",
             fmt_num(t),
-            e.exposure_linear,
-            e.exposure_true
+            fmt_sig(e.exposure_linear, 4),
+            fmt_sig(e.exposure_true, 4)
         ),
         (Some(t), None) => format!("{status}, arrival {} s", fmt_num(t)),
         (None, _) if r.trajectory.is_some() => format!("{status}, did not arrive"),
         (None, _) => format!("{status}, no trajectory"),
     }
+}
+
+/// A number in `digits` significant digits as one reads it: plain decimals from 0.001 to a
+/// million (8, 0.01863, 27000), a power of ten outside (7.9 × 10⁻⁵, 3 × 10⁷), never the
+/// `e` notation of a program (`8.000e0`).
+fn fmt_sig(v: f64, digits: usize) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = digits.max(1);
+    let exponent = v.abs().log10().floor() as i32;
+    // Round to the digits first: 9.999 at two digits is 10, one power up.
+    let rounded = {
+        let unit = 10f64.powi(exponent + 1 - digits as i32);
+        (v / unit).round() * unit
+    };
+    let exponent = rounded.abs().log10().floor() as i32;
+    if (-3..6).contains(&exponent) {
+        let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
+        let s = format!("{rounded:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        return s;
+    }
+    let mantissa = rounded / 10f64.powi(exponent);
+    let m = format!("{mantissa:.prec$}", prec = digits - 1);
+    let m = if m.contains('.') {
+        m.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        m
+    };
+    let power = superscript(exponent);
+    if m == "1" {
+        format!("10{power}")
+    } else {
+        format!("{m} × 10{power}")
+    }
+}
+
+/// An integer in superscript digits: −5 → "⁻⁵".
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut out = String::new();
+    if n < 0 {
+        out.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        out.push(DIGITS[c as usize - '0' as usize]);
+    }
+    out
 }
 
 /// A number without needless digits: 300, 2.5, 0.125.
@@ -1230,6 +1712,119 @@ mod tests {
         assert_eq!(fmt_num(300.0), "300");
         assert_eq!(fmt_num(2.50), "2.5");
         assert_eq!(fmt_num(-0.0001), "0");
+    }
+
+    /// Issue #20: numbers read as numbers, never `8.000e0` or `0.0000e0`.
+    #[test]
+    fn significant_digits_in_plain_notation() {
+        assert_eq!(fmt_sig(8.0, 4), "8");
+        assert_eq!(fmt_sig(0.0, 4), "0");
+        assert_eq!(fmt_sig(-0.0, 4), "0");
+        assert_eq!(fmt_sig(0.018631, 4), "0.01863");
+        assert_eq!(fmt_sig(7.920968, 4), "7.921");
+        assert_eq!(fmt_sig(27000.0, 4), "27000");
+        assert_eq!(fmt_sig(0.5, 2), "0.5");
+        assert_eq!(fmt_sig(0.001, 2), "0.001");
+        assert_eq!(fmt_sig(7.9e-5, 2), "7.9 × 10⁻⁵");
+        assert_eq!(fmt_sig(1e-14, 2), "10⁻¹⁴");
+        assert_eq!(
+            fmt_sig(9.99e-4, 2),
+            "0.001",
+            "rounding carries into the next power"
+        );
+        assert_eq!(fmt_sig(2.5e7, 2), "2.5 × 10⁷");
+        assert_eq!(fmt_sig(-3.25, 3), "-3.25");
+        for v in [8.0, 0.0, 1e-9, 123456.0, 1e12, 0.0042] {
+            let text = fmt_sig(v, 4);
+            assert!(!text.contains('e'), "{v}: {text}");
+        }
+    }
+
+    fn region(w: f64, h: f64) -> Boxes {
+        layout((w, h), &[32, 25, 19], 5)
+    }
+
+    /// Issue #20: the legend lies outside the map, under the x axis' labels, whatever the
+    /// region's shape, and inside the figure.
+    #[test]
+    fn the_legend_never_covers_the_map() {
+        for (w, h) in [
+            (12.0, 12.0),
+            (90.0, 40.0),
+            (24.0, 13.5),
+            (5.0, 40.0),
+            (400.0, 1.0),
+        ] {
+            let b = region(w, h);
+            let axis = Rect {
+                h: b.plot.h + X_LABEL_AREA as i32,
+                ..b.plot
+            };
+            assert!(!b.legend.overlaps(&axis), "{w}×{h}: {b:?}");
+            assert!(!b.legend.overlaps(&b.bar), "{w}×{h}: {b:?}");
+            assert!(!b.legend.overlaps(&b.title), "{w}×{h}: {b:?}");
+            assert!(!b.plot.overlaps(&b.bar), "{w}×{h}: {b:?}");
+            assert!(b.legend.right() <= b.size.0 as i32 && b.legend.bottom() <= b.size.1 as i32);
+            assert!(b.bar.right() <= b.size.0 as i32 && b.bar.bottom() <= b.size.1 as i32);
+        }
+    }
+
+    /// Issue #20: the plot has the region's aspect ratio and the figure is cut to it, so a
+    /// wide region leaves no blank band above or below the map.
+    #[test]
+    fn the_figure_fits_the_region() {
+        for (w, h) in [(12.0, 12.0), (90.0, 40.0), (24.0, 13.5), (5.0, 40.0)] {
+            let b = region(w, h);
+            let ratio = f64::from(b.plot.w) / f64::from(b.plot.h);
+            assert!((ratio - w / h).abs() < 0.01 * w / h, "{w}×{h}: {b:?}");
+            // Under the plot: its axis labels, then the legend, then the margin.
+            let below = b.size.1 as i32 - b.plot.bottom() - X_LABEL_AREA as i32;
+            assert_eq!(below, b.legend.h + OUTER, "{w}×{h}: {b:?}");
+            assert!(b.plot.w <= MAX_PLOT_W as i32 && b.plot.h <= MAX_PLOT_H as i32);
+        }
+        let wide = region(90.0, 40.0);
+        assert_eq!(wide.plot.w, MAX_PLOT_W as i32);
+        assert!(
+            wide.size.1 < 650,
+            "a 90 × 40 km map is not 800 px tall: {wide:?}"
+        );
+        let tall = region(5.0, 40.0);
+        assert_eq!(tall.plot.h, MAX_PLOT_H as i32);
+        assert!(tall.size.0 < 400, "a 5 × 40 km map is narrow: {tall:?}");
+    }
+
+    /// Issue #20: at 200 steps over a long region the arrows are thinned to a readable
+    /// spacing; where steps are long, every step keeps its arrow.
+    #[test]
+    fn arrows_are_thinned_on_long_paths() {
+        assert_eq!(arrow_stride(30.0, 15.0), 1);
+        assert_eq!(arrow_stride(4.0, 2.0), 5);
+        assert_eq!(arrow_stride(4.0, 40.0), 12, "long arrows need more room");
+        assert_eq!(arrow_stride(0.0, 0.0), 1);
+        assert_eq!(arrow_stride(f64::NAN, 1.0), 1);
+    }
+
+    #[test]
+    fn long_legend_labels_wrap_at_commas() {
+        let label = "μ2 = 28000: optimal, arrival 220 s, exposure 0.01778 linearised / 0.01785 \
+                     true (same path as μ2 = 27000: dashed over it)";
+        let lines = wrap_label(label, 500);
+        assert!(lines.len() >= 2, "{lines:?}");
+        for line in &lines {
+            assert!(legend_entry_width(line) <= 500, "{line:?}");
+        }
+        let joined: String = lines.iter().map(|l| l.trim()).collect::<Vec<_>>().join(" ");
+        assert_eq!(joined, label);
+        assert_eq!(wrap_label("start", 500), ["start"]);
+    }
+
+    #[test]
+    fn paths_apart_and_alike() {
+        let a = [[0.0, 0.0], [1.0, 1.0]];
+        let b = [[0.0, 0.0], [1.0, 1.5]];
+        assert_eq!(path_gap_km(&a, &a), Some(0.0));
+        assert!((path_gap_km(&a, &b).unwrap() - 0.5).abs() < 1e-12);
+        assert_eq!(path_gap_km(&a, &a[..1]), None);
     }
 
     #[test]
@@ -1300,13 +1895,8 @@ impl Drawable for FrontFigure<'_> {
             .configure_mesh()
             .x_desc("arrival time [s]")
             .y_desc("exposure [D·s]")
-            .y_label_formatter(&|v| {
-                if *v == 0.0 {
-                    "0".to_string()
-                } else {
-                    format!("{v:.3e}")
-                }
-            })
+            .x_label_formatter(&|v| fmt_sig(*v, 4))
+            .y_label_formatter(&|v| fmt_sig(*v, 4))
             .label_style(("sans-serif", 14))
             .draw()?;
         let linear = RGBColor(31, 90, 200);

@@ -285,6 +285,18 @@ pub enum FitKind {
     Optimistic,
 }
 
+impl std::fmt::Display for FitKind {
+    /// The name a scenario file writes (`fit = "least-squares"`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FitKind::LeastSquares => "least-squares",
+            FitKind::FivePoint => "five-point",
+            FitKind::Conservative => "conservative",
+            FitKind::Optimistic => "optimistic",
+        })
+    }
+}
+
 /// Piecewise-linear approximation of D (Eqn 11).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

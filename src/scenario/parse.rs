@@ -187,7 +187,12 @@ fn describe_toml_error(error: &toml::de::Error, text: &str) -> String {
         })
         .collect::<String>();
     if let Some(suggestion) = suggest_unknown_field(error.message()) {
-        message.push_str(&format!(" (did you mean `{suggestion}`?)"));
+        match unit_of(&suggestion) {
+            Some(unit) => {
+                message.push_str(&format!(" (did you mean `{suggestion}`, in {unit}?)"));
+            }
+            None => message.push_str(&format!(" (did you mean `{suggestion}`?)")),
+        }
     }
     message
 }
@@ -210,17 +215,85 @@ fn plain_types(message: &str) -> String {
     })
 }
 
-/// From serde's "unknown field `x`, expected one of `a`, `b`", the known name nearest to x.
+/// From serde's "unknown field `x`, expected one of `a`, `b`", the known name meant by x.
+///
+/// Field names end in their unit (`v_max_kmh`, `u_max_ms2`), so a name written with another
+/// unit (`v_max_ms`, `altitude_m`) means the field with the same stem, whatever the edit
+/// distance says (`v_max_ms` is nearer to `u_max_ms2` by letters). The stems are compared
+/// first, then the whole names. The caller names the suggested field's unit ([`unit_of`]).
 fn suggest_unknown_field(message: &str) -> Option<String> {
     let rest = message.strip_prefix("unknown field `")?;
     let (unknown, rest) = rest.split_once('`')?;
     let known: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    if let Some((stem, _)) = split_unit(unknown) {
+        let by_stem = known
+            .iter()
+            .filter_map(|k| split_unit(k).map(|(s, _)| (edit_distance(stem, s), *k)))
+            .filter(|(d, _)| *d <= 1)
+            .min();
+        if let Some((_, k)) = by_stem
+            && k != unknown
+        {
+            return Some(k.to_string());
+        }
+    }
     known
         .into_iter()
         .map(|k| (edit_distance(unknown, k), k))
         .filter(|(d, k)| *d <= unknown.len().max(k.len()) / 2 + 1)
         .min()
         .map(|(_, k)| k.to_string())
+}
+
+/// Unit endings of field names, the scenario's own and the ones people write instead, with
+/// the unit in words for the scenario's own.
+const UNIT_WORDS: &[(&str, Option<&str>)] = &[
+    ("km", Some("km")),
+    ("kmh", Some("km/h")),
+    ("ms2", Some("m/s²")),
+    ("s", Some("seconds")),
+    ("m2", Some("m²")),
+    ("db", Some("dB")),
+    ("m", None),
+    ("ms", None),
+    ("mps", None),
+    ("kms", None),
+    ("kph", None),
+    ("kmph", None),
+    ("mph", None),
+    ("kn", None),
+    ("kt", None),
+    ("knots", None),
+    ("fps", None),
+    ("ft", None),
+    ("nm", None),
+    ("mi", None),
+    ("h", None),
+    ("hr", None),
+    ("min", None),
+    ("sec", None),
+    ("ms2s", None),
+    ("mss", None),
+    ("kms2", None),
+    ("g", None),
+    ("dbsm", None),
+    ("sqm", None),
+];
+
+/// A name split at its last `_` when what follows is a unit ending: (stem, ending).
+fn split_unit(name: &str) -> Option<(&str, &str)> {
+    let (stem, unit) = name.rsplit_once('_')?;
+    let lower = unit.to_ascii_lowercase();
+    (!stem.is_empty() && UNIT_WORDS.iter().any(|(u, _)| *u == lower)).then_some((stem, unit))
+}
+
+/// The unit of a scenario field from its ending, in words: `v_max_kmh` → "km/h".
+fn unit_of(name: &str) -> Option<&'static str> {
+    let (_, unit) = split_unit(name)?;
+    UNIT_WORDS
+        .iter()
+        .find(|(u, _)| *u == unit)
+        .and_then(|(_, words)| *words)
 }
 
 /// Levenshtein distance over characters.

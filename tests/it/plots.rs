@@ -5,7 +5,9 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use crate::common::{names_in, scratch};
-use uavmilp::output::plot::{Track, plot_risk_maps, plot_trajectories, track_colour};
+use uavmilp::output::plot::{
+    FrontMark, Track, plot_front, plot_risk_maps, plot_trajectories, track_colour,
+};
 use uavmilp::{PlanOptions, Report, Scenario, plan};
 
 /// The paper's scenario with μ2 = 0 (minimum time): solves in well under a second.
@@ -129,6 +131,11 @@ fn svg_of_two_tracks_has_two_coloured_polylines_and_both_labels() {
     let dir = scratch("two-svg");
     let path = dir.join("both.svg");
     let r = report();
+    // A second path 1 km north of the first (the same path would be drawn dashed over it).
+    let mut shifted = r.clone();
+    for state in &mut shifted.trajectory.as_mut().unwrap().states {
+        state.position_km[1] += 1.0;
+    }
     let tracks = [
         Track {
             label: "first run".into(),
@@ -136,7 +143,7 @@ fn svg_of_two_tracks_has_two_coloured_polylines_and_both_labels() {
         },
         Track {
             label: "second run".into(),
-            report: r,
+            report: &shifted,
         },
     ];
     plot_trajectories(&fast_scenario(), &tracks, &path).unwrap();
@@ -169,7 +176,11 @@ fn png_has_the_figure_size_and_shows_the_track() {
     }];
     plot_trajectories(&fast_scenario(), &tracks, &path).unwrap();
     let (w, h, rgb) = decode_png(&path);
-    assert_eq!((w, h), (900, 800));
+    // The paper's region is square: a square plot, the legend under it.
+    assert!(
+        (700..=1000).contains(&w) && (700..=1000).contains(&h),
+        "{w} × {h}"
+    );
     assert!(
         distinct_colours(&rgb) > 50,
         "a real picture, not a flat colour"
@@ -306,7 +317,10 @@ fn risk_maps_write_three_png_files() {
     let mut pictures = Vec::new();
     for path in &paths {
         let (w, h, rgb) = decode_png(path);
-        assert_eq!((w, h), (900, 800), "{path:?}");
+        assert!(
+            (700..=1000).contains(&w) && (600..=1000).contains(&h),
+            "{path:?}: {w} × {h}"
+        );
         assert!(distinct_colours(&rgb) > 50, "{path:?} is not flat");
         pictures.push(rgb);
     }
@@ -346,4 +360,92 @@ fn a_radar_outside_the_region_is_marked_off_the_map() {
             .count();
         assert_eq!(filled, 0, "{path:?}");
     }
+}
+
+/// Issue #20: no number in a picture is written as a program writes it (`8.000e0`,
+/// `1.863e-2`, `0.0000e0`): titles, legends, axis ticks and colour bars.
+#[test]
+fn no_number_in_a_picture_is_in_e_notation() {
+    let dir = scratch("plain-numbers");
+    let e_notation = |t: &str| {
+        let b = t.as_bytes();
+        (1..b.len().saturating_sub(1)).any(|i| {
+            b[i] == b'e'
+                && b[i - 1].is_ascii_digit()
+                && (b[i + 1].is_ascii_digit() || b[i + 1] == b'-' || b[i + 1] == b'+')
+        })
+    };
+    let tracks = [Track {
+        label: "minimum time".into(),
+        report: report(),
+    }];
+    let path = dir.join("map.svg");
+    plot_trajectories(&fast_scenario(), &tracks, &path).unwrap();
+    let front = dir.join("front.svg");
+    let marks = [
+        FrontMark {
+            arrival_time_s: 160.0,
+            exposure_linear: 8.0,
+            exposure_true: 7.75,
+            supported: true,
+        },
+        FrontMark {
+            arrival_time_s: 220.0,
+            exposure_linear: 0.0,
+            exposure_true: 0.018,
+            supported: false,
+        },
+    ];
+    plot_front("front", &marks, &front).unwrap();
+    let maps = plot_risk_maps(&fast_scenario(), &dir.join("maps"), "svg").unwrap();
+    for file in [path, front].iter().chain(&maps) {
+        let text = std::fs::read_to_string(file).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let texts = svg_texts(&doc);
+        assert!(texts.len() > 5, "{file:?}");
+        let bad: Vec<&String> = texts.iter().filter(|t| e_notation(t)).collect();
+        assert!(bad.is_empty(), "{file:?}: {bad:?}");
+    }
+}
+
+/// Issue #20: a track with the same path as an earlier one (μ2 = 27000 and 28000 in the
+/// paper's sweep) is drawn dashed over it and says so in the legend, instead of hiding it.
+#[test]
+fn a_track_on_the_same_path_is_dashed_and_named() {
+    let dir = scratch("same-path");
+    let path = dir.join("same.svg");
+    let tracks = [
+        Track {
+            label: "first".into(),
+            report: report(),
+        },
+        Track {
+            label: "second".into(),
+            report: report(),
+        },
+    ];
+    plot_trajectories(&fast_scenario(), &tracks, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let texts = svg_texts(&doc);
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.starts_with("second") && t.contains("same path as first")),
+        "{texts:?}"
+    );
+    // The second track's colour draws dashes (many short segments), the first a polyline.
+    let states = report().trajectory.as_ref().unwrap().states.len();
+    assert_eq!(polylines(&doc, colour_of(0), states), 1);
+    assert_eq!(
+        polylines(&doc, colour_of(1), states),
+        0,
+        "not a full line on top"
+    );
+    let stroke = hex(colour_of(1));
+    let dashes = doc
+        .descendants()
+        .filter(|n| n.attribute("stroke") == Some(stroke.as_str()))
+        .count();
+    assert!(dashes > 10, "{dashes} dashes");
 }
