@@ -197,9 +197,26 @@ fn describe_toml_error(error: &toml::de::Error, text: &str) -> String {
     message
 }
 
-/// serde's Rust type names in words a user of the file knows.
+/// serde's Rust type names in words a user of the file knows: "a number", "a table", "an
+/// array", never `f64`, `struct Vehicle` or "sequence".
 fn plain_types(message: &str) -> String {
+    // "expected struct Vehicle": the struct's name is the program's, the table the file's.
+    let mut message = message.to_string();
+    while let Some(at) = message.find("expected struct ") {
+        let rest = &message[at + "expected struct ".len()..];
+        let name_len = rest
+            .find(|c: char| !c.is_alphanumeric() && c != '_')
+            .unwrap_or(rest.len());
+        message = format!("{}expected a table{}", &message[..at], &rest[name_len..]);
+    }
     [
+        ("floating point `", "number `"),
+        ("invalid type: integer `", "invalid type: whole number `"),
+        ("invalid value: integer `", "invalid value: whole number `"),
+        ("invalid type: map,", "invalid type: a table,"),
+        ("invalid type: sequence,", "invalid type: an array,"),
+        ("expected a sequence", "expected an array"),
+        ("expected a map", "expected a table"),
         ("expected f64", "expected a number"),
         ("expected f32", "expected a number"),
         ("expected u32", "expected a whole number ≥ 0"),
@@ -210,19 +227,20 @@ fn plain_types(message: &str) -> String {
         ("expected a boolean", "expected true or false"),
     ]
     .iter()
-    .fold(message.to_string(), |m, (rust, words)| {
-        m.replace(rust, words)
-    })
+    .fold(message, |m, (rust, words)| m.replace(rust, words))
 }
 
-/// From serde's "unknown field `x`, expected one of `a`, `b`", the known name meant by x.
+/// From serde's "unknown field `x`, expected one of `a`, `b`" (or "unknown variant"), the
+/// known name meant by x.
 ///
 /// Field names end in their unit (`v_max_kmh`, `u_max_ms2`), so a name written with another
 /// unit (`v_max_ms`, `altitude_m`) means the field with the same stem, whatever the edit
 /// distance says (`v_max_ms` is nearer to `u_max_ms2` by letters). The stems are compared
 /// first, then the whole names. The caller names the suggested field's unit ([`unit_of`]).
 fn suggest_unknown_field(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
+    let rest = message
+        .strip_prefix("unknown field `")
+        .or_else(|| message.strip_prefix("unknown variant `"))?;
     let (unknown, rest) = rest.split_once('`')?;
     let known: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
     if let Some((stem, _)) = split_unit(unknown) {
@@ -324,6 +342,95 @@ mod tests {
         assert!(msg.contains("vmax_kmh"), "{msg}");
         assert!(msg.contains("did you mean `v_max_kmh`"), "{msg}");
         assert!(msg.contains("line"), "{msg}");
+    }
+
+    fn message_of(from: &str, to: &str) -> String {
+        let text = super::super::PAPER_FIG6_TOML.replacen(from, to, 1);
+        assert_ne!(
+            text,
+            super::super::PAPER_FIG6_TOML,
+            "{from:?} is in the file"
+        );
+        Scenario::from_toml_str(&text, "s.toml")
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// Issue #20: a field written with another unit means the field of the same stem, by
+    /// the unit suffix, not the nearest name by letters (`v_max_ms` is nearer to
+    /// `u_max_ms2`); the suggestion says the field's unit.
+    #[test]
+    fn another_unit_suggests_the_field_of_the_same_stem() {
+        let msg = message_of("v_max_kmh", "v_max_ms");
+        assert!(msg.contains("did you mean `v_max_kmh`, in km/h?"), "{msg}");
+        let msg = message_of("altitude_km", "altitude_m");
+        assert!(msg.contains("did you mean `altitude_km`, in km?"), "{msg}");
+        let msg = message_of("u_max_ms2", "u_max_mss");
+        assert!(msg.contains("did you mean `u_max_ms2`, in m/s²?"), "{msg}");
+        let msg = message_of("dt_s", "dt_min");
+        assert!(msg.contains("did you mean `dt_s`, in seconds?"), "{msg}");
+        let msg = message_of("v_max_kmh", "vmax_kph");
+        assert!(msg.contains("did you mean `v_max_kmh`, in km/h?"), "{msg}");
+        // A field without a unit still gets the nearest name.
+        let msg = message_of("polygon_sides", "polygon_side");
+        assert!(msg.contains("did you mean `polygon_sides`?"), "{msg}");
+    }
+
+    /// Issue #20: one clean line with line:column and the line as written, types in words
+    /// a user knows, never a Rust type or the program's struct names.
+    #[test]
+    fn parse_errors_are_one_line_in_plain_words() {
+        let cases = [
+            ("dt_s = 20.0", "dt_s = \"twenty\"", "expected a number"),
+            (
+                "horizon_steps = 24",
+                "horizon_steps = 2.5",
+                "number `2.5`, expected a whole number",
+            ),
+            (
+                "start_km = [-4.0, -4.0]",
+                "start_km = -4.0",
+                "expected an array",
+            ),
+            ("[vehicle]", "vehicle = 3\n[vehicle_x]", "expected a table"),
+            (
+                "polygon_sides = 16",
+                "polygon_sides = true",
+                "expected a whole number",
+            ),
+        ];
+        for (from, to, words) in cases {
+            let msg = message_of(from, to);
+            assert!(msg.starts_with("s.toml: at line "), "{msg}");
+            assert!(msg.contains(", column "), "{msg}");
+            assert!(msg.contains(words), "{to}: {msg}");
+            assert!(
+                !msg.contains('\n') && !msg.contains(" | "),
+                "one clean line: {msg}"
+            );
+            for rust in [
+                "f64", "u32", "usize", "struct", "Vehicle", "sequence", "map,",
+            ] {
+                assert!(!msg.contains(rust), "{to}: {rust} in {msg}");
+            }
+        }
+        let msg = message_of("fit = \"least-squares\"", "fit = \"leastsquares\"");
+        assert!(msg.contains("did you mean `least-squares`?"), "{msg}");
+    }
+
+    /// Words come from enums: a fit is named in messages as a file writes it.
+    #[test]
+    fn fit_kinds_read_as_the_file_writes_them() {
+        use super::super::FitKind;
+        for fit in [
+            FitKind::LeastSquares,
+            FitKind::FivePoint,
+            FitKind::Conservative,
+            FitKind::Optimistic,
+        ] {
+            let written = toml::Value::try_from(fit).unwrap();
+            assert_eq!(written.as_str(), Some(fit.to_string().as_str()));
+        }
     }
 
     #[test]

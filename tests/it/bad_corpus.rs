@@ -189,9 +189,9 @@ corpus! {
     missing_dt: "missing-dt.toml" => Line(11, 1), "missing field `dt_s`";
     missing_radar_position: "missing-radar-position.toml" => Line(29, 1), "missing field `position_km`";
     // Unknown fields (typos), with the nearest known name suggested.
-    typo_vehicle_field: "typo-vehicle-field.toml" => Line(5, 1), "did you mean `v_max_kmh`?";
+    typo_vehicle_field: "typo-vehicle-field.toml" => Line(5, 1), "did you mean `v_max_kmh`, in km/h?";
     typo_table_name: "typo-table-name.toml" => Line(29, 2), "did you mean `radars`?";
-    typo_mission_field: "typo-mission-field.toml" => Line(17, 1), "did you mean `start_velocity_kmh`?";
+    typo_mission_field: "typo-mission-field.toml" => Line(17, 1), "did you mean `start_velocity_kmh`, in km/h?";
     // NaN and infinity.
     nan_speed: "nan-speed.toml" => Field("vehicle.v_max_kmh"), "NaN";
     inf_region: "inf-region.toml" => Field("region.x_km"), "inf";

@@ -274,7 +274,7 @@ fn toml_errors_are_one_clean_line_with_the_place_and_plain_types() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("at line 3, column 1 (`vmax_kmh = 144.0`): unknown field `vmax_kmh`")
-            && err.contains("(did you mean `v_max_kmh`?)"),
+            && err.contains("(did you mean `v_max_kmh`, in km/h?)"),
         "{err}"
     );
     assert!(!err.contains("^^^"), "{err}");
