@@ -49,7 +49,22 @@ pub(crate) fn run(path: &Path) -> anyhow::Result<ExitCode> {
     match infeasible {
         Some(_) => Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY)),
         None => {
-            sayln!("  model: {}", model_line(&analysis));
+            match s.receding {
+                // What `solve` does with a [receding] table: no whole-horizon model at all.
+                Some(r) => sayln!(
+                    "  model: receding horizon from [receding] (as `solve` plans it): one MILP of \
+                     {} steps per re-plan, {} step(s) flown from each, {}; no whole-horizon model \
+                     is built",
+                    r.horizon_steps,
+                    r.execute_steps,
+                    if r.cost_to_go {
+                        "visibility-graph cost-to-go"
+                    } else {
+                        "straight-line time to the target as terminal cost"
+                    }
+                ),
+                None => sayln!("  model: {}", model_line(&analysis)),
+            }
             Ok(ExitCode::SUCCESS)
         }
     }

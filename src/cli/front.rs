@@ -89,7 +89,11 @@ pub(crate) fn run(args: FrontArgs) -> anyhow::Result<ExitCode> {
             })
             .collect();
         let title = format!("{}: time vs exposure", scenario.display_name());
-        files.push((path.clone(), plot::render_front(&title, &marks, path)?));
+        let axis = uavmilp::risk::RiskQuantity::of(&scenario).exposure_axis;
+        files.push((
+            path.clone(),
+            plot::render_front_of(&title, axis, &marks, path)?,
+        ));
     }
     if let Some(path) = &args.plot_trajectories {
         let tracks: Vec<Track> = points

@@ -1,13 +1,14 @@
 //! The human summaries printed on stdout: what a plan achieved, its receding-horizon run and
 //! the fit's error per cell.
 
+use uavmilp::output::plot::plain_number;
 use uavmilp::{PlanStatus, Report, Scenario, receding, risk, solution};
 
 /// The status of a plan in words, keeping "not proven optimal" apart from "optimal".
 fn status_line(r: &Report) -> String {
     let gap = r
         .mip_gap
-        .map_or(String::new(), |g| format!(", gap {:.2e}", g));
+        .map_or(String::new(), |g| format!(", gap {:.2} %", 100.0 * g));
     match r.status {
         PlanStatus::Optimal => format!("optimal{gap}, {} nodes", r.nodes),
         PlanStatus::TimeLimit if r.trajectory.is_some() => {
@@ -94,9 +95,9 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
         line(
             "exposure",
             format!(
-                "linearised {:.6e}, true {:.6e}{}; largest linearisation error along the trajectory {err}",
-                e.exposure_linear,
-                e.exposure_true,
+                "linearised {}, true {}{}; largest linearisation error along the trajectory {err}",
+                plain_number(e.exposure_linear, 7),
+                plain_number(e.exposure_true, 7),
                 risk::RiskQuantity::of(s).exposure_unit
             ),
         );

@@ -556,12 +556,12 @@ impl ColourScale {
             };
             let pct = 100.0 * v;
             if pct.abs() >= 1e4 {
-                format!("{}%", fmt_sig(pct, 1))
+                format!("{}%", plain_number(pct, 1))
             } else {
                 format!("{}%", fmt_num(pct))
             }
         } else if self.log {
-            fmt_sig(10f64.powf(axis_value), 2)
+            plain_number(10f64.powf(axis_value), 2)
         } else if self.hi <= 1.0 {
             format!("{:.1}%", 100.0 * axis_value)
         } else {
@@ -1624,8 +1624,8 @@ fn figures(r: &Report) -> String {
         (Some(t), Some(e)) => format!(
             "{status}, arrival {} s, exposure {} linearised / {} true",
             fmt_num(t),
-            fmt_sig(e.exposure_linear, 4),
-            fmt_sig(e.exposure_true, 4)
+            plain_number(e.exposure_linear, 4),
+            plain_number(e.exposure_true, 4)
         ),
         (Some(t), None) => format!("{status}, arrival {} s", fmt_num(t)),
         (None, _) if r.trajectory.is_some() => format!("{status}, did not arrive"),
@@ -1635,8 +1635,14 @@ fn figures(r: &Report) -> String {
 
 /// A number in `digits` significant digits as one reads it: plain decimals from 0.001 to a
 /// million (8, 0.01863, 27000), a power of ten outside (7.9 × 10⁻⁵, 3 × 10⁷), never the
-/// `e` notation of a program (`8.000e0`).
-fn fmt_sig(v: f64, digits: usize) -> String {
+/// `e` notation of a program (`8.000e0`). Trailing zeros are dropped (0.188, not 0.1880).
+///
+/// ```
+/// use uavmilp::output::plot::plain_number;
+/// assert_eq!(plain_number(0.018631, 4), "0.01863");
+/// assert_eq!(plain_number(7.9e-5, 2), "7.9 × 10⁻⁵");
+/// ```
+pub fn plain_number(v: f64, digits: usize) -> String {
     if v == 0.0 {
         return "0".into();
     }
@@ -1717,25 +1723,25 @@ mod tests {
     /// Issue #20: numbers read as numbers, never `8.000e0` or `0.0000e0`.
     #[test]
     fn significant_digits_in_plain_notation() {
-        assert_eq!(fmt_sig(8.0, 4), "8");
-        assert_eq!(fmt_sig(0.0, 4), "0");
-        assert_eq!(fmt_sig(-0.0, 4), "0");
-        assert_eq!(fmt_sig(0.018631, 4), "0.01863");
-        assert_eq!(fmt_sig(7.920968, 4), "7.921");
-        assert_eq!(fmt_sig(27000.0, 4), "27000");
-        assert_eq!(fmt_sig(0.5, 2), "0.5");
-        assert_eq!(fmt_sig(0.001, 2), "0.001");
-        assert_eq!(fmt_sig(7.9e-5, 2), "7.9 × 10⁻⁵");
-        assert_eq!(fmt_sig(1e-14, 2), "10⁻¹⁴");
+        assert_eq!(plain_number(8.0, 4), "8");
+        assert_eq!(plain_number(0.0, 4), "0");
+        assert_eq!(plain_number(-0.0, 4), "0");
+        assert_eq!(plain_number(0.018631, 4), "0.01863");
+        assert_eq!(plain_number(7.920968, 4), "7.921");
+        assert_eq!(plain_number(27000.0, 4), "27000");
+        assert_eq!(plain_number(0.5, 2), "0.5");
+        assert_eq!(plain_number(0.001, 2), "0.001");
+        assert_eq!(plain_number(7.9e-5, 2), "7.9 × 10⁻⁵");
+        assert_eq!(plain_number(1e-14, 2), "10⁻¹⁴");
         assert_eq!(
-            fmt_sig(9.99e-4, 2),
+            plain_number(9.99e-4, 2),
             "0.001",
             "rounding carries into the next power"
         );
-        assert_eq!(fmt_sig(2.5e7, 2), "2.5 × 10⁷");
-        assert_eq!(fmt_sig(-3.25, 3), "-3.25");
+        assert_eq!(plain_number(2.5e7, 2), "2.5 × 10⁷");
+        assert_eq!(plain_number(-3.25, 3), "-3.25");
         for v in [8.0, 0.0, 1e-9, 123456.0, 1e12, 0.0042] {
-            let text = fmt_sig(v, 4);
+            let text = plain_number(v, 4);
             assert!(!text.contains('e'), "{v}: {text}");
         }
     }
@@ -1859,6 +1865,8 @@ pub struct FrontMark {
 
 struct FrontFigure<'a> {
     title: String,
+    /// The exposure's unit on the y axis ("D·s", or dimensionless with P_D models).
+    exposure_axis: String,
     marks: &'a [FrontMark],
 }
 
@@ -1894,9 +1902,9 @@ impl Drawable for FrontFigure<'_> {
         chart
             .configure_mesh()
             .x_desc("arrival time [s]")
-            .y_desc("exposure [D·s]")
-            .x_label_formatter(&|v| fmt_sig(*v, 4))
-            .y_label_formatter(&|v| fmt_sig(*v, 4))
+            .y_desc(format!("exposure [{}]", self.exposure_axis))
+            .x_label_formatter(&|v| plain_number(*v, 4))
+            .y_label_formatter(&|v| plain_number(*v, 4))
             .label_style(("sans-serif", 14))
             .draw()?;
         let linear = RGBColor(31, 90, 200);
@@ -1962,6 +1970,17 @@ pub fn render_front(
     marks: &[FrontMark],
     path: &Path,
 ) -> Result<Vec<u8>, crate::Error> {
+    render_front_of(title, "D·s", marks, path)
+}
+
+/// [`render_front`] with the exposure's unit for the y axis as the scenario states it
+/// ([`RiskQuantity::exposure_axis`]: "D·s", or dimensionless with P_D models).
+pub fn render_front_of(
+    title: &str,
+    exposure_axis: &str,
+    marks: &[FrontMark],
+    path: &Path,
+) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
     if marks.is_empty() {
         return Err(output_error(path, "no front points to draw".into()));
@@ -1969,6 +1988,7 @@ pub fn render_front(
     render_bytes(
         &FrontFigure {
             title: title.to_string(),
+            exposure_axis: exposure_axis.to_string(),
             marks,
         },
         path,

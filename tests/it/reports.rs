@@ -53,6 +53,42 @@ fn check_prints_the_size_of_what_solve_builds_within_100_columns() {
     }
 }
 
+/// Issue #20 (sweep of the subcommands): `check` on a scenario with a `[receding]` table
+/// printed the size of a whole-horizon decomposed MILP (3 198 binaries for long-corridor)
+/// that `solve` never builds; it names the receding horizon `solve` plans with instead.
+#[test]
+fn check_of_a_receding_scenario_names_the_receding_horizon() {
+    let out = uavmilp(&["check", "scenarios/long-corridor.toml"]);
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let model = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("model:"))
+        .unwrap();
+    assert!(
+        model.contains("receding horizon") && model.contains("10 steps per re-plan"),
+        "{model}"
+    );
+    assert!(model.contains("3 step(s) flown"), "{model}");
+    assert!(!model.contains("decomposed"), "{model}");
+}
+
+/// Issue #20: the summary's numbers read as numbers (the gap in %, exposures in decimals),
+/// not `gap 0.00e0` or `1.777885e-2`.
+#[test]
+fn the_summary_writes_plain_numbers() {
+    let out = uavmilp(&["solve", "--mu-risk", "0"]);
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let status = stdout.lines().find(|l| l.starts_with("status")).unwrap();
+    assert!(status.contains(" %"), "{status}");
+    let exposure = stdout.lines().find(|l| l.starts_with("exposure")).unwrap();
+    assert!(exposure.contains("linearised 0.0186"), "{exposure}");
+    for line in [status, exposure] {
+        assert!(!line.contains("e-") && !line.contains("e0"), "{line}");
+    }
+}
+
 #[test]
 fn a_fit_override_is_validated_with_the_scenario_before_any_work() {
     for fit in ["five-point", "conservative"] {
