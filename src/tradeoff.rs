@@ -412,7 +412,7 @@ pub fn caps_line(scenario: &Scenario, front: bool) -> Option<String> {
 pub fn table(parameter: &str, rows: &[Row]) -> String {
     let fmt = |v: Option<f64>, p: &dyn Fn(f64) -> String| v.map_or("—".to_string(), p);
     let mut out = format!(
-        "{parameter:>10}  {:<16} {:>9} {:>13} {:>13} {:>9} {:>8}{}\n",
+        "{parameter:>10}  {:<18} {:>9} {:>13} {:>13} {:>10} {:>8}{}\n",
         "status",
         "arrival",
         "E linear",
@@ -427,7 +427,7 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
     );
     for r in rows {
         out.push_str(&format!(
-            "{:>10}  {:<16} {:>9} {:>13} {:>13} {:>9} {:>7.2}s{}\n",
+            "{:>10}  {:<18} {:>9} {:>13} {:>13} {:>10} {:>7.2}s{}\n",
             fmt(r.parameter, &readable),
             match r.mip_gap.filter(|g| g.is_finite()) {
                 Some(gap) => format!("{} {:.2}%", r.status.word(), 100.0 * gap),
@@ -454,6 +454,45 @@ pub fn table(parameter: &str, rows: &[Row]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue #20 (sweep of the subcommands): a time-limited row ("time limit 17.17%") and a
+    /// five-digit linearisation error ("39402.78 %") pushed the columns right of them out
+    /// of line with the header.
+    #[test]
+    fn table_columns_stay_in_line() {
+        let row = |status, gap, err| Row {
+            parameter: Some(0.5),
+            status,
+            arrival_time_s: Some(690.0),
+            exposure_linear: Some(5.175999e-4),
+            exposure_true: Some(1.031114e-3),
+            max_rel_linearization_error: Some(err),
+            mip_gap: gap,
+            solve_time_s: 19.97,
+            supported: Some(true),
+        };
+        let text = table(
+            "budget ε",
+            &[
+                row(PlanStatus::Optimal, None, 0.05),
+                row(PlanStatus::TimeLimit, Some(1.0), 394.0278),
+                row(PlanStatus::Interrupted, Some(0.1717), 0.5),
+            ],
+        );
+        let lines: Vec<&str> = text.lines().collect();
+        let end_of = |line: &str, word: &str| {
+            let at = line
+                .find(word)
+                .unwrap_or_else(|| panic!("{word} in {line}"));
+            line[..at + word.len()].chars().count()
+        };
+        let header = lines[0];
+        for line in &lines[1..] {
+            assert_eq!(end_of(line, " s "), end_of(header, "arrival") + 1, "{text}");
+            let err_end = line.rfind('%').map(|at| line[..=at].chars().count());
+            assert_eq!(err_end, Some(end_of(header, "lin.err")), "{text}");
+        }
+    }
 
     fn fp(t: f64, e: f64) -> FrontPoint {
         let mut s = Scenario::paper_fig6();

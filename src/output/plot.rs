@@ -1444,7 +1444,7 @@ fn draw_track<DB: DrawingBackend>(
     }
     chart.draw_series([PathElement::new(points.clone(), colour.stroke_width(2))])?;
     let last = trajectory.states.len().saturating_sub(1);
-    let marked = |k: usize| k % stride.max(1) == 0 || k == last;
+    let marked = |k: usize| k.is_multiple_of(stride.max(1)) || k == last;
     chart.draw_series(
         points
             .iter()
@@ -1502,7 +1502,7 @@ fn draw_track<DB: DrawingBackend>(
 /// distance flown in a step, `arrow_px` an arrow's length at that speed, both in pixels.
 fn arrow_stride(step_px: f64, arrow_px: f64) -> usize {
     let want = MIN_ARROW_SPACING_PX.max(1.2 * arrow_px);
-    if !(step_px > 0.0) || !want.is_finite() {
+    if step_px.is_nan() || step_px <= 0.0 || !want.is_finite() {
         return 1;
     }
     ((want / step_px).ceil() as usize).max(1)

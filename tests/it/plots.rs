@@ -449,3 +449,35 @@ fn a_track_on_the_same_path_is_dashed_and_named() {
         .count();
     assert!(dashes > 10, "{dashes} dashes");
 }
+
+/// Issue #20: the front's exposure axis carries the unit it is given (dimensionless with
+/// P_D models), not "D·s" always.
+#[test]
+fn the_front_axis_says_the_exposure_unit() {
+    let dir = scratch("front-unit");
+    let marks = [
+        FrontMark {
+            arrival_time_s: 540.0,
+            exposure_linear: 0.0149,
+            exposure_true: 0.12,
+            supported: true,
+        },
+        FrontMark {
+            arrival_time_s: 600.0,
+            exposure_linear: 0.0036,
+            exposure_true: 0.0031,
+            supported: true,
+        },
+    ];
+    for (unit, path) in [("Σ g_t, dimensionless", "pd.svg"), ("D·s", "d.svg")] {
+        let path = dir.join(path);
+        let bytes = uavmilp::output::plot::render_front_of("f", unit, &marks, &path).unwrap();
+        let text = String::from_utf8(bytes).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let texts = svg_texts(&doc);
+        assert!(
+            texts.iter().any(|t| t == &format!("exposure [{unit}]")),
+            "{texts:?}"
+        );
+    }
+}
