@@ -822,7 +822,15 @@ const LEGEND_FONT: u32 = 14;
 /// [`MAX_PLOT_W`] × [`MAX_PLOT_H`] allows), and the figure is cut to fit it, so a wide
 /// region leaves no blank band; the title lines above, the colour bar to the right and
 /// `legend_rows` legend rows under the x axis, outside the map.
-fn layout(region_km: (f64, f64), title_heights: &[i32], legend_rows: usize) -> Boxes {
+///
+/// The figure is at least `min_width` wide (its title lines' width): a narrow plot is then
+/// centred under them.
+fn layout(
+    region_km: (f64, f64),
+    title_heights: &[i32],
+    legend_rows: usize,
+    min_width: i32,
+) -> Boxes {
     let ratio = (region_km.0 / region_km.1).clamp(1e-3, 1e3);
     let (mut w, mut h) = (MAX_PLOT_W, MAX_PLOT_W / ratio);
     if h > MAX_PLOT_H {
@@ -836,8 +844,11 @@ fn layout(region_km: (f64, f64), title_heights: &[i32], legend_rows: usize) -> B
         w: 0,
         h: title_h,
     };
+    // Plot, its labels and the colour bar side by side, centred in the figure.
+    let block = Y_LABEL_AREA as i32 + PAD as i32 + w + PAD as i32 + COLOUR_BAR_WIDTH;
+    let width = (block + 2 * OUTER).max(min_width);
     let plot = Rect {
-        x: OUTER + Y_LABEL_AREA as i32 + PAD as i32,
+        x: (width - block) / 2 + Y_LABEL_AREA as i32 + PAD as i32,
         y: title.bottom() + PAD as i32,
         w,
         h,
@@ -848,7 +859,6 @@ fn layout(region_km: (f64, f64), title_heights: &[i32], legend_rows: usize) -> B
         w: COLOUR_BAR_WIDTH,
         h: h.max(MIN_BAR_H),
     };
-    let width = bar.right() + OUTER;
     // Under the x axis' labels and, for a very wide region, under the colour bar too.
     let below_axis = (plot.bottom() + X_LABEL_AREA as i32).max(bar.bottom() + 4);
     let legend_h = if legend_rows == 0 {
@@ -953,12 +963,25 @@ impl Figure<'_> {
         let heights: Vec<i32> = (0..self.title_lines().len())
             .map(|i| title_line_height(TITLE_STYLES[i.min(TITLE_STYLES.len() - 1)].0))
             .collect();
+        // The title lines' width, bold measured as about 8 % wider than regular.
+        let min_width = self
+            .title_lines()
+            .iter()
+            .enumerate()
+            .map(|(i, line)| {
+                let (size, bold, _) = TITLE_STYLES[i.min(TITLE_STYLES.len() - 1)];
+                let w = super::plot_text::text_width(size as f32, line);
+                (if bold { 1.08 * w } else { w }).ceil() as i32 + 2 * OUTER + 8
+            })
+            .max()
+            .unwrap_or(0);
         // The legend's rows depend on the width only, which the rows do not change.
-        let width = layout((x1 - x0, y1 - y0), &heights, 0).legend.w;
+        let width = layout((x1 - x0, y1 - y0), &heights, 0, min_width).legend.w;
         layout(
             (x1 - x0, y1 - y0),
             &heights,
             self.legend_rows_in(width).len(),
+            min_width,
         )
     }
 
@@ -1747,7 +1770,21 @@ mod tests {
     }
 
     fn region(w: f64, h: f64) -> Boxes {
-        layout((w, h), &[32, 25, 19], 5)
+        layout((w, h), &[32, 25, 19], 5, 0)
+    }
+
+    /// A tall region's figure is as wide as its title lines, the plot centred under them
+    /// (long-diagonal's 70 × 100 km map cut its title at both ends).
+    #[test]
+    fn a_narrow_figure_keeps_its_titles() {
+        let narrow = layout((5.0, 40.0), &[32, 25, 19], 2, 0);
+        let wide = layout((5.0, 40.0), &[32, 25, 19], 2, 900);
+        assert!(narrow.size.0 < 900);
+        assert_eq!(wide.size.0, 900);
+        assert_eq!(wide.plot.w, narrow.plot.w);
+        let left = wide.plot.x - Y_LABEL_AREA as i32 - PAD as i32;
+        let right = wide.size.0 as i32 - wide.bar.right();
+        assert!((left - right).abs() <= 2, "centred: {wide:?}");
     }
 
     /// Issue #20: the legend lies outside the map, under the x axis' labels, whatever the
