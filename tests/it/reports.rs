@@ -337,3 +337,21 @@ fn a_front_that_finds_no_point_says_what_each_solve_ended_with_in_words() {
         Err(e) => panic!("{e}"),
     }
 }
+
+/// Issue #20 (friction): `bench` outside the checkout said only `benches/scenarios: No such
+/// file or directory`; it says what it looked for, where, and how to name the files instead.
+#[test]
+fn bench_outside_the_checkout_says_where_it_looked() {
+    let dir = scratch("bench-elsewhere");
+    let out = crate::common::command()
+        .arg("bench")
+        .current_dir(&*dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("benches/scenarios"), "{err}");
+    assert!(err.contains(&dir.display().to_string()), "{err}");
+    assert!(err.contains("uavmilp bench path/to/*.toml"), "{err}");
+}

@@ -6,13 +6,14 @@ mod harness;
 use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use uavmilp::scenario::{Formulation, Scenario};
 
 use super::args::BenchArgs;
 use super::outputs::{self, Kind, Outputs, say, tellln};
 use super::{exit_code, progress};
+
+/// The suite `bench` runs without scenario files, relative to the current folder.
+const SUITE: &str = "benches/scenarios";
 
 pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
@@ -30,7 +31,15 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     outputs.add("--json", args.json.as_ref(), Kind::Text);
     outputs.check()?;
     let files = if args.scenarios.is_empty() {
-        harness::scenario_files(Path::new("benches/scenarios")).context("benches/scenarios")?
+        harness::scenario_files(Path::new(SUITE)).map_err(|e| {
+            let cwd = std::env::current_dir()
+                .map_or_else(|_| "the current folder".into(), |d| d.display().to_string());
+            anyhow::anyhow!(
+                "{SUITE}: {e}: without scenario files `bench` runs every .toml in {SUITE}/ \
+                 relative to the current folder ({cwd}); run it from the repository's root, or \
+                 name the files (`uavmilp bench path/to/*.toml`)"
+            )
+        })?
     } else {
         args.scenarios.clone()
     };
