@@ -39,7 +39,8 @@ pub struct Track<'a> {
 }
 
 /// Size in pixels (width, height) of the front figure. A map's size follows its region's
-/// aspect ratio: at most 975 × 880, its plot at most 760 × 620 pixels.
+/// aspect ratio (its plot at most 760 × 620 pixels), the legend's rows and the width of its
+/// title lines.
 pub const FIGURE_SIZE: (u32, u32) = (900, 800);
 
 /// The accepted file extensions.
