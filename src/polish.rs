@@ -249,7 +249,7 @@ fn kept_choices(s: &Scenario, tr: &Trajectory) -> Result<Boxes, crate::Error> {
     };
     let pos = |t: usize| tr.states[t].position_km;
     for t in 1..=n {
-        for (k, o) in s.obstacles.iter().enumerate() {
+        for (k, o) in s.avoided_obstacles().iter().enumerate() {
             // Margins of the four sides: x ≤ x_min, x ≥ x_max, y ≤ y_min, y ≥ y_max.
             let margin = |p: [f64; 2]| {
                 [

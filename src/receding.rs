@@ -386,6 +386,26 @@ pub fn plan_receding_with(
         }
         .into());
     }
+    if s.region.polygon_km.is_some() || s.model.obstacle_margin_m > 0.0 {
+        // The visibility graph, its exit points and the sub-plans' snapping know only the
+        // box region and the rectangles as written.
+        let (field, value) = if s.region.polygon_km.is_some() {
+            ("region.polygon_km", "a region polygon".to_string())
+        } else {
+            (
+                "model.obstacle_margin_m",
+                format!("{}", s.model.obstacle_margin_m),
+            )
+        };
+        return Err(crate::scenario::ScenarioError::Invalid {
+            source_name: s.display_name().to_string(),
+            field: field.into(),
+            value,
+            expected: "a box region and no obstacle margin with receding-horizon planning:                        its visibility graph and exit points know neither (plan the whole                        horizon in one model instead)"
+                .into(),
+        }
+        .into());
+    }
     if crate::risk::probability::effective_exposure_budget(s).is_some() {
         // Each H-step model would get the whole mission's budget: not the same problem.
         return Err(crate::scenario::ScenarioError::Invalid {

@@ -11,6 +11,9 @@
 //! arrival step, and no hop path at all proves that the obstacles wall the start or the
 //! target in. The bound ignores the acceleration limit and the start velocity (those are
 //! in [`Reach`](super::reach::Reach)); it only ever under-estimates, so the proof is exact.
+//! The obstacles are the model's: rectangles grown by `model.obstacle_margin_m`, polygon
+//! zones (and their grown convex pieces); a cell wholly outside one side of a region
+//! polygon is blocked too.
 
 use std::collections::VecDeque;
 
@@ -80,15 +83,42 @@ impl FreeSpace {
         let x_breaks = breaks(x0, x1, nx);
         let y_breaks = breaks(y0, y1, ny);
         let mut blocked = vec![false; nx * ny];
+        // What the model keeps the vehicle out of: the obstacles grown by the margin, the
+        // zones' grown pieces, and the outside of a region polygon.
+        let obstacles = s.avoided_obstacles();
+        let margin = s.obstacle_margin_km();
+        let pieces: Vec<_> = if margin > 0.0 {
+            s.polygons
+                .iter()
+                .flat_map(|z| z.avoided_pieces(margin))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let region_sides = s.region.polygon_sides();
         for j in 0..ny {
             for i in 0..nx {
                 let (cx, cy) = (
                     [x_breaks[i], x_breaks[i + 1]],
                     [y_breaks[j], y_breaks[j + 1]],
                 );
-                blocked[j * nx + i] = s.obstacles.iter().any(|o| {
+                let corners = [
+                    [cx[0], cy[0]],
+                    [cx[1], cy[0]],
+                    [cx[0], cy[1]],
+                    [cx[1], cy[1]],
+                ];
+                blocked[j * nx + i] = obstacles.iter().any(|o| {
                     o.x_km[0] < cx[0] && cx[1] < o.x_km[1] && o.y_km[0] < cy[0] && cy[1] < o.y_km[1]
-                }) || s.polygons.iter().any(|z| z.contains_box(cx, cy));
+                }) || s.polygons.iter().any(|z| z.contains_box(cx, cy))
+                    || pieces
+                        .iter()
+                        .any(|p| corners.iter().all(|&c| p.contains_strictly(c, 0.0)))
+                    || region_sides.iter().any(|h| {
+                        corners
+                            .iter()
+                            .all(|c| h.normal[0] * c[0] + h.normal[1] * c[1] > h.offset_km)
+                    });
             }
         }
         let (hx, hy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
@@ -199,7 +229,7 @@ impl FreeSpace {
                 [self.x_breaks[i], self.x_breaks[i + 1]],
                 [self.y_breaks[j], self.y_breaks[j + 1]],
             );
-            for (k, o) in s.obstacles.iter().enumerate() {
+            for (k, o) in s.avoided_obstacles().iter().enumerate() {
                 let inside = o.x_km[0] < cx[0]
                     && cx[1] < o.x_km[1]
                     && o.y_km[0] < cy[0]

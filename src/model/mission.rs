@@ -109,6 +109,35 @@ impl Builder<'_> {
         }
     }
 
+    /// A region polygon's sides at every step: n_e·r_t ≤ c_e + M_e·A_t, M_e the most n_e·r
+    /// exceeds c_e over the reachable box (no row where it cannot). The region is convex, so
+    /// the segment between two steps inside it is inside too.
+    pub(super) fn region_polygon(&mut self) {
+        let sides = self.s.region.polygon_sides();
+        for t in 1..=self.horizon {
+            let (rx, ry) = (self.reach_pos(0, t), self.reach_pos(1, t));
+            for (e, h) in sides.iter().enumerate() {
+                let most = (h.normal[0] * rx.lo).max(h.normal[0] * rx.hi)
+                    + (h.normal[1] * ry.lo).max(h.normal[1] * ry.hi);
+                let m = most - h.offset_km;
+                if m <= 0.0 {
+                    continue;
+                }
+                let mut terms: Vec<(Var, f64)> = (0..2)
+                    .filter(|&a| h.normal[a] != 0.0)
+                    .map(|a| (self.pos(a, t), h.normal[a]))
+                    .collect();
+                terms.extend(self.arrived_before(t, -m));
+                self.milp.row(
+                    format!("region_polygon[t={t}][side={e}]"),
+                    NEG,
+                    terms,
+                    h.offset_km,
+                );
+            }
+        }
+    }
+
     /// Which sides of an obstacle the pre-arrival boxes at the given steps can take, and
     /// whether one side holds for every point of them.
     pub(super) fn side_options(&self, o: &Obstacle, steps: &[usize]) -> ([bool; 4], bool) {
@@ -132,7 +161,8 @@ impl Builder<'_> {
 
     pub(super) fn obstacles(&mut self) -> Result<(), ProvenInfeasible> {
         let interstep = self.s.model.interstep_avoidance;
-        let obstacles = self.s.obstacles.clone();
+        // Each grown by `model.obstacle_margin_m` (unchanged without one).
+        let obstacles = self.s.avoided_obstacles();
         for (k, o) in obstacles.iter().enumerate() {
             for t in 1..=self.horizon {
                 let steps: Vec<usize> = if interstep { vec![t - 1, t] } else { vec![t] };

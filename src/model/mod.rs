@@ -21,7 +21,8 @@
 //! - dynamics (Eqn 1): v_{t+1} = v_t + u_t Δt, r_{t+1} = r_t + v_t Δt + ½ u_t Δt²;
 //! - N-gon limits (Eqn 2) on v_t (t ≥ 1) and u_t;
 //! - arrival (Eqn 5): Σ λ_t = 1, |r_t − r_f|∞ ≤ tol + M(1 − λ_t);
-//! - region: x_min − M·A_t ≤ x_t ≤ x_max + M·A_t;
+//! - region: x_min − M·A_t ≤ x_t ≤ x_max + M·A_t; with a region polygon also
+//!   n_e·r_t ≤ c_e + M_e·A_t per side (the polygon is convex);
 //! - obstacles (Eqns 3–4, signs corrected): x_t ≤ x^k_min + Mδ₁, x_t ≥ x^k_max − Mδ₂,
 //!   y_t ≤ y^k_min + Mδ₃, y_t ≥ y^k_max − Mδ₄, Σ_j δ_j ≤ 3 + A_t; with inter-step avoidance
 //!   the same δ also holds r_{t−1} on that side (Richards & Turnbull 2013);
@@ -236,6 +237,7 @@ fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfe
     b.limits();
     b.arrival();
     b.region();
+    b.region_polygon();
     b.obstacles()?;
     b.polygons()?;
     b.waypoints()?;

@@ -10,6 +10,8 @@
 //! remaining edge is a hard row. With inter-step avoidance the positions at t − 1 and t share
 //! the binaries: both in one half-plane, the segment between them is too (a half-plane is
 //! convex), so the segment misses the piece, and missing every piece it misses the zone.
+//! With `model.obstacle_margin_m` every piece's edges move out by the margin
+//! (`ConvexPiece::grown`): the grown pieces hold every point within the margin of the zone.
 
 use super::builder::{Builder, ProvenInfeasible};
 use super::milp::Var;
@@ -27,8 +29,9 @@ impl Builder<'_> {
     pub(super) fn polygons(&mut self) -> Result<(), ProvenInfeasible> {
         let interstep = self.s.model.interstep_avoidance;
         let zones = self.s.polygons.clone();
+        let margin = self.s.obstacle_margin_km();
         for (k, zone) in zones.iter().enumerate() {
-            for (p, piece) in zone.convex_pieces().iter().enumerate() {
+            for (p, piece) in zone.avoided_pieces(margin).iter().enumerate() {
                 for t in 1..=self.horizon {
                     let steps: Vec<usize> = if interstep { vec![t - 1, t] } else { vec![t] };
                     self.avoid_piece(k, p, piece, t, &steps)?;

@@ -65,8 +65,19 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
     let mut features = Vec::new();
 
     let r = &scenario.region;
+    let region_geometry = match r.polygon_ring() {
+        Some(ring) => {
+            let ring: Vec<Value> = frame
+                .polygon_ring_with(&ring, crate::geo::RING_SEGMENT_KM)
+                .into_iter()
+                .map(position)
+                .collect();
+            json!({"type": "Polygon", "coordinates": [ring]})
+        }
+        None => polygon(&frame, r.x_km, r.y_km),
+    };
     features.push(feature(
-        polygon(&frame, r.x_km, r.y_km),
+        region_geometry,
         json!({"kind": "region", "name": scenario.display_name(), "x_km": r.x_km, "y_km": r.y_km}),
     ));
     for (k, o) in scenario.obstacles.iter().enumerate() {
@@ -77,14 +88,28 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
     }
 
     for (k, z) in scenario.polygons.iter().enumerate() {
-        let ring: Vec<Value> = frame
-            .polygon_ring_with(&z.ring(), crate::geo::RING_SEGMENT_KM)
-            .into_iter()
-            .map(position)
+        // RFC 7946 §3.1.6: the outer ring counter-clockwise, holes clockwise.
+        let rings: Vec<Vec<Value>> = std::iter::once(z.ring())
+            .chain(z.holes())
+            .map(|r| {
+                frame
+                    .polygon_ring_with(&r, crate::geo::RING_SEGMENT_KM)
+                    .into_iter()
+                    .map(position)
+                    .collect()
+            })
             .collect();
+        let mut properties =
+            json!({"kind": "obstacle", "polygon_index": k, "polygon_km": z.polygon_km});
+        if !z.holes_km.is_empty() {
+            properties["holes_km"] = json!(z.holes_km);
+        }
+        if let Some(name) = &z.name {
+            properties["name"] = json!(name);
+        }
         features.push(feature(
-            json!({"type": "Polygon", "coordinates": [ring]}),
-            json!({"kind": "obstacle", "polygon_index": k, "polygon_km": z.polygon_km}),
+            json!({"type": "Polygon", "coordinates": rings}),
+            properties,
         ));
     }
 

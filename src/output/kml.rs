@@ -174,18 +174,35 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
         );
     }
     for (k, z) in scenario.polygons.iter().enumerate() {
-        let coordinates = frame
-            .polygon_ring_with(&z.ring(), crate::geo::RING_SEGMENT_KM)
-            .into_iter()
-            .map(|p| coordinate(p, flight_alt_m))
-            .collect::<Vec<_>>()
-            .join(" ");
+        let coordinates = |r: &[[f64; 2]]| {
+            frame
+                .polygon_ring_with(r, crate::geo::RING_SEGMENT_KM)
+                .into_iter()
+                .map(|p| coordinate(p, flight_alt_m))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let inner: String = z
+            .holes()
+            .iter()
+            .map(|h| {
+                format!(
+                    "        <innerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></innerBoundaryIs>\n",
+                    coordinates(h)
+                )
+            })
+            .collect();
         let geometry = format!(
-            "      <Polygon>\n        <extrude>1</extrude>\n        <altitudeMode>absolute</altitudeMode>\n        <outerBoundaryIs><LinearRing><coordinates>{coordinates}</coordinates></LinearRing></outerBoundaryIs>\n      </Polygon>\n"
+            "      <Polygon>\n        <extrude>1</extrude>\n        <altitudeMode>absolute</altitudeMode>\n        <outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>\n{inner}      </Polygon>\n",
+            coordinates(&z.ring())
         );
+        let title = match &z.name {
+            Some(name) => format!("polygon zone {k}: {name}"),
+            None => format!("polygon zone {k}"),
+        };
         placemark(
             &mut out,
-            &format!("polygon zone {k}"),
+            &title,
             &format!("{} vertices", z.ring().len()),
             "obstacle",
             &geometry,
@@ -194,7 +211,15 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
     let r = &scenario.region;
     let region = format!(
         "      <Polygon>\n        <altitudeMode>absolute</altitudeMode>\n        <outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs>\n      </Polygon>\n",
-        ring(&frame, r.x_km, r.y_km, flight_alt_m)
+        match r.polygon_ring() {
+            Some(p) => frame
+                .polygon_ring_with(&p, crate::geo::RING_SEGMENT_KM)
+                .into_iter()
+                .map(|q| coordinate(q, flight_alt_m))
+                .collect::<Vec<_>>()
+                .join(" "),
+            None => ring(&frame, r.x_km, r.y_km, flight_alt_m),
+        }
     );
     placemark(
         &mut out,

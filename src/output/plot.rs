@@ -844,15 +844,38 @@ fn draw_cell_text<DB: DrawingBackend>(
 fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -> Drawn {
     let fill = RGBColor(110, 110, 120).mix(0.85);
     if !s.polygons.is_empty() {
+        let points = |r: &[[f64; 2]]| r.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
+        let closed = |r: &[[f64; 2]]| {
+            let mut line = points(r);
+            line.push(line[0]);
+            line
+        };
         chart.draw_series(s.polygons.iter().flat_map(|z| {
-            let ring: Vec<(f64, f64)> = z.ring().iter().map(|p| (p[0], p[1])).collect();
-            let mut outline = ring.clone();
-            outline.push(ring[0]);
-            [
-                Polygon::new(ring, fill.filled()).into_dyn(),
-                PathElement::new(outline, BLACK.stroke_width(2)).into_dyn(),
-            ]
+            // A zone with holes is filled piece by piece (the pieces leave the holes out).
+            let fills: Vec<Vec<[f64; 2]>> = if z.holes_km.is_empty() {
+                vec![z.ring()]
+            } else {
+                z.convex_pieces().into_iter().map(|p| p.vertices).collect()
+            };
+            let mut elements: Vec<_> = fills
+                .iter()
+                .map(|r| Polygon::new(points(r), fill.filled()).into_dyn())
+                .collect();
+            elements.extend(
+                std::iter::once(z.ring())
+                    .chain(z.holes())
+                    .map(|r| PathElement::new(closed(&r), BLACK.stroke_width(2)).into_dyn()),
+            );
+            elements
         }))?;
+    }
+    if let Some(ring) = s.region.polygon_ring() {
+        let mut line: Vec<(f64, f64)> = ring.iter().map(|p| (p[0], p[1])).collect();
+        line.push(line[0]);
+        chart.draw_series(std::iter::once(PathElement::new(
+            line,
+            BLACK.stroke_width(3),
+        )))?;
     }
     if s.obstacles.is_empty() {
         return Ok(());

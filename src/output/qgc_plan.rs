@@ -58,6 +58,18 @@ pub(crate) fn metres(v: f64) -> f64 {
     (v * 1e3).round() / 1e3
 }
 
+/// A geofence polygon of the ring (km), sides cut into pieces of at most
+/// [`FENCE_PIECE_KM`].
+fn fence(frame: &LocalFrame, ring_km: &[[f64; 2]], inclusion: bool) -> Value {
+    let mut ring = frame.polygon_ring_with(ring_km, FENCE_PIECE_KM);
+    ring.pop();
+    let points: Vec<Value> = ring
+        .iter()
+        .map(|p| json!([deg(p.lat_deg), deg(p.lon_deg)]))
+        .collect();
+    json!({"inclusion": inclusion, "polygon": points, "version": 1})
+}
+
 /// The plan file of a verified trajectory (errors: no `[geo]`, no verified trajectory).
 pub fn to_qgc_plan(scenario: &Scenario, report: &Report) -> Result<String, crate::Error> {
     let m = mission(scenario, report, FORMAT)?;
@@ -93,15 +105,26 @@ pub fn to_qgc_plan(scenario: &Scenario, report: &Report) -> Result<String, crate
                 .collect();
             json!({"inclusion": false, "polygon": points, "version": 1})
         })
-        .chain(scenario.polygons.iter().map(|z| {
-            let mut ring = frame.polygon_ring_with(&z.ring(), FENCE_PIECE_KM);
-            ring.pop();
-            let points: Vec<Value> = ring
-                .iter()
-                .map(|p| json!([deg(p.lat_deg), deg(p.lon_deg)]))
-                .collect();
-            json!({"inclusion": false, "polygon": points, "version": 1})
+        .chain(scenario.polygons.iter().flat_map(|z| {
+            // A fence polygon has no holes: a zone with holes is fenced by its convex
+            // pieces, whose union is the zone without them.
+            let rings: Vec<Vec<[f64; 2]>> = if z.holes_km.is_empty() {
+                vec![z.ring()]
+            } else {
+                z.convex_pieces().into_iter().map(|p| p.vertices).collect()
+            };
+            rings
+                .into_iter()
+                .map(|r| fence(&frame, &r, false))
+                .collect::<Vec<_>>()
         }))
+        // A region polygon is an inclusion fence.
+        .chain(
+            scenario
+                .region
+                .polygon_ring()
+                .map(|r| fence(&frame, &r, true)),
+        )
         .collect();
     let speed = metres(m.cruise_speed_ms);
     let plan = json!({

@@ -12,6 +12,8 @@ mod latlon;
 mod parse;
 mod polygon;
 mod validate;
+mod zone_files;
+mod zone_input;
 
 pub use crate::geo::Geo;
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
@@ -179,7 +181,8 @@ pub struct Waypoint {
     pub tolerance_km: f64,
 }
 
-/// Axis-aligned planning region.
+/// Planning region: a box, or a convex polygon whose bounding box `x_km` × `y_km` is
+/// (`polygon.rs`; a file gives `polygon_km` or `polygon_latlon_deg` instead of the box).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Region {
@@ -189,6 +192,9 @@ pub struct Region {
     /// [y_min, y_max] in km.
     #[serde(deserialize_with = "pair")]
     pub y_km: [f64; 2],
+    /// A convex polygon (x, y) in km the positions stay in, either orientation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon_km: Option<Vec<[f64; 2]>>,
 }
 
 /// Axis-aligned rectangular obstacle (Eqn 3).
@@ -449,6 +455,10 @@ pub struct ModelOptions {
     /// stays out of the obstacles, not only the samples (Richards & Turnbull 2013).
     #[serde(default)]
     pub interstep_avoidance: bool,
+    /// Every obstacle (rectangle or polygon zone) grown by this much, m (default 0): the
+    /// trajectory keeps at least this distance from them (`polygon.rs`).
+    #[serde(default)]
+    pub obstacle_margin_m: f64,
 }
 
 impl Vehicle {

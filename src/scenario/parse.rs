@@ -65,13 +65,13 @@ impl Scenario {
         let mut table = super::latlon::resolve(text, source_name)?;
         if table.is_none()
             && let Ok(t) = text.parse::<toml::Table>()
-            && super::polygon::has_polygons(&t)
+            && super::zone_input::has_zone_input(&t)
         {
             table = Some(t);
         }
         let mut scenario: Scenario = match table {
             Some(mut table) => {
-                super::polygon::resolve(&mut table, source_name)?;
+                super::zone_input::resolve(&mut table, source_name, base_dir)?;
                 table.try_into().map_err(parse_error)?
             }
             None => toml::from_str(text).map_err(parse_error)?,
@@ -122,6 +122,13 @@ impl Scenario {
     pub fn to_toml_table(&self) -> toml::Table {
         let mut table =
             toml::Table::try_from(self).expect("every scenario field is representable in TOML");
+        // A region polygon is written alone: its box is its bounding box.
+        if let Some(toml::Value::Table(region)) = table.get_mut("region")
+            && region.contains_key("polygon_km")
+        {
+            region.remove("x_km");
+            region.remove("y_km");
+        }
         // Polygon zones go back where a file writes them: `[[obstacles]]` entries.
         if let Some(toml::Value::Array(zones)) = table.remove("polygons") {
             let obstacles = table

@@ -18,8 +18,7 @@
 //! before the scenario is read (`resolve`), each checked there with the field named after its
 //! place in the file (`obstacles[k].polygon_km`).
 
-use super::{Geo, Scenario, ScenarioError};
-use crate::geo::LocalFrame;
+use super::{Obstacle, Region, Scenario};
 use ::geo::{Coord, LineString, Polygon, TriangulateEarcut, Validation};
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +37,14 @@ pub struct PolygonZone {
     /// Vertices (x, y) in km, in order around the zone, either orientation; the ring closes
     /// by itself (a repeated first vertex at the end is allowed).
     pub polygon_km: Vec<[f64; 2]>,
+    /// Holes (flyable), each a ring of vertices (x, y) in km inside the outer ring, apart
+    /// from it and from each other.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes_km: Vec<Vec<[f64; 2]>>,
+    /// A name for messages and exports (a GeoJSON feature's `name` property, a KML
+    /// placemark's `<name>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
 }
 
 /// One side of a convex piece: a point is outside the piece by this edge when
@@ -63,6 +70,42 @@ pub struct ConvexPiece {
 }
 
 impl ConvexPiece {
+    /// The piece with every edge moved outward by `margin_km` (its vertices where the moved
+    /// edges meet). It holds every point within `margin_km` of the piece (the Minkowski sum
+    /// with a disc), and more: near a vertex of interior angle θ it reaches
+    /// `margin_km / sin(θ/2)` out instead of `margin_km`, so it is conservative.
+    pub fn grown(&self, margin_km: f64) -> ConvexPiece {
+        if margin_km == 0.0 {
+            return self.clone();
+        }
+        let m = self.edges.len();
+        let edges: Vec<HalfPlane> = self
+            .edges
+            .iter()
+            .map(|h| HalfPlane {
+                offset_km: h.offset_km + margin_km,
+                ..*h
+            })
+            .collect();
+        // Vertex i lies on edges i − 1 and i: moved by m·(n₁ + n₂)/(1 + n₁·n₂).
+        let vertices = (0..m)
+            .map(|i| {
+                let (n1, n2) = (self.edges[(i + m - 1) % m].normal, self.edges[i].normal);
+                let k = margin_km / (1.0 + n1[0] * n2[0] + n1[1] * n2[1]);
+                let v = self.vertices[i];
+                [v[0] + k * (n1[0] + n2[0]), v[1] + k * (n1[1] + n2[1])]
+            })
+            .collect();
+        ConvexPiece { vertices, edges }
+    }
+
+    /// True when p lies inside every half-plane by more than `margin_km`.
+    pub fn contains_strictly(&self, p: [f64; 2], margin_km: f64) -> bool {
+        self.edges
+            .iter()
+            .all(|h| h.normal[0] * p[0] + h.normal[1] * p[1] < h.offset_km - margin_km)
+    }
+
     /// The least, over a box, of how far a point is outside the piece by edge `e`
     /// (`normal · r − offset`), and the greatest.
     pub fn edge_range_over_box(&self, e: usize, x: [f64; 2], y: [f64; 2]) -> (f64, f64) {
@@ -147,31 +190,81 @@ fn drop_collinear(mut ring: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     }
 }
 
+/// The vertices of a ring as given, without a closing repeat, repeated or collinear vertices,
+/// counter-clockwise when `ccw`, clockwise otherwise.
+fn clean_ring(given: &[[f64; 2]], ccw: bool) -> Vec<[f64; 2]> {
+    let mut ring = given.to_vec();
+    if ring.len() > 1 && ring.first() == ring.last() {
+        ring.pop();
+    }
+    let mut ring = drop_collinear(ring);
+    if (signed_area(&ring) > 0.0) != ccw {
+        ring.reverse();
+    }
+    ring
+}
+
+/// The closest two points of the segments a–b and c–d are this far apart (0 when they meet).
+fn segments_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    let (d1, d2) = (cross(a, b, c), cross(a, b, d));
+    let (d3, d4) = (cross(c, d, a), cross(c, d, b));
+    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+        return 0.0;
+    }
+    segment_distance(a, c, d)
+        .min(segment_distance(b, c, d))
+        .min(segment_distance(c, a, b))
+        .min(segment_distance(d, a, b))
+}
+
 impl PolygonZone {
-    /// The vertices counter-clockwise, without a closing repeat, repeated or collinear
-    /// vertices.
+    /// A zone with this outer ring, no hole and no name.
+    pub fn new(polygon_km: Vec<[f64; 2]>) -> PolygonZone {
+        PolygonZone {
+            polygon_km,
+            holes_km: Vec::new(),
+            name: None,
+        }
+    }
+
+    /// The outer ring's vertices counter-clockwise, without a closing repeat, repeated or
+    /// collinear vertices.
     pub fn ring(&self) -> Vec<[f64; 2]> {
-        let mut ring = self.polygon_km.clone();
-        if ring.len() > 1 && ring.first() == ring.last() {
-            ring.pop();
-        }
-        let mut ring = drop_collinear(ring);
-        if signed_area(&ring) < 0.0 {
-            ring.reverse();
-        }
-        ring
+        clean_ring(&self.polygon_km, true)
+    }
+
+    /// The holes' rings, each clockwise (the zone on the left), cleaned as [`Self::ring`].
+    pub fn holes(&self) -> Vec<Vec<[f64; 2]>> {
+        self.holes_km.iter().map(|h| clean_ring(h, false)).collect()
+    }
+
+    /// Every ring, the outer one first: the zone's boundary.
+    fn rings(&self) -> Vec<Vec<[f64; 2]>> {
+        let mut rings = vec![self.ring()];
+        rings.extend(self.holes());
+        rings
+    }
+
+    /// Every edge of the boundary (outer ring and holes).
+    fn boundary_edges(&self) -> Vec<([f64; 2], [f64; 2])> {
+        self.rings()
+            .iter()
+            .flat_map(|r| {
+                let n = r.len();
+                (0..n).map(move |i| (r[i], r[(i + 1) % n]))
+            })
+            .collect()
     }
 
     /// Checks the zone; the error is what was expected.
+    // A vertex repeated across rings is the same number written twice: exact equality.
+    #[allow(clippy::float_cmp)]
     pub fn check(&self) -> Result<(), String> {
-        if let Some(p) = self
-            .polygon_km
-            .iter()
-            .find(|p| p.iter().any(|c| !c.is_finite()))
-        {
+        let all = || self.polygon_km.iter().chain(self.holes_km.iter().flatten());
+        if let Some(p) = all().find(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(format!("finite vertices [x, y] in km (not {p:?})"));
         }
-        if let Some(p) = self.polygon_km.iter().find(|p| {
+        if let Some(p) = all().find(|p| {
             p.iter()
                 .any(|c| c.abs() > super::validate::MAX_COORDINATE_KM)
         }) {
@@ -186,12 +279,33 @@ impl PolygonZone {
                 "at least 3 distinct vertices [x, y] in km, not all on one line".to_string(),
             );
         }
+        let holes = self.holes();
+        for (h, hole) in holes.iter().enumerate() {
+            if hole.len() < 3 {
+                return Err(format!(
+                    "holes[{h}] with at least 3 distinct vertices [x, y] in km, not all on one line"
+                ));
+            }
+            if -signed_area(hole) < MIN_AREA_KM2 {
+                return Err(format!(
+                    "holes[{h}] of area at least {MIN_AREA_KM2:e} km² (1 m²)"
+                ));
+            }
+        }
         if let Err(e) = self.geo_polygon().check_validation() {
             return Err(format!(
-                "a simple polygon (its ring must not cross itself): {e}"
+                "a simple polygon (its ring must not cross itself; holes inside it, apart from each other): {e}"
             ));
         }
-        let area = signed_area(&ring);
+        let vertices: Vec<[f64; 2]> = self.rings().concat();
+        for (i, p) in vertices.iter().enumerate() {
+            if vertices[..i].contains(p) {
+                return Err(format!(
+                    "rings that share no vertex (a hole touching the outer ring or another hole at {p:?})"
+                ));
+            }
+        }
+        let area = signed_area(&ring) + holes.iter().map(|h| signed_area(h)).sum::<f64>();
         if area < MIN_AREA_KM2 {
             return Err(format!(
                 "a polygon of area at least {MIN_AREA_KM2:e} km² (1 m²), not {area:e} km²"
@@ -201,25 +315,24 @@ impl PolygonZone {
     }
 
     fn geo_polygon(&self) -> Polygon<f64> {
-        let coords: Vec<Coord<f64>> = self
-            .ring()
-            .iter()
-            .map(|p| Coord { x: p[0], y: p[1] })
-            .collect();
-        Polygon::new(LineString::new(coords), vec![])
+        let line = |ring: &[[f64; 2]]| {
+            LineString::new(ring.iter().map(|p| Coord { x: p[0], y: p[1] }).collect())
+        };
+        Polygon::new(
+            line(&self.ring()),
+            self.holes().iter().map(|h| line(h)).collect(),
+        )
     }
 
     /// The signed distance of p to the zone's boundary, km: positive inside, negative
-    /// outside, 0 on it.
+    /// outside (in a hole too), 0 on it.
     pub fn depth_km(&self, p: [f64; 2]) -> f64 {
-        let ring = self.ring();
-        let n = ring.len();
         let mut inside = false;
         let mut dist = f64::INFINITY;
-        for i in 0..n {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
+        for (a, b) in self.boundary_edges() {
             dist = dist.min(segment_distance(p, a, b));
-            // Crossing number: an edge straddling the horizontal line through p, right of p.
+            // Crossing number over every ring: an edge straddling the horizontal line
+            // through p, right of p.
             if (a[1] > p[1]) != (b[1] > p[1]) {
                 let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
                 if x > p[0] {
@@ -235,6 +348,18 @@ impl PolygonZone {
         self.depth_km([x, y]) > margin_km
     }
 
+    /// The distance from the segment a–b to the closed zone, km: 0 when the segment meets
+    /// it.
+    pub fn clearance_km(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        if self.depth_km(a) >= 0.0 || self.depth_km(b) >= 0.0 {
+            return 0.0;
+        }
+        self.boundary_edges()
+            .into_iter()
+            .map(|(c, d)| segments_distance(a, b, c, d))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The bounding box ([x_min, x_max], [y_min, y_max]), km.
     pub fn bounding_box(&self) -> ([f64; 2], [f64; 2]) {
         let mut x = [f64::INFINITY, f64::NEG_INFINITY];
@@ -246,32 +371,45 @@ impl PolygonZone {
         (x, y)
     }
 
-    /// True when every interior angle is below 180°.
+    /// True when the zone has no hole and every interior angle is below 180°.
     pub fn is_convex(&self) -> bool {
         let ring = self.ring();
         let n = ring.len();
-        (0..n).all(|i| cross(ring[i], ring[(i + 1) % n], ring[(i + 2) % n]) > 0.0)
+        self.holes_km.is_empty()
+            && (0..n).all(|i| cross(ring[i], ring[(i + 1) % n], ring[(i + 2) % n]) > 0.0)
     }
 
     /// The convex pieces whose union is the zone (with [`PIECE_OVERLAP_KM`] of overlap
-    /// across their diagonals); one piece for a convex zone.
+    /// across their diagonals); one piece for a convex zone. A hole's edges are zone edges:
+    /// the pieces tile the zone around it.
     pub fn convex_pieces(&self) -> Vec<ConvexPiece> {
-        let ring = self.ring();
-        let pieces: Vec<Vec<usize>> = if self.is_convex() {
-            vec![(0..ring.len()).collect()]
-        } else {
-            hertel_mehlhorn(&ring, self.triangles(&ring))
+        let rings = self.rings();
+        let vertices: Vec<[f64; 2]> = rings.concat();
+        // Ring r holds the vertex indices starts[r] .. starts[r + 1].
+        let mut starts = vec![0];
+        for r in &rings {
+            starts.push(starts.last().copied().unwrap_or(0) + r.len());
+        }
+        let boundary = |a: usize, b: usize| {
+            (0..rings.len()).any(|r| {
+                let (lo, n) = (starts[r], rings[r].len());
+                let inside = |i: usize| (lo..lo + n).contains(&i);
+                inside(a) && inside(b) && (a - lo + 1) % n == b - lo
+            })
         };
-        let n = ring.len();
-        let boundary = |a: usize, b: usize| (a + 1) % n == b;
+        let pieces: Vec<Vec<usize>> = if self.is_convex() {
+            vec![(0..vertices.len()).collect()]
+        } else {
+            hertel_mehlhorn(&vertices, self.triangles(&vertices))
+        };
         pieces
             .into_iter()
             .map(|idx| {
                 let m = idx.len();
-                let vertices: Vec<[f64; 2]> = idx.iter().map(|&i| ring[i]).collect();
+                let corners: Vec<[f64; 2]> = idx.iter().map(|&i| vertices[i]).collect();
                 let edges = (0..m)
                     .map(|e| {
-                        let (a, b) = (vertices[e], vertices[(e + 1) % m]);
+                        let (a, b) = (corners[e], corners[(e + 1) % m]);
                         let d = [b[0] - a[0], b[1] - a[1]];
                         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
                         // Counter-clockwise: the interior is on the left, outward is right.
@@ -288,8 +426,21 @@ impl PolygonZone {
                         }
                     })
                     .collect();
-                ConvexPiece { vertices, edges }
+                ConvexPiece {
+                    vertices: corners,
+                    edges,
+                }
             })
+            .collect()
+    }
+
+    /// The convex pieces the model keeps the vehicle out of with a margin of `margin_km`:
+    /// [`Self::convex_pieces`], each grown by `margin_km` ([`ConvexPiece::grown`]). Their
+    /// union holds every point within `margin_km` of the zone.
+    pub fn avoided_pieces(&self, margin_km: f64) -> Vec<ConvexPiece> {
+        self.convex_pieces()
+            .into_iter()
+            .map(|p| p.grown(margin_km))
             .collect()
     }
 
@@ -330,22 +481,24 @@ impl PolygonZone {
     }
 
     /// True when the closed box x × y lies in the open zone: a corner inside, and no edge
-    /// of the zone meets the box.
+    /// of the zone (holes' included) meets the box.
     pub fn contains_box(&self, x: [f64; 2], y: [f64; 2]) -> bool {
         if self.depth_km([x[0], y[0]]) <= 0.0 {
             return false;
         }
-        let ring = self.ring();
-        let n = ring.len();
-        (0..n).all(|i| !segment_meets_box(ring[i], ring[(i + 1) % n], x, y))
+        self.boundary_edges()
+            .into_iter()
+            .all(|(a, b)| !segment_meets_box(a, b, x, y))
     }
 
-    /// The earcut triangles as counter-clockwise triples of ring indices.
-    // earcut hands back the ring's own coordinates: exact equality finds them.
+    /// The earcut triangles as counter-clockwise triples of indices into `vertices` (every
+    /// ring's, the outer one first).
+    // earcut hands back the rings' own coordinates: exact equality finds them.
     #[allow(clippy::float_cmp)]
-    fn triangles(&self, ring: &[[f64; 2]]) -> Vec<Vec<usize>> {
+    fn triangles(&self, vertices: &[[f64; 2]]) -> Vec<Vec<usize>> {
         let index = |c: Coord<f64>| {
-            ring.iter()
+            vertices
+                .iter()
                 .position(|p| p[0] == c.x && p[1] == c.y)
                 .expect("earcut returns the polygon's own vertices")
         };
@@ -354,7 +507,7 @@ impl PolygonZone {
             .into_iter()
             .map(|t| {
                 let mut tri = vec![index(t.v1()), index(t.v2()), index(t.v3())];
-                if cross(ring[tri[0]], ring[tri[1]], ring[tri[2]]) < 0.0 {
+                if cross(vertices[tri[0]], vertices[tri[1]], vertices[tri[2]]) < 0.0 {
                     tri.swap(1, 2);
                 }
                 tri
@@ -414,142 +567,150 @@ fn merge(p: &[usize], q: &[usize]) -> Option<Vec<usize>> {
     None
 }
 
-/// Names of a polygon entry's fields in a file.
-const KM: &str = "polygon_km";
-const LATLON: &str = "polygon_latlon_deg";
+impl Scenario {
+    /// `model.obstacle_margin_m` in km.
+    pub fn obstacle_margin_km(&self) -> f64 {
+        self.model.obstacle_margin_m / 1000.0
+    }
 
-/// True when some `[[obstacles]]` entry of the table has a polygon.
-pub(super) fn has_polygons(table: &toml::Table) -> bool {
-    table
-        .get("obstacles")
-        .and_then(toml::Value::as_array)
-        .is_some_and(|a| {
-            a.iter().any(|o| {
-                o.as_table()
-                    .is_some_and(|t| t.contains_key(KM) || t.contains_key(LATLON))
+    /// The rectangles the model keeps the vehicle out of: each obstacle grown by
+    /// `model.obstacle_margin_m` on every side (a rectangle holding every point within the
+    /// margin of the obstacle, its corners square rather than round: conservative).
+    pub fn avoided_obstacles(&self) -> Vec<Obstacle> {
+        let m = self.obstacle_margin_km();
+        self.obstacles
+            .iter()
+            .map(|o| Obstacle {
+                x_km: [o.x_km[0] - m, o.x_km[1] + m],
+                y_km: [o.y_km[0] - m, o.y_km[1] + m],
             })
-        })
+            .collect()
+    }
 }
 
-/// Moves every `[[obstacles]]` entry with a polygon to `polygons` (converting
-/// `polygon_latlon_deg` to km with `[geo]`), each checked with its place in the file named.
-pub(super) fn resolve(table: &mut toml::Table, source_name: &str) -> Result<(), ScenarioError> {
-    let invalid = |field: String, value: String, expected: String| ScenarioError::Invalid {
-        source_name: source_name.to_string(),
-        field,
-        value,
-        expected,
-    };
-    let geo: Option<Geo> = table.get("geo").and_then(|v| v.clone().try_into().ok());
-    let Some(toml::Value::Array(entries)) = table.remove("obstacles") else {
-        return Ok(());
-    };
-    let mut rectangles = Vec::new();
-    let mut polygons: Vec<toml::Value> = match table.remove("polygons") {
-        Some(toml::Value::Array(a)) => a,
-        _ => Vec::new(),
-    };
-    for (k, entry) in entries.into_iter().enumerate() {
-        let Some(t) = entry.as_table() else {
-            rectangles.push(entry);
-            continue;
+impl Obstacle {
+    /// The rectangle as a polygon zone (for distances).
+    pub fn as_zone(&self) -> PolygonZone {
+        let ([x0, x1], [y0, y1]) = (self.x_km, self.y_km);
+        PolygonZone::new(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+    }
+}
+
+impl Region {
+    /// The region polygon's sides, where the region is a polygon: a point is inside when
+    /// `normal · r ≤ offset_km` for every one (the region is convex). Empty for a box
+    /// region (its sides are `x_km` / `y_km`).
+    pub fn polygon_sides(&self) -> Vec<HalfPlane> {
+        let Some(ring) = self.polygon_ring() else {
+            return Vec::new();
         };
-        let (has_km, has_latlon) = (t.contains_key(KM), t.contains_key(LATLON));
-        if !has_km && !has_latlon {
-            rectangles.push(entry);
-            continue;
-        }
-        let field = format!("obstacles[{k}].{}", if has_km { KM } else { LATLON });
-        if let Some(other) = t
-            .keys()
-            .find(|key| key.as_str() != KM && key.as_str() != LATLON)
-        {
-            return Err(invalid(
-                format!("obstacles[{k}].{other}"),
-                t[other].to_string(),
-                format!(
-                    "a polygon entry with only {KM} or {LATLON} (x_km/y_km are for rectangles)"
-                ),
-            ));
-        }
-        if has_km && has_latlon {
-            return Err(invalid(
-                field,
-                t[KM].to_string(),
-                format!("either {KM} or {LATLON}, not both"),
-            ));
-        }
-        let raw = if has_km { &t[KM] } else { &t[LATLON] };
-        let pairs: Option<Vec<[f64; 2]>> = raw.as_array().and_then(|a| {
-            a.iter()
-                .map(|p| {
-                    let p = p.as_array()?;
-                    let num =
-                        |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
-                    match p.as_slice() {
-                        [x, y] => Some([num(x)?, num(y)?]),
-                        _ => None,
-                    }
-                })
-                .collect()
-        });
-        let Some(mut pairs) = pairs else {
-            return Err(invalid(
-                field,
-                raw.to_string(),
-                if has_km {
-                    "a list of vertices [[x, y], ...] in km".into()
-                } else {
-                    "a list of vertices [[lat, lon], ...] in WGS-84 degrees".into()
-                },
-            ));
-        };
-        if has_latlon {
-            let Some(g) = &geo else {
-                return Err(invalid(
-                    field,
-                    raw.to_string(),
-                    "a [geo] table (origin_lat_deg, origin_lon_deg, origin_alt_m) to place latitude and longitude in the local frame".into(),
-                ));
-            };
-            super::validate::geo_origin(g).map_err(|i| invalid(i.field, i.value, i.expected))?;
-            let frame = LocalFrame::new(g);
-            for p in &mut pairs {
-                if !(-90.0..=90.0).contains(&p[0]) || !(-180.0..=180.0).contains(&p[1]) {
-                    return Err(invalid(
-                        field,
-                        format!("{p:?}"),
-                        "[lat, lon] with the latitude in [-90, 90] and the longitude in [-180, 180] degrees".into(),
-                    ));
+        let n = ring.len();
+        (0..n)
+            .map(|i| {
+                let (a, b) = (ring[i], ring[(i + 1) % n]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                let normal = [d[1] / len, -d[0] / len];
+                HalfPlane {
+                    normal,
+                    offset_km: normal[0] * a[0] + normal[1] * a[1],
+                    diagonal: false,
                 }
-                *p = frame.to_local_km(p[0], p[1]);
-            }
+            })
+            .collect()
+    }
+
+    /// The region polygon's vertices counter-clockwise, cleaned as a zone's ring; `None`
+    /// for a box region.
+    pub fn polygon_ring(&self) -> Option<Vec<[f64; 2]>> {
+        self.polygon_km.as_ref().map(|r| clean_ring(r, true))
+    }
+
+    /// How far p lies outside the region polygon, km (the largest `normal · p − offset`
+    /// over its sides; ≤ 0 inside); `None` for a box region.
+    pub fn polygon_excess_km(&self, p: [f64; 2]) -> Option<f64> {
+        self.polygon_km.as_ref()?;
+        Some(
+            self.polygon_sides()
+                .iter()
+                .map(|h| h.normal[0] * p[0] + h.normal[1] * p[1] - h.offset_km)
+                .fold(f64::NEG_INFINITY, f64::max),
+        )
+    }
+
+    /// Checks a region polygon: a simple convex ring of at least 3 vertices and 1 m² (as a
+    /// zone's) whose bounding box is `x_km` × `y_km`; the error is what was expected.
+    pub(super) fn check_polygon(&self) -> Result<(), String> {
+        let Some(given) = &self.polygon_km else {
+            return Ok(());
+        };
+        let zone = PolygonZone::new(given.clone());
+        zone.check()?;
+        if !zone.is_convex() {
+            return Err(
+                "a convex polygon (every interior angle below 180°): a non-convex region is not \
+                 supported; draw its convex hull and add the parts outside as obstacles"
+                    .into(),
+            );
         }
-        let zone = PolygonZone { polygon_km: pairs };
-        zone.check().map_err(|expected| {
-            invalid(field.clone(), format!("{:?}", zone.polygon_km), expected)
-        })?;
-        polygons.push(toml::Value::try_from(&zone).expect("a zone is representable in TOML"));
+        let (x, y) = zone.bounding_box();
+        let close = |a: [f64; 2], b: [f64; 2]| {
+            (a[0] - b[0]).abs() <= 1e-9 * a[0].abs().max(1.0)
+                && (a[1] - b[1]).abs() <= 1e-9 * a[1].abs().max(1.0)
+        };
+        if !close(x, self.x_km) || !close(y, self.y_km) {
+            return Err(format!(
+                "x_km = {:?} and y_km = {:?}: the polygon's bounding box (leave x_km and y_km out \
+                 of a file with a region polygon)",
+                x, y
+            ));
+        }
+        Ok(())
     }
-    if !rectangles.is_empty() {
-        table.insert("obstacles".into(), toml::Value::Array(rectangles));
-    }
-    if !polygons.is_empty() {
-        table.insert("polygons".into(), toml::Value::Array(polygons));
-    }
-    Ok(())
 }
 
-/// The polygon zones' checks on a scenario built in code (a file's zones were checked by
-/// `resolve` already): each zone simple, and no start, target or waypoint inside one.
+impl PolygonZone {
+    /// How messages name zone k: `polygons[k]`, with its name where it has one.
+    pub fn label(&self, k: usize) -> String {
+        match &self.name {
+            Some(name) => format!("polygons[{k}] ({name:?})"),
+            None => format!("polygons[{k}]"),
+        }
+    }
+}
+
+/// Largest obstacle margin accepted, m.
+const MAX_MARGIN_M: f64 = 1.0e5;
+
+/// The polygon checks on a scenario built in code (a file's zones were checked when read
+/// already): each zone simple, the region polygon convex with its bounding box as `x_km` /
+/// `y_km`, the margin a finite number ≥ 0, and no start, target or waypoint outside the
+/// region polygon or inside an avoided obstacle (a zone or rectangle grown by the margin).
 pub(super) fn checks(s: &Scenario) -> Result<(), super::validate::Issue> {
+    use super::validate::Issue;
     for (k, z) in s.polygons.iter().enumerate() {
-        z.check().map_err(|expected| super::validate::Issue {
+        z.check().map_err(|expected| Issue {
             field: format!("polygons[{k}].polygon_km"),
             value: format!("{:?}", z.polygon_km),
             expected,
         })?;
     }
+    if let Some(ring) = &s.region.polygon_km {
+        s.region.check_polygon().map_err(|expected| Issue {
+            field: "region.polygon_km".into(),
+            value: format!("{ring:?}"),
+            expected,
+        })?;
+    }
+    let margin_m = s.model.obstacle_margin_m;
+    if !margin_m.is_finite() || !(0.0..=MAX_MARGIN_M).contains(&margin_m) {
+        return Err(Issue {
+            field: "model.obstacle_margin_m".into(),
+            value: format!("{margin_m}"),
+            expected: format!("a margin in metres from 0 to {MAX_MARGIN_M:e}"),
+        });
+    }
+    let margin = s.obstacle_margin_km();
     let m = &s.mission;
     let mut points = vec![
         ("mission.start_km".to_string(), m.start_km),
@@ -558,17 +719,52 @@ pub(super) fn checks(s: &Scenario) -> Result<(), super::validate::Issue> {
     for (i, w) in m.waypoints.iter().enumerate() {
         points.push((format!("mission.waypoints[{i}].position_km"), w.position_km));
     }
+    let with_margin = if margin > 0.0 {
+        format!(" grown by model.obstacle_margin_m = {margin_m} m")
+    } else {
+        String::new()
+    };
     for (field, p) in points {
+        if let Some(out) = s.region.polygon_excess_km(p)
+            && out > 1e-9 * p[0].abs().max(p[1].abs()).max(1.0)
+        {
+            return Err(Issue {
+                field,
+                value: format!("{p:?}"),
+                expected: format!(
+                    "a point inside the region polygon (it is {out:e} km outside; vertices {:?} km)",
+                    s.region.polygon_km.as_deref().unwrap_or_default()
+                ),
+            });
+        }
         for (k, z) in s.polygons.iter().enumerate() {
-            if z.contains_strictly(p[0], p[1], 0.0) {
-                return Err(super::validate::Issue {
+            if z.avoided_pieces(margin)
+                .iter()
+                .any(|piece| piece.contains_strictly(p, 0.0))
+            {
+                return Err(Issue {
                     field,
                     value: format!("{p:?}"),
                     expected: format!(
-                        "a point outside polygon zone polygons[{k}] (vertices {:?} km); its boundary is allowed",
+                        "a point outside polygon zone {}{with_margin} (vertices {:?} km); its boundary is allowed",
+                        z.label(k),
                         z.polygon_km
                     ),
                 });
+            }
+        }
+        if margin > 0.0 {
+            for (k, o) in s.avoided_obstacles().iter().enumerate() {
+                if o.contains_strictly(p[0], p[1], 0.0) {
+                    return Err(Issue {
+                        field,
+                        value: format!("{p:?}"),
+                        expected: format!(
+                            "a point outside obstacles[{k}]{with_margin} (x ∈ [{}, {}], y ∈ [{}, {}] km); its boundary is allowed",
+                            o.x_km[0], o.x_km[1], o.y_km[0], o.y_km[1]
+                        ),
+                    });
+                }
             }
         }
     }

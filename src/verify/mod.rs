@@ -192,6 +192,7 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         c.region();
         c.obstacles();
         c.polygons();
+        c.margins();
         c.segments();
         c.arrival();
         c.waypoints();
@@ -567,6 +568,86 @@ impl Checker<'_> {
                     ),
                 );
             }
+            if let Some(out) = self.s.region.polygon_excess_km([x, y])
+                && out > self.tol.position_km
+            {
+                self.push(
+                    ViolationKind::Region,
+                    Some(t),
+                    format!(
+                        "step {t}: position {} km is {} km outside the region polygon",
+                        pt([x, y]),
+                        num(out),
+                    ),
+                );
+            }
+        }
+    }
+
+    /// With `model.obstacle_margin_m`: every sample, and every segment between samples,
+    /// at least the margin (less the tolerance) from every obstacle, by the exact distance
+    /// (the model's grown shapes hold more than the margin: it passes these).
+    fn margins(&mut self) {
+        let margin = self.s.obstacle_margin_km();
+        if margin <= 0.0 {
+            return;
+        }
+        let need = margin - self.tol.position_km;
+        let margin_m = self.s.model.obstacle_margin_m;
+        let zones: Vec<(String, crate::scenario::PolygonZone)> = self
+            .s
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, o)| (format!("obstacles[{k}] {}", describe(o)), o.as_zone()))
+            .chain(
+                self.s
+                    .polygons
+                    .iter()
+                    .enumerate()
+                    .map(|(k, z)| (z.label(k), z.clone())),
+            )
+            .collect();
+        let forbidden = self.s.model.interstep_avoidance;
+        for t in 1..self.tr.states.len() {
+            let (a, b) = (
+                self.tr.states[t - 1].position_km,
+                self.tr.states[t].position_km,
+            );
+            for (label, z) in &zones {
+                let d = -z.depth_km(b);
+                if d < need {
+                    self.push(
+                        ViolationKind::Obstacle,
+                        Some(t),
+                        format!(
+                            "step {t}: position {} km is {} km from {label}, within model.obstacle_margin_m = {} m",
+                            pt(b),
+                            num(d.max(0.0)),
+                            num(margin_m)
+                        ),
+                    );
+                }
+                let c = z.clearance_km(a, b);
+                if c < need && d >= need && -z.depth_km(a) >= need {
+                    let v = Violation {
+                        kind: ViolationKind::ObstacleSegment,
+                        step: Some(t),
+                        message: format!(
+                            "step {t}: the segment from step {} at {} km to step {t} at {} km comes within {} km of {label}, within model.obstacle_margin_m = {} m",
+                            t - 1,
+                            pt(a),
+                            pt(b),
+                            num(c),
+                            num(margin_m)
+                        ),
+                    };
+                    if forbidden {
+                        self.violations.push(v.clone());
+                    }
+                    self.crossings.push(v);
+                }
+            }
         }
     }
 
@@ -601,9 +682,10 @@ impl Checker<'_> {
                         ViolationKind::Obstacle,
                         Some(t),
                         format!(
-                            "step {t}: position {} km is {} km inside polygons[{k}]",
+                            "step {t}: position {} km is {} km inside {}",
                             pt(p),
                             num(z.depth_km(p)),
+                            z.label(k),
                         ),
                     );
                 }
@@ -626,10 +708,11 @@ impl Checker<'_> {
                     step: Some(t),
                     message: format!(
                         "step {t}: the segment from step {} at {} km to step {t} at {} km passes \
-                         through polygons[{k}] for {} km, from {} to {} km",
+                         through {} for {} km, from {} to {} km",
                         t - 1,
                         pt(a),
                         pt(b),
+                        z.label(k),
                         num(norm([q[0] - p[0], q[1] - p[1]])),
                         pt(p),
                         pt(q)

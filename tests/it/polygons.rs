@@ -116,10 +116,7 @@ fn a_rectangle_rotated_by_30_degrees_is_avoided_exactly() {
     let base = straight_line(2.0, 34);
     let free = optimum(&scenario(&base));
     let beyond = rotated([2.25, 0.0], 0.4, 0.1);
-    let (bx, _) = PolygonZone {
-        polygon_km: beyond.clone(),
-    }
-    .bounding_box();
+    let (bx, _) = PolygonZone::new(beyond.clone()).bounding_box();
     assert!((bx[0] - (2.25 - 0.4 * 30f64.to_radians().cos() - 0.05)).abs() < 1e-12);
     assert!(bx[0] < 2.0);
     for interstep in [false, true] {
@@ -137,7 +134,7 @@ fn a_rectangle_rotated_by_30_degrees_is_avoided_exactly() {
         let detour = optimum(&s);
         assert!(detour >= free - 1e-6 * free, "{detour} vs {free}");
         assert_clear(&s, interstep);
-        let (bx, by) = PolygonZone { polygon_km: across }.bounding_box();
+        let (bx, by) = PolygonZone::new(across).bounding_box();
         let boxed = scenario(&format!(
             "{base}\n[[obstacles]]\nx_km = [{}, {}]\ny_km = [{}, {}]\n",
             bx[0], bx[1], by[0], by[1]
@@ -202,16 +199,14 @@ fn the_verifier_rejects_a_point_and_a_leg_inside_a_concavity_arm() {
 #[test]
 fn a_diagonal_between_pieces_is_inside_the_zone() {
     // The L's pieces meet along a diagonal; a leg along it must still be a crossing.
-    let z = PolygonZone {
-        polygon_km: vec![
-            [0.0, 0.0],
-            [2.0, 0.0],
-            [2.0, 1.0],
-            [1.0, 1.0],
-            [1.0, 2.0],
-            [0.0, 2.0],
-        ],
-    };
+    let z = PolygonZone::new(vec![
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ]);
     let pieces = z.convex_pieces();
     assert!(pieces.len() >= 2);
     for piece in &pieces {
@@ -227,9 +222,7 @@ fn a_diagonal_between_pieces_is_inside_the_zone() {
         }
     }
     // A rotated square is one piece with four edges.
-    let diamond = PolygonZone {
-        polygon_km: vec![[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]],
-    };
+    let diamond = PolygonZone::new(vec![[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]]);
     assert_eq!(diamond.convex_pieces().len(), 1);
     assert_eq!(diamond.convex_pieces()[0].edges.len(), 4);
 }
@@ -323,4 +316,430 @@ fn the_example_zones_reach_the_map_exports() {
     assert_eq!(plan["geoFence"]["polygons"].as_array().unwrap().len(), 3);
     let kml = uavmilp::output::kml::to_kml(&s, &r).unwrap();
     assert_eq!(kml.matches("polygon zone ").count(), 3);
+}
+
+// ---- Zones with holes, zone files, margins, a polygon region (issue #14, second part) ----
+
+/// The wall's outline, x ∈ [1.5, 2.5], y ∈ [−2, 2], hollowed out to walls 0.1 km thick.
+const HOLLOW_WALL: &str = "[[obstacles]]\npolygon_km = [[1.5, -2.0], [2.5, -2.0], [2.5, 2.0], [1.5, 2.0]]\nholes_km = [[[1.6, -1.9], [1.6, 1.9], [2.4, 1.9], [2.4, -1.9]]]\n";
+
+/// Without inter-step avoidance the samples (0.4 km apart at full speed) may hop over the
+/// 0.1 km walls into the hole and out again: the optimum beats the filled wall's, and some
+/// sample lies in the hole (the flyable part). With inter-step avoidance no leg may cross a
+/// wall and the hole cannot be entered from outside: the feasible set, and so the optimum,
+/// is the filled wall's exactly, and every sample and leg stays out of the ring.
+#[test]
+fn a_hole_is_flown_through_where_it_pays_and_the_ring_is_avoided() {
+    let filled = optimum(&scenario(&wall(20, false)));
+    let s = wall_with(20, false, HOLLOW_WALL);
+    assert_eq!(s.polygons[0].holes_km.len(), 1);
+    let r = solve(&s);
+    assert_eq!(r.status, PlanStatus::Optimal, "{:?}", r.message);
+    let holed = r.objective.expect("an optimum");
+    assert!(holed < filled - 1e-3, "{holed} vs {filled}");
+    let tr = r.trajectory.expect("a trajectory");
+    let in_hole = |p: [f64; 2]| p[0] > 1.6 && p[0] < 2.4 && p[1].abs() < 1.9;
+    assert!(
+        tr.states.iter().any(|st| in_hole(st.position_km)),
+        "some sample in the hole"
+    );
+    assert_clear(&s, false);
+
+    let s = wall_with(20, true, HOLLOW_WALL);
+    let filled = optimum(&scenario(&wall(20, true)));
+    let holed = optimum(&s);
+    assert!(
+        (holed - filled).abs() <= 1e-6 * filled,
+        "{holed} vs {filled}"
+    );
+    assert_clear(&s, true);
+}
+
+#[test]
+fn the_convex_pieces_of_a_zone_with_holes_tile_it_and_leave_the_holes() {
+    let z = PolygonZone {
+        polygon_km: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [2.0, 4.5], [0.0, 3.0]],
+        holes_km: vec![
+            vec![[1.0, 1.0], [1.8, 1.0], [1.4, 2.0]],
+            vec![[2.5, 1.0], [3.5, 1.0], [3.5, 2.5], [2.5, 2.5]],
+        ],
+        name: None,
+    };
+    z.check().expect("a valid zone");
+    let pieces = z.convex_pieces();
+    assert!(pieces.len() >= 3, "{}", pieces.len());
+    for piece in &pieces {
+        let n = piece.vertices.len();
+        for i in 0..n {
+            let (a, b, c) = (
+                piece.vertices[i],
+                piece.vertices[(i + 1) % n],
+                piece.vertices[(i + 2) % n],
+            );
+            let turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            assert!(turn > 0.0, "piece {:?} is convex", piece.vertices);
+        }
+    }
+    // On a fine grid: a point 1 cm or more inside the zone is in some piece; a point 1 cm or
+    // more outside it (in a hole or beyond the outer ring) is in none.
+    for i in 0..=90 {
+        for j in 0..=100 {
+            let p = [-0.25 + i as f64 * 0.05, -0.25 + j as f64 * 0.05];
+            let depth = z.depth_km(p);
+            let covered = pieces.iter().any(|q| q.contains_strictly(p, 0.0));
+            if depth > 0.01 {
+                assert!(covered, "{p:?} inside the zone is in a piece");
+            } else if depth < -0.01 {
+                assert!(!covered, "{p:?} outside the zone is in no piece");
+            }
+        }
+    }
+    // The point in the middle of the square hole is outside, 0.5 km from its edges.
+    assert!((z.depth_km([3.0, 1.75]) + 0.5).abs() < 1e-12);
+}
+
+/// A diamond |x − 1| + |y| < r: its edges moved out by m give the diamond of r + m·√2
+/// (the per-edge shift; the true Minkowski sum would round the corners). So the margin
+/// gives exactly the optimum of that larger diamond, and of the rectangle grown by hand.
+#[test]
+fn an_obstacle_margin_grows_every_obstacle_as_stated() {
+    let base = straight_line(2.0, 34);
+    let diamond = |r: f64| {
+        format!(
+            "[[obstacles]]\npolygon_km = [[{}, 0.0], [1.0, {r}], [{}, 0.0], [1.0, {}]]\n",
+            1.0 - r,
+            1.0 + r,
+            -r
+        )
+    };
+    let with = |zones: &str, margin_m: f64, interstep: bool| {
+        scenario(&format!(
+            "{}\n{zones}",
+            base.replace(
+                "[risk]",
+                &format!(
+                    "[model]\ninterstep_avoidance = {interstep}\nobstacle_margin_m = {margin_m}\n[risk]"
+                )
+            )
+        ))
+    };
+    for interstep in [false, true] {
+        let grown = with(&diamond(0.3), 100.0, interstep);
+        let by_hand = with(&diamond(0.3 + 0.1 * 2f64.sqrt()), 0.0, interstep);
+        let (a, b) = (optimum(&grown), optimum(&by_hand));
+        assert!((a - b).abs() <= 1e-6 * a, "interstep {interstep}: {a} vs {b}");
+        let plain = optimum(&with(&diamond(0.3), 0.0, interstep));
+        assert!(a > plain + 1e-3, "the margin costs time: {a} vs {plain}");
+        // Every sample (and with inter-step avoidance every leg) keeps 100 m from the zone.
+        let r = solve(&grown);
+        let tr = r.trajectory.expect("a trajectory");
+        let zone = &grown.polygons[0];
+        for st in &tr.states[1..] {
+            assert!(-zone.depth_km(st.position_km) >= 0.1 - 1e-6);
+        }
+        if interstep {
+            for w in tr.states.windows(2) {
+                assert!(zone.clearance_km(w[0].position_km, w[1].position_km) >= 0.1 - 1e-6);
+            }
+        }
+        let rect = "[[obstacles]]\nx_km = [0.8, 1.2]\ny_km = [-0.3, 0.5]\n";
+        let grown = with(rect, 250.0, interstep);
+        let x = grown.avoided_obstacles()[0].x_km;
+        assert!((x[0] - 0.55).abs() < 1e-12 && (x[1] - 1.45).abs() < 1e-12, "{x:?}");
+        let by_hand = with(
+            "[[obstacles]]\nx_km = [0.55, 1.45]\ny_km = [-0.55, 0.75]\n",
+            0.0,
+            interstep,
+        );
+        let (a, b) = (optimum(&grown), optimum(&by_hand));
+        assert!((a - b).abs() <= 1e-6 * a, "interstep {interstep}: {a} vs {b}");
+    }
+    // The verifier measures the true distance: a sample 50 m from the diamond fails a
+    // 100 m margin, the same sample passes without one.
+    let grown = with(&diamond(0.3), 100.0, false);
+    let mut tr = solve(&grown).trajectory.expect("a trajectory");
+    assert!(verify(&grown, &tr).passed);
+    tr.states[3].position_km = [1.0, 0.35];
+    let v = verify(&grown, &tr);
+    assert!(
+        v.violations.iter().any(|v| v.kind == ViolationKind::Obstacle
+            && v.message.contains("obstacle_margin_m")
+            && v.message.contains("polygons[0]")),
+        "{v:?}"
+    );
+    let plain = with(&diamond(0.3), 0.0, false);
+    assert!(
+        !verify(&plain, &tr)
+            .violations
+            .iter()
+            .any(|v| v.kind == ViolationKind::Obstacle)
+    );
+    let bad = Scenario::from_toml_str(
+        &base.replace("[risk]", "[model]\nobstacle_margin_m = -5.0\n[risk]"),
+        "m.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(bad.contains("model.obstacle_margin_m = -5"), "{bad}");
+    // A target within the margin of a zone is refused before any model is built.
+    let near = Scenario::from_toml_str(
+        &format!(
+            "{}\n{}",
+            base.replace("[risk]", "[model]\nobstacle_margin_m = 200.0\n[risk]"),
+            "[[obstacles]]\npolygon_km = [[2.1, -0.5], [2.6, -0.5], [2.6, 0.5], [2.1, 0.5]]\n"
+        ),
+        "m.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        near.contains("mission.target_km") && near.contains("grown by model.obstacle_margin_m"),
+        "{near}"
+    );
+}
+
+/// The wall scenario's box region with its top cut by a sloped side from (−0.5, 1) to
+/// (4.5, 3): above the wall's top end (x = 1.5, y = 2) the side is at y = 1.8, so the route
+/// round the top is closed and the plan goes round the bottom, whose route (a mirror image
+/// of the top one) the cut leaves: the same optimum as the box region.
+#[test]
+fn a_polygon_region_keeps_every_sample_inside() {
+    const SLOPED: &str = "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 1.0]]\n";
+    const BOX: &str = "[region]\nx_km = [-0.5, 4.5]\ny_km = [-3.0, 3.0]\n";
+    for interstep in [false, true] {
+        let text = wall(20, interstep);
+        assert!(text.contains(BOX));
+        let boxed = optimum(&scenario(&text));
+        let s = scenario(&text.replace(BOX, SLOPED));
+        assert_eq!(s.region.x_km, [-0.5, 4.5]);
+        assert_eq!(s.region.y_km, [-3.0, 3.0]);
+        let r = solve(&s);
+        let sloped = r.objective.expect("an optimum");
+        assert!(
+            (sloped - boxed).abs() <= 1e-6 * boxed,
+            "{sloped} vs {boxed}"
+        );
+        let tr = r.trajectory.expect("a trajectory");
+        for st in &tr.states {
+            let [x, y] = st.position_km;
+            assert!(y <= 1.0 + 0.4 * (x + 0.5) + 1e-6, "{x}, {y} inside");
+        }
+        assert!(
+            tr.states.iter().any(|st| st.position_km[1] < -2.0),
+            "round the bottom"
+        );
+        assert!(verify(&s, &tr).passed);
+        // A sample in the bounding box but above the sloped side is a region violation.
+        let mut bad = tr.clone();
+        bad.states[2].position_km = [0.0, 2.0];
+        let v = verify(&s, &bad);
+        assert!(
+            v.violations
+                .iter()
+                .any(|v| v.kind == ViolationKind::Region && v.message.contains("region polygon")),
+            "{v:?}"
+        );
+        // Read back through a table: the same scenario.
+        let back =
+            Scenario::from_toml_table_in(s.to_toml_table(), "t", std::path::Path::new(""))
+                .expect("round trip");
+        assert_eq!(back, s);
+    }
+    let text = wall(20, false);
+    let concave = Scenario::from_toml_str(
+        &text.replace(
+            BOX,
+            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [2.0, 0.5], [-0.5, 3.0]]\n",
+        ),
+        "r.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        concave.contains("region.polygon_km") && concave.contains("convex"),
+        "{concave}"
+    );
+    let both = Scenario::from_toml_str(
+        &text.replace(BOX, &format!("{BOX}polygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0]]\n")),
+        "r.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(both.contains("region.x_km"), "{both}");
+    let outside = Scenario::from_toml_str(
+        &text.replace(BOX, "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [1.0, 3.0]]\n"),
+        "r.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        outside.contains("mission.start_km") && outside.contains("region polygon"),
+        "{outside}"
+    );
+}
+
+const GEO: &str = "[geo]\norigin_lat_deg = 47.0\norigin_lon_deg = 8.0\norigin_alt_m = 0.0\n";
+
+/// A GeoJSON FeatureCollection: a named Polygon, a MultiPolygon of two (the second with a
+/// hole), and a Point (skipped). Positions [lon, lat] (the third, an altitude, ignored).
+const ZONES_GEOJSON: &str = r#"{
+  "type": "FeatureCollection",
+  "features": [
+    {"type": "Feature", "properties": {"name": "north"},
+     "geometry": {"type": "Polygon", "coordinates": [
+       [[8.010, 47.010], [8.020, 47.010, 500.0], [8.015, 47.015], [8.010, 47.010]]]}},
+    {"type": "Feature", "properties": {},
+     "geometry": {"type": "MultiPolygon", "coordinates": [
+       [[[8.005, 46.990], [8.010, 46.990], [8.010, 46.995], [8.005, 46.990]]],
+       [[[8.020, 46.980], [8.030, 46.980], [8.030, 46.990], [8.020, 46.990], [8.020, 46.980]],
+        [[8.022, 46.982], [8.022, 46.988], [8.028, 46.988], [8.028, 46.982], [8.022, 46.982]]]]}},
+    {"type": "Feature", "properties": {"name": "mast"},
+     "geometry": {"type": "Point", "coordinates": [8.0, 47.0]}}
+  ]
+}"#;
+
+/// The same zones as KML placemarks (a MultiGeometry for the two, a hole as
+/// innerBoundaryIs).
+const ZONES_KML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<kml xmlns="http://www.opengis.net/kml/2.2"><Document>
+  <Placemark><name>north</name><Polygon><outerBoundaryIs><LinearRing><coordinates>
+    8.010,47.010 8.020,47.010,500 8.015,47.015 8.010,47.010
+  </coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>
+  <Placemark><MultiGeometry>
+    <Polygon><outerBoundaryIs><LinearRing><coordinates>8.005,46.990 8.010,46.990 8.010,46.995 8.005,46.990</coordinates></LinearRing></outerBoundaryIs></Polygon>
+    <Polygon><outerBoundaryIs><LinearRing><coordinates>8.020,46.980 8.030,46.980 8.030,46.990 8.020,46.990 8.020,46.980</coordinates></LinearRing></outerBoundaryIs>
+      <innerBoundaryIs><LinearRing><coordinates>8.022,46.982 8.022,46.988 8.028,46.988 8.028,46.982 8.022,46.982</coordinates></LinearRing></innerBoundaryIs></Polygon>
+  </MultiGeometry></Placemark>
+  <Placemark><name>mast</name><Point><coordinates>8.0,47.0</coordinates></Point></Placemark>
+</Document></kml>"#;
+
+/// `straight_line` in a region wide enough for the zones, with `[geo]` and the entry.
+fn with_zone_file(dir: &std::path::Path, name: &str, text: &str, entry: &str) -> Result<Scenario, String> {
+    std::fs::write(dir.join(name), text).unwrap();
+    let base = straight_line(2.0, 34).replace(
+        "x_km = [-1.0, 3.0]\ny_km = [-2.0, 2.0]",
+        "x_km = [-1.0, 3.0]\ny_km = [-3.0, 3.0]",
+    );
+    let scenario_text = format!("{base}\n{GEO}\n[[obstacles]]\n{entry}\n");
+    let path = dir.join("s.toml");
+    std::fs::write(&path, scenario_text).unwrap();
+    Scenario::from_file(&path).map_err(|e| e.to_string())
+}
+
+#[test]
+fn geojson_and_kml_zone_files_give_the_zones_written_in_latitude_and_longitude() {
+    let dir = crate::common::scratch("zone-files");
+    let s = with_zone_file(&dir, "zones.geojson", ZONES_GEOJSON, "geojson = \"zones.geojson\"")
+        .expect("the GeoJSON file reads");
+    assert_eq!(s.polygons.len(), 3, "two polygons and a MultiPolygon of two; the point skipped");
+    assert_eq!(s.polygons[0].name.as_deref(), Some("north"));
+    assert_eq!(s.polygons[1].name, None);
+    assert_eq!(s.polygons[2].holes_km.len(), 1);
+    assert!(s.polygons[..2].iter().all(|z| z.holes_km.is_empty()));
+    // The same rings given as polygon_latlon_deg ([lat, lon]) in the scenario.
+    let by_hand = scenario(&format!(
+        "{}\n{GEO}\n[[obstacles]]\nname = \"north\"\npolygon_latlon_deg = [[47.010, 8.010], [47.010, 8.020], [47.015, 8.015], [47.010, 8.010]]\n\
+         [[obstacles]]\npolygon_latlon_deg = [[46.990, 8.005], [46.990, 8.010], [46.995, 8.010], [46.990, 8.005]]\n\
+         [[obstacles]]\npolygon_latlon_deg = [[46.980, 8.020], [46.980, 8.030], [46.990, 8.030], [46.990, 8.020], [46.980, 8.020]]\n\
+         holes_latlon_deg = [[[46.982, 8.022], [46.988, 8.022], [46.988, 8.028], [46.982, 8.028], [46.982, 8.022]]]\n",
+        straight_line(2.0, 34).replace("y_km = [-2.0, 2.0]", "y_km = [-3.0, 3.0]")
+    ));
+    assert_eq!(s.polygons, by_hand.polygons);
+    let kml = with_zone_file(&dir, "zones.kml", ZONES_KML, "kml = \"zones.kml\"")
+        .expect("the KML file reads");
+    assert_eq!(kml.polygons, s.polygons);
+    // A solve avoids them and the verifier agrees; back through a table, the same zones.
+    assert!(solve(&s).has_verified_trajectory());
+    let back = Scenario::from_toml_table_in(s.to_toml_table(), "t", &dir).unwrap();
+    assert_eq!(back, s);
+}
+
+#[test]
+fn bad_zone_files_are_refused_with_the_file_the_feature_and_the_place() {
+    let dir = crate::common::scratch("bad-zone-files");
+    let err = |name: &str, text: &str, entry: &str| {
+        with_zone_file(&dir, name, text, entry).expect_err("refused")
+    };
+    let geojson = "geojson = \"z.geojson\"";
+    let e = err("z.geojson", "{\n  \"type\": \"FeatureCollection\",\n  \"features\": [,]\n}", geojson);
+    assert!(
+        e.contains("obstacles[0].geojson") && e.contains("not JSON at line 3, column 17"),
+        "{e}"
+    );
+    let e = err("z.geojson", "{\"type\": \"Circle\", \"radius\": 3}", geojson);
+    assert!(e.contains("a GeoJSON object"), "{e}");
+    let e = err(
+        "z.geojson",
+        r#"{"type": "Feature", "properties": {}, "geometry": {"type": "Point", "coordinates": [8, 47]}}"#,
+        geojson,
+    );
+    assert!(e.contains("at least one Polygon"), "{e}");
+    let bow_tie = r#"{"type": "FeatureCollection", "features": [
+      {"type": "Feature", "properties": {"name": "fine"}, "geometry": {"type": "Polygon", "coordinates": [[[8.010, 47.010], [8.020, 47.010], [8.015, 47.015], [8.010, 47.010]]]}},
+      {"type": "Feature", "properties": {"name": "CTR"}, "geometry": {"type": "Polygon", "coordinates": [[[8.01, 46.99], [8.02, 46.995], [8.02, 46.99], [8.01, 46.995], [8.01, 46.99]]]}}]}"#;
+    let e = err("z.geojson", bow_tie, geojson);
+    assert!(
+        e.contains("obstacles[0].geojson") && e.contains("features[1] (name \"CTR\")") && e.contains("simple polygon"),
+        "{e}"
+    );
+    let e = err("z.geojson", ZONES_GEOJSON, "geojson = \"missing.geojson\"");
+    assert!(e.contains("missing.geojson") && e.contains("readable"), "{e}");
+    let far = ZONES_GEOJSON.replace("47.010], [8.020", "97.010], [8.020");
+    let e = err("z.geojson", &far, geojson);
+    assert!(e.contains("features[0] (name \"north\")") && e.contains("latitude"), "{e}");
+    let e = err("z.kml", "<kml><Document><Placemark>", "kml = \"z.kml\"");
+    assert!(e.contains("obstacles[0].kml") && e.contains("not XML at line 1"), "{e}");
+    let e = err(
+        "z.kml",
+        "<kml><Placemark><name>x</name><Polygon><outerBoundaryIs><LinearRing><coordinates>8.0;47.0</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>",
+        "kml = \"z.kml\"",
+    );
+    assert!(e.contains("placemark \"x\"") && e.contains("lon,lat"), "{e}");
+    // Without [geo] there is no frame to place the file's zones in.
+    std::fs::write(dir.join("z.geojson"), ZONES_GEOJSON).unwrap();
+    let e = Scenario::from_toml_str_in(
+        &format!("{}\n[[obstacles]]\n{geojson}\n", straight_line(2.0, 34)),
+        "s.toml",
+        &dir,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("obstacles[0].geojson") && e.contains("[geo]"), "{e}");
+}
+
+/// The three encodings agree on a scenario with every polygon feature at once: a zone with
+/// a hole, a non-convex zone, a margin, a region polygon and inter-step avoidance.
+#[test]
+fn canonical_and_paper_agree_with_decomposed_on_polygons() {
+    use uavmilp::scenario::Formulation;
+    use uavmilp::{PlanOptions, plan};
+    let text = wall(16, true)
+        .replace(WALL_RECT, "[[obstacles]]\npolygon_km = [[1.5, -2.0], [2.5, -2.0], [2.5, 1.0], [2.0, 1.0], [2.0, -1.5], [1.5, -1.5]]\n[[obstacles]]\npolygon_km = [[0.5, 1.0], [1.5, 1.0], [1.5, 2.0], [0.5, 2.0]]\nholes_km = [[[0.8, 1.3], [1.2, 1.3], [1.2, 1.7], [0.8, 1.7]]]\n")
+        .replace(
+            "[region]\nx_km = [-0.5, 4.5]\ny_km = [-3.0, 3.0]\n",
+            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 2.5]]\n",
+        )
+        .replace("interstep_avoidance = true", "interstep_avoidance = true\nobstacle_margin_m = 30.0");
+    let s = scenario(&text);
+    let mut objectives = Vec::new();
+    for formulation in [Formulation::Decomposed, Formulation::Canonical, Formulation::Paper] {
+        let r = plan(
+            &s,
+            &PlanOptions {
+                time_limit_s: Some(120.0),
+                formulation: Some(formulation),
+                ..PlanOptions::default()
+            },
+        )
+        .expect("planning runs");
+        assert_eq!(r.status, PlanStatus::Optimal, "{formulation:?}: {:?}", r.message);
+        assert!(r.has_verified_trajectory(), "{formulation:?}");
+        objectives.push(r.objective.expect("an optimum"));
+    }
+    for o in &objectives[1..] {
+        assert!(
+            (o - objectives[0]).abs() <= 1e-6 * objectives[0].abs().max(1.0),
+            "{objectives:?}"
+        );
+    }
 }
