@@ -65,7 +65,9 @@ pub struct HalfPlane {
 pub struct ConvexPiece {
     /// Vertices counter-clockwise (before the overlap shift).
     pub vertices: Vec<[f64; 2]>,
-    /// One half-plane per edge, edge i from vertex i to vertex i + 1.
+    /// One half-plane per edge, edge i from vertex i to vertex i + 1; after those, where a
+    /// diagonal ends at a convex corner of the zone, the zone's sides at that corner that
+    /// are not the piece's own (they hold the piece and clip its overlap to the zone).
     pub edges: Vec<HalfPlane>,
 }
 
@@ -78,7 +80,7 @@ impl ConvexPiece {
         if margin_km == 0.0 {
             return self.clone();
         }
-        let m = self.edges.len();
+        let m = self.vertices.len();
         let edges: Vec<HalfPlane> = self
             .edges
             .iter()
@@ -132,6 +134,19 @@ fn signed_area(ring: &[[f64; 2]]) -> f64 {
         })
         .sum::<f64>()
         / 2.0
+}
+
+/// The half-plane right of a → b (outward for a counter-clockwise piece, or for a ring with
+/// the zone on its left).
+fn half_plane(a: [f64; 2], b: [f64; 2], diagonal: bool) -> HalfPlane {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let normal = [d[1] / len, -d[0] / len];
+    HalfPlane {
+        normal,
+        offset_km: normal[0] * a[0] + normal[1] * a[1],
+        diagonal,
+    }
 }
 
 /// Distance from p to the segment a–b.
@@ -397,6 +412,14 @@ impl PolygonZone {
                 inside(a) && inside(b) && (a - lo + 1) % n == b - lo
             })
         };
+        // The ring neighbours of vertex i: the zone lies left of prev → i → next.
+        let neighbours = |i: usize| {
+            let r = (0..rings.len())
+                .find(|&r| i < starts[r + 1])
+                .expect("every index is on a ring");
+            let (lo, n) = (starts[r], rings[r].len());
+            (lo + (i - lo + n - 1) % n, lo + (i - lo + 1) % n)
+        };
         let pieces: Vec<Vec<usize>> = if self.is_convex() {
             vec![(0..vertices.len()).collect()]
         } else {
@@ -407,25 +430,37 @@ impl PolygonZone {
             .map(|idx| {
                 let m = idx.len();
                 let corners: Vec<[f64; 2]> = idx.iter().map(|&i| vertices[i]).collect();
-                let edges = (0..m)
+                let mut edges: Vec<HalfPlane> = (0..m)
                     .map(|e| {
-                        let (a, b) = (corners[e], corners[(e + 1) % m]);
-                        let d = [b[0] - a[0], b[1] - a[1]];
-                        let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                        // Counter-clockwise: the interior is on the left, outward is right.
-                        let normal = [d[1] / len, -d[0] / len];
                         let diagonal = !boundary(idx[e], idx[(e + 1) % m]);
-                        let mut offset_km = normal[0] * a[0] + normal[1] * a[1];
+                        let mut h = half_plane(corners[e], corners[(e + 1) % m], diagonal);
                         if diagonal {
-                            offset_km += PIECE_OVERLAP_KM;
+                            h.offset_km += PIECE_OVERLAP_KM;
                         }
-                        HalfPlane {
-                            normal,
-                            offset_km,
-                            diagonal,
-                        }
+                        h
                     })
                     .collect();
+                // Moved across a diagonal, the piece would also reach past the zone's
+                // corner where the diagonal ends, along its other side's line. At a convex
+                // corner the piece lies in the zone's angle there, so the zone's two sides
+                // at that corner hold it: they clip the overlap to the zone.
+                let mut extra: Vec<usize> = Vec::new();
+                let diagonals: Vec<usize> = (0..m).filter(|&e| edges[e].diagonal).collect();
+                for e in diagonals {
+                    for v in [idx[e], idx[(e + 1) % m]] {
+                        let (prev, next) = neighbours(v);
+                        if cross(vertices[prev], vertices[v], vertices[next]) <= 0.0 {
+                            continue;
+                        }
+                        for (a, b) in [(prev, v), (v, next)] {
+                            let own = (0..m).any(|f| idx[f] == a && idx[(f + 1) % m] == b);
+                            if !own && !extra.contains(&(a * vertices.len() + b)) {
+                                extra.push(a * vertices.len() + b);
+                                edges.push(half_plane(vertices[a], vertices[b], false));
+                            }
+                        }
+                    }
+                }
                 ConvexPiece {
                     vertices: corners,
                     edges,

@@ -91,10 +91,13 @@ pub(super) fn read_geojson(path: &Path, frame: &LocalFrame) -> Result<Vec<Polygo
         .map_err(|e| whole(format!("a readable GeoJSON file ({}: {e})", path.display())))?;
     // JSON first, for the place of a syntax error; then the GeoJSON structure.
     if let Err(e) = serde_json::from_str::<serde_json::Value>(&text) {
+        let (line, column) = (e.line(), e.column());
+        let reason = e.to_string();
+        let reason = reason
+            .strip_suffix(&format!(" at line {line} column {column}"))
+            .unwrap_or(&reason);
         return Err(whole(format!(
-            "a GeoJSON file: not JSON at line {}, column {}: {e}",
-            e.line(),
-            e.column()
+            "a GeoJSON file: not JSON at line {line}, column {column} ({reason})"
         )));
     }
     let gj: GeoJson = text.parse().map_err(|e: geojson::Error| {

@@ -663,7 +663,7 @@ fn bad_zone_files_are_refused_with_the_file_the_feature_and_the_place() {
     let geojson = "geojson = \"z.geojson\"";
     let e = err("z.geojson", "{\n  \"type\": \"FeatureCollection\",\n  \"features\": [,]\n}", geojson);
     assert!(
-        e.contains("obstacles[0].geojson") && e.contains("not JSON at line 3, column 17"),
+        e.contains("obstacles[0].geojson") && e.contains("not JSON at line 3, column 16 (expected value)"),
         "{e}"
     );
     let e = err("z.geojson", "{\"type\": \"Circle\", \"radius\": 3}", geojson);
