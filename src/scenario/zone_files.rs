@@ -51,10 +51,11 @@ fn zone_from_rings(
     let local = |ring: &Vec<[f64; 2]>| -> Result<Vec<[f64; 2]>, FileIssue> {
         ring.iter()
             .map(|&[lon, lat]| {
-                if !(lon.is_finite() && lat.is_finite())
-                    || !(-90.0..=90.0).contains(&lat)
-                    || !(-180.0..=180.0).contains(&lon)
-                {
+                let valid = lon.is_finite()
+                    && lat.is_finite()
+                    && (-90.0..=90.0).contains(&lat)
+                    && (-180.0..=180.0).contains(&lon);
+                if !valid {
                     return Err(issue(format!(
                         "positions [lon, lat] with the longitude in [-180, 180] and the latitude in [-90, 90] degrees (not [{lon}, {lat}])"
                     )));
@@ -84,9 +85,61 @@ fn feature_place(index: Option<usize>, name: Option<&str>) -> String {
     at
 }
 
+/// Rings of (lon, lat) degrees, the first the outer one.
+type Rings = Vec<Vec<[f64; 2]>>;
+
+/// A polygon found in a file: its rings, where it is, the name it goes by.
+struct Found {
+    rings: Rings,
+    at: String,
+    name: Option<String>,
+}
+
+/// Every polygon of a GeoJSON geometry (recursing into collections).
+fn geojson_polygons(g: &geojson::Geometry, at: &str, name: Option<&str>, out: &mut Vec<Found>) {
+    use geojson::GeometryValue;
+    let rings = |p: &geojson::PolygonType| -> Rings {
+        p.iter()
+            .map(|r| r.iter().map(|q| [q[0], q[1]]).collect())
+            .collect()
+    };
+    let found = |rings: Rings, at: String| Found {
+        rings,
+        at,
+        name: name.map(str::to_string),
+    };
+    match &g.value {
+        GeometryValue::Polygon { coordinates } => {
+            out.push(found(rings(coordinates), at.to_string()));
+        }
+        GeometryValue::MultiPolygon { coordinates } => {
+            for (i, p) in coordinates.iter().enumerate() {
+                out.push(found(
+                    rings(p),
+                    format!("{at} polygon {i} of the MultiPolygon"),
+                ));
+            }
+        }
+        GeometryValue::GeometryCollection { geometries } => {
+            for (i, g) in geometries.iter().enumerate() {
+                geojson_polygons(g, &format!("{at} geometries[{i}]"), name, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Every polygon of a GeoJSON feature, named by its `name` property.
+fn feature_polygons(f: &geojson::Feature, index: Option<usize>, out: &mut Vec<Found>) {
+    let name = f.property("name").and_then(serde_json::Value::as_str);
+    if let Some(g) = &f.geometry {
+        geojson_polygons(g, &feature_place(index, name), name, out);
+    }
+}
+
 /// Reads every polygon of a GeoJSON file as zones in the local frame.
 pub(super) fn read_geojson(path: &Path, frame: &LocalFrame) -> Result<Vec<PolygonZone>, FileIssue> {
-    use geojson::{GeoJson, Geometry, GeometryValue};
+    use geojson::GeoJson;
     let text = std::fs::read_to_string(path)
         .map_err(|e| whole(format!("a readable GeoJSON file ({}: {e})", path.display())))?;
     // JSON first, for the place of a syntax error; then the GeoJSON structure.
@@ -105,83 +158,32 @@ pub(super) fn read_geojson(path: &Path, frame: &LocalFrame) -> Result<Vec<Polygo
             "a GeoJSON object (RFC 7946: a FeatureCollection, a Feature or a geometry): {e}"
         ))
     })?;
-    let mut zones = Vec::new();
-    fn polygons(
-        g: &Geometry,
-        out: &mut Vec<(Vec<Vec<[f64; 2]>>, String)>,
-        at: &str,
-    ) -> Result<(), FileIssue> {
-        let ring = |r: &Vec<geojson::Position>| -> Vec<[f64; 2]> {
-            r.iter()
-                .map(|p| [p.as_slice()[0], p.as_slice()[1]])
-                .collect()
-        };
-        match &g.value {
-            GeometryValue::Polygon { coordinates } => {
-                out.push((coordinates.iter().map(ring).collect(), at.to_string()));
-            }
-            GeometryValue::MultiPolygon { coordinates } => {
-                for (i, p) in coordinates.iter().enumerate() {
-                    out.push((
-                        p.iter().map(ring).collect(),
-                        format!("{at} polygon {i} of the MultiPolygon"),
-                    ));
-                }
-            }
-            GeometryValue::GeometryCollection { geometries } => {
-                for (i, g) in geometries.iter().enumerate() {
-                    polygons(g, out, &format!("{at} geometries[{i}]"))?;
-                }
-            }
-            _ => {}
-        }
-        Ok(())
-    }
     let mut found = Vec::new();
     match &gj {
-        GeoJson::Geometry(g) => {
-            let mut rings = Vec::new();
-            polygons(g, &mut rings, "the geometry")?;
-            found.extend(rings.into_iter().map(|(r, at)| (r, at, None)));
-        }
-        GeoJson::Feature(f) => found.extend(feature_rings(f, None)?),
+        GeoJson::Geometry(g) => geojson_polygons(g, "the geometry", None, &mut found),
+        GeoJson::Feature(f) => feature_polygons(f, None, &mut found),
         GeoJson::FeatureCollection(c) => {
             for (i, f) in c.features.iter().enumerate() {
-                found.extend(feature_rings(f, Some(i))?);
+                feature_polygons(f, Some(i), &mut found);
             }
         }
     }
-    fn feature_rings(
-        f: &geojson::Feature,
-        index: Option<usize>,
-    ) -> Result<Vec<(Vec<Vec<[f64; 2]>>, String, Option<String>)>, FileIssue> {
-        let name = f
-            .property("name")
-            .and_then(serde_json::Value::as_str)
-            .map(str::to_string);
-        let at = feature_place(index, name.as_deref());
-        let mut rings = Vec::new();
-        if let Some(g) = &f.geometry {
-            polygons(g, &mut rings, &at)?;
-        }
-        Ok(rings
-            .into_iter()
-            .map(|(r, at)| (r, at, name.clone()))
-            .collect())
-    }
-    for (rings, at, name) in found {
-        zones.push(zone_from_rings(&rings, frame, name, &at)?);
-    }
-    if zones.is_empty() {
+    if found.is_empty() {
         return Err(whole(
             "a GeoJSON file with at least one Polygon or MultiPolygon".into(),
         ));
     }
-    Ok(zones)
+    found
+        .into_iter()
+        .map(|f| zone_from_rings(&f.rings, frame, f.name, &f.at))
+        .collect()
 }
 
 /// The child elements of `n` named `name`.
-fn child<'a, 'input>(n: roxmltree::Node<'a, 'input>, name: &str) -> Vec<roxmltree::Node<'a, 'input>> {
+fn child<'a, 'input>(
+    n: roxmltree::Node<'a, 'input>,
+    name: &str,
+) -> Vec<roxmltree::Node<'a, 'input>> {
     n.children()
         .filter(|c| c.is_element() && c.tag_name().name() == name)
         .collect()

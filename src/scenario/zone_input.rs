@@ -92,7 +92,12 @@ impl Resolver<'_> {
     }
 
     /// A ring of `[x, y]` km, or of `[lat, lon]` degrees converted with `[geo]`.
-    fn ring(&self, field: &str, raw: &toml::Value, latlon: bool) -> Result<Vec<[f64; 2]>, ScenarioError> {
+    fn ring(
+        &self,
+        field: &str,
+        raw: &toml::Value,
+        latlon: bool,
+    ) -> Result<Vec<[f64; 2]>, ScenarioError> {
         let Some(mut ring) = pairs(raw) else {
             return Err(self.invalid(
                 field.to_string(),
@@ -121,7 +126,12 @@ impl Resolver<'_> {
     }
 
     /// Holes as a list of rings.
-    fn holes(&self, field: &str, raw: &toml::Value, latlon: bool) -> Result<Vec<Vec<[f64; 2]>>, ScenarioError> {
+    fn holes(
+        &self,
+        field: &str,
+        raw: &toml::Value,
+        latlon: bool,
+    ) -> Result<Vec<Vec<[f64; 2]>>, ScenarioError> {
         let Some(list) = raw.as_array() else {
             return Err(self.invalid(
                 field.to_string(),
@@ -145,7 +155,10 @@ impl Resolver<'_> {
             return Err(self.invalid(
                 format!("obstacles[{k}].{}", sources[1]),
                 t[sources[1]].to_string(),
-                format!("one of {KM}, {LATLON}, {GEOJSON} or {KML} per entry, not {} and {}", sources[0], sources[1]),
+                format!(
+                    "one of {KM}, {LATLON}, {GEOJSON} or {KML} per entry, not {} and {}",
+                    sources[0], sources[1]
+                ),
             ));
         };
         let field = format!("obstacles[{k}].{source}");
@@ -170,7 +183,10 @@ impl Resolver<'_> {
                 return Err(self.invalid(
                     field,
                     raw.to_string(),
-                    format!("the path of a {} file, relative to the scenario", if *source == KML { "KML" } else { "GeoJSON" }),
+                    format!(
+                        "the path of a {} file, relative to the scenario",
+                        if *source == KML { "KML" } else { "GeoJSON" }
+                    ),
                 ));
             };
             let frame = self.frame(&field, &raw.to_string())?;
@@ -255,7 +271,11 @@ impl Resolver<'_> {
 /// Moves every `[[obstacles]]` entry with a polygon or a zone file to `polygons`, and a
 /// region polygon to `region.polygon_km` with its bounding box, each checked with its place
 /// in the file named. Zone files are read relative to `base_dir`.
-pub(super) fn resolve(table: &mut toml::Table, source_name: &str, base_dir: &Path) -> Result<(), ScenarioError> {
+pub(super) fn resolve(
+    table: &mut toml::Table,
+    source_name: &str,
+    base_dir: &Path,
+) -> Result<(), ScenarioError> {
     let r = Resolver {
         source_name,
         base_dir,
@@ -274,7 +294,11 @@ pub(super) fn resolve(table: &mut toml::Table, source_name: &str, base_dir: &Pat
     };
     for (k, entry) in entries.into_iter().enumerate() {
         let zones = match entry.as_table() {
-            Some(t) if [KM, LATLON, GEOJSON, KML].iter().any(|key| t.contains_key(*key)) => {
+            Some(t)
+                if [KM, LATLON, GEOJSON, KML]
+                    .iter()
+                    .any(|key| t.contains_key(*key)) =>
+            {
                 r.entry(k, t)?
             }
             _ => {

@@ -427,7 +427,10 @@ fn an_obstacle_margin_grows_every_obstacle_as_stated() {
         let grown = with(&diamond(0.3), 100.0, interstep);
         let by_hand = with(&diamond(0.3 + 0.1 * 2f64.sqrt()), 0.0, interstep);
         let (a, b) = (optimum(&grown), optimum(&by_hand));
-        assert!((a - b).abs() <= 1e-6 * a, "interstep {interstep}: {a} vs {b}");
+        assert!(
+            (a - b).abs() <= 1e-6 * a,
+            "interstep {interstep}: {a} vs {b}"
+        );
         let plain = optimum(&with(&diamond(0.3), 0.0, interstep));
         assert!(a > plain + 1e-3, "the margin costs time: {a} vs {plain}");
         // Every sample (and with inter-step avoidance every leg) keeps 100 m from the zone.
@@ -445,14 +448,20 @@ fn an_obstacle_margin_grows_every_obstacle_as_stated() {
         let rect = "[[obstacles]]\nx_km = [0.8, 1.2]\ny_km = [-0.3, 0.5]\n";
         let grown = with(rect, 250.0, interstep);
         let x = grown.avoided_obstacles()[0].x_km;
-        assert!((x[0] - 0.55).abs() < 1e-12 && (x[1] - 1.45).abs() < 1e-12, "{x:?}");
+        assert!(
+            (x[0] - 0.55).abs() < 1e-12 && (x[1] - 1.45).abs() < 1e-12,
+            "{x:?}"
+        );
         let by_hand = with(
             "[[obstacles]]\nx_km = [0.55, 1.45]\ny_km = [-0.55, 0.75]\n",
             0.0,
             interstep,
         );
         let (a, b) = (optimum(&grown), optimum(&by_hand));
-        assert!((a - b).abs() <= 1e-6 * a, "interstep {interstep}: {a} vs {b}");
+        assert!(
+            (a - b).abs() <= 1e-6 * a,
+            "interstep {interstep}: {a} vs {b}"
+        );
     }
     // The verifier measures the true distance: a sample 50 m from the diamond fails a
     // 100 m margin, the same sample passes without one.
@@ -462,9 +471,11 @@ fn an_obstacle_margin_grows_every_obstacle_as_stated() {
     tr.states[3].position_km = [1.0, 0.35];
     let v = verify(&grown, &tr);
     assert!(
-        v.violations.iter().any(|v| v.kind == ViolationKind::Obstacle
-            && v.message.contains("obstacle_margin_m")
-            && v.message.contains("polygons[0]")),
+        v.violations
+            .iter()
+            .any(|v| v.kind == ViolationKind::Obstacle
+                && v.message.contains("obstacle_margin_m")
+                && v.message.contains("polygons[0]")),
         "{v:?}"
     );
     let plain = with(&diamond(0.3), 0.0, false);
@@ -504,7 +515,8 @@ fn an_obstacle_margin_grows_every_obstacle_as_stated() {
 /// of the top one) the cut leaves: the same optimum as the box region.
 #[test]
 fn a_polygon_region_keeps_every_sample_inside() {
-    const SLOPED: &str = "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 1.0]]\n";
+    const SLOPED: &str =
+        "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 1.0]]\n";
     const BOX: &str = "[region]\nx_km = [-0.5, 4.5]\ny_km = [-3.0, 3.0]\n";
     for interstep in [false, true] {
         let text = wall(20, interstep);
@@ -540,9 +552,8 @@ fn a_polygon_region_keeps_every_sample_inside() {
             "{v:?}"
         );
         // Read back through a table: the same scenario.
-        let back =
-            Scenario::from_toml_table_in(s.to_toml_table(), "t", std::path::Path::new(""))
-                .expect("round trip");
+        let back = Scenario::from_toml_table_in(s.to_toml_table(), "t", std::path::Path::new(""))
+            .expect("round trip");
         assert_eq!(back, s);
     }
     let text = wall(20, false);
@@ -560,14 +571,20 @@ fn a_polygon_region_keeps_every_sample_inside() {
         "{concave}"
     );
     let both = Scenario::from_toml_str(
-        &text.replace(BOX, &format!("{BOX}polygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0]]\n")),
+        &text.replace(
+            BOX,
+            &format!("{BOX}polygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0]]\n"),
+        ),
         "r.toml",
     )
     .unwrap_err()
     .to_string();
     assert!(both.contains("region.x_km"), "{both}");
     let outside = Scenario::from_toml_str(
-        &text.replace(BOX, "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [1.0, 3.0]]\n"),
+        &text.replace(
+            BOX,
+            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [1.0, 3.0]]\n",
+        ),
         "r.toml",
     )
     .unwrap_err()
@@ -614,7 +631,12 @@ const ZONES_KML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 </Document></kml>"#;
 
 /// `straight_line` in a region wide enough for the zones, with `[geo]` and the entry.
-fn with_zone_file(dir: &std::path::Path, name: &str, text: &str, entry: &str) -> Result<Scenario, String> {
+fn with_zone_file(
+    dir: &std::path::Path,
+    name: &str,
+    text: &str,
+    entry: &str,
+) -> Result<Scenario, String> {
     std::fs::write(dir.join(name), text).unwrap();
     let base = straight_line(2.0, 34).replace(
         "x_km = [-1.0, 3.0]\ny_km = [-2.0, 2.0]",
@@ -629,9 +651,18 @@ fn with_zone_file(dir: &std::path::Path, name: &str, text: &str, entry: &str) ->
 #[test]
 fn geojson_and_kml_zone_files_give_the_zones_written_in_latitude_and_longitude() {
     let dir = crate::common::scratch("zone-files");
-    let s = with_zone_file(&dir, "zones.geojson", ZONES_GEOJSON, "geojson = \"zones.geojson\"")
-        .expect("the GeoJSON file reads");
-    assert_eq!(s.polygons.len(), 3, "two polygons and a MultiPolygon of two; the point skipped");
+    let s = with_zone_file(
+        &dir,
+        "zones.geojson",
+        ZONES_GEOJSON,
+        "geojson = \"zones.geojson\"",
+    )
+    .expect("the GeoJSON file reads");
+    assert_eq!(
+        s.polygons.len(),
+        3,
+        "two polygons and a MultiPolygon of two; the point skipped"
+    );
     assert_eq!(s.polygons[0].name.as_deref(), Some("north"));
     assert_eq!(s.polygons[1].name, None);
     assert_eq!(s.polygons[2].holes_km.len(), 1);
@@ -661,12 +692,21 @@ fn bad_zone_files_are_refused_with_the_file_the_feature_and_the_place() {
         with_zone_file(&dir, name, text, entry).expect_err("refused")
     };
     let geojson = "geojson = \"z.geojson\"";
-    let e = err("z.geojson", "{\n  \"type\": \"FeatureCollection\",\n  \"features\": [,]\n}", geojson);
+    let e = err(
+        "z.geojson",
+        "{\n  \"type\": \"FeatureCollection\",\n  \"features\": [,]\n}",
+        geojson,
+    );
     assert!(
-        e.contains("obstacles[0].geojson") && e.contains("not JSON at line 3, column 16 (expected value)"),
+        e.contains("obstacles[0].geojson")
+            && e.contains("not JSON at line 3, column 16 (expected value)"),
         "{e}"
     );
-    let e = err("z.geojson", "{\"type\": \"Circle\", \"radius\": 3}", geojson);
+    let e = err(
+        "z.geojson",
+        "{\"type\": \"Circle\", \"radius\": 3}",
+        geojson,
+    );
     assert!(e.contains("a GeoJSON object"), "{e}");
     let e = err(
         "z.geojson",
@@ -679,22 +719,36 @@ fn bad_zone_files_are_refused_with_the_file_the_feature_and_the_place() {
       {"type": "Feature", "properties": {"name": "CTR"}, "geometry": {"type": "Polygon", "coordinates": [[[8.01, 46.99], [8.02, 46.995], [8.02, 46.99], [8.01, 46.995], [8.01, 46.99]]]}}]}"#;
     let e = err("z.geojson", bow_tie, geojson);
     assert!(
-        e.contains("obstacles[0].geojson") && e.contains("features[1] (name \"CTR\")") && e.contains("simple polygon"),
+        e.contains("obstacles[0].geojson")
+            && e.contains("features[1] (name \"CTR\")")
+            && e.contains("simple polygon"),
         "{e}"
     );
     let e = err("z.geojson", ZONES_GEOJSON, "geojson = \"missing.geojson\"");
-    assert!(e.contains("missing.geojson") && e.contains("readable"), "{e}");
+    assert!(
+        e.contains("missing.geojson") && e.contains("readable"),
+        "{e}"
+    );
     let far = ZONES_GEOJSON.replace("47.010], [8.020", "97.010], [8.020");
     let e = err("z.geojson", &far, geojson);
-    assert!(e.contains("features[0] (name \"north\")") && e.contains("latitude"), "{e}");
+    assert!(
+        e.contains("features[0] (name \"north\")") && e.contains("latitude"),
+        "{e}"
+    );
     let e = err("z.kml", "<kml><Document><Placemark>", "kml = \"z.kml\"");
-    assert!(e.contains("obstacles[0].kml") && e.contains("not XML at line 1"), "{e}");
+    assert!(
+        e.contains("obstacles[0].kml") && e.contains("not XML at line 1"),
+        "{e}"
+    );
     let e = err(
         "z.kml",
         "<kml><Placemark><name>x</name><Polygon><outerBoundaryIs><LinearRing><coordinates>8.0;47.0</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>",
         "kml = \"z.kml\"",
     );
-    assert!(e.contains("placemark \"x\"") && e.contains("lon,lat"), "{e}");
+    assert!(
+        e.contains("placemark \"x\"") && e.contains("lon,lat"),
+        "{e}"
+    );
     // Without [geo] there is no frame to place the file's zones in.
     std::fs::write(dir.join("z.geojson"), ZONES_GEOJSON).unwrap();
     let e = Scenario::from_toml_str_in(
@@ -704,7 +758,10 @@ fn bad_zone_files_are_refused_with_the_file_the_feature_and_the_place() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("obstacles[0].geojson") && e.contains("[geo]"), "{e}");
+    assert!(
+        e.contains("obstacles[0].geojson") && e.contains("[geo]"),
+        "{e}"
+    );
 }
 
 /// The three encodings agree on a scenario with every polygon feature at once: a zone with
@@ -722,7 +779,11 @@ fn canonical_and_paper_agree_with_decomposed_on_polygons() {
         .replace("interstep_avoidance = true", "interstep_avoidance = true\nobstacle_margin_m = 30.0");
     let s = scenario(&text);
     let mut objectives = Vec::new();
-    for formulation in [Formulation::Decomposed, Formulation::Canonical, Formulation::Paper] {
+    for formulation in [
+        Formulation::Decomposed,
+        Formulation::Canonical,
+        Formulation::Paper,
+    ] {
         let r = plan(
             &s,
             &PlanOptions {
@@ -732,7 +793,12 @@ fn canonical_and_paper_agree_with_decomposed_on_polygons() {
             },
         )
         .expect("planning runs");
-        assert_eq!(r.status, PlanStatus::Optimal, "{formulation:?}: {:?}", r.message);
+        assert_eq!(
+            r.status,
+            PlanStatus::Optimal,
+            "{formulation:?}: {:?}",
+            r.message
+        );
         assert!(r.has_verified_trajectory(), "{formulation:?}");
         objectives.push(r.objective.expect("an optimum"));
     }
