@@ -809,3 +809,51 @@ fn canonical_and_paper_agree_with_decomposed_on_polygons() {
         );
     }
 }
+
+/// The shipped airspace example: its GeoJSON file's five polygons (the point skipped), the
+/// hole, the names, a verified plan, and the exports: GeoJSON rings with the hole, a KML
+/// inner boundary, QGroundControl exclusion fences (the holed zone by its convex pieces)
+/// and the region polygon as the inclusion fence.
+#[test]
+fn the_airspace_example_reads_its_geojson_file_and_exports_the_zones() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/airspace-geojson.toml");
+    let s = Scenario::from_file(&path).expect("the example reads");
+    assert_eq!((s.obstacles.len(), s.polygons.len()), (0, 5));
+    let names: Vec<Option<&str>> = s.polygons.iter().map(|z| z.name.as_deref()).collect();
+    assert_eq!(names[0], Some("Approach sector (L-shaped)"));
+    assert_eq!(names[3], names[4], "a MultiPolygon's parts share its name");
+    let holed: Vec<usize> = (0..5)
+        .filter(|&k| !s.polygons[k].holes_km.is_empty())
+        .collect();
+    assert_eq!(holed, vec![1]);
+    assert!(s.region.polygon_km.is_some());
+    assert!((s.model.obstacle_margin_m - 50.0).abs() < 1e-12);
+    let r = solve(&s);
+    assert_eq!(r.status, PlanStatus::Optimal, "{:?}", r.message);
+    assert!(r.has_verified_trajectory(), "{:?}", r.verification);
+    let tr = r.trajectory.as_ref().expect("a trajectory");
+    for w in tr.states.windows(2) {
+        for z in &s.polygons {
+            assert!(z.clearance_km(w[0].position_km, w[1].position_km) >= 0.05 - 1e-6);
+        }
+    }
+    let geojson: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::geojson::to_geojson(&s, &r).unwrap()).unwrap();
+    let zone = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["polygon_index"] == 1)
+        .expect("zone 1");
+    assert_eq!(zone["geometry"]["coordinates"].as_array().unwrap().len(), 2);
+    let kml = uavmilp::output::kml::to_kml(&s, &r).unwrap();
+    assert_eq!(kml.matches("<innerBoundaryIs>").count(), 1);
+    let plan: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::qgc_plan::to_qgc_plan(&s, &r).unwrap()).unwrap();
+    let fences = plan["geoFence"]["polygons"].as_array().unwrap();
+    let pieces = s.polygons[1].convex_pieces().len();
+    assert_eq!(fences.len(), 4 + pieces + 1);
+    let inclusions = fences.iter().filter(|f| f["inclusion"] == true).count();
+    assert_eq!(inclusions, 1, "the region polygon");
+}
