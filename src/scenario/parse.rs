@@ -284,6 +284,7 @@ mod tests {
             "paper-fig6.toml",
             "paper-fig6-geo.toml",
             "radar-tables.toml",
+            "airspace-geojson.toml",
         ] {
             let s = Scenario::from_file(&base.join(name)).expect("shipped scenario");
             let table = s.to_toml_table();
