@@ -805,3 +805,60 @@ pub(super) fn checks(s: &Scenario) -> Result<(), super::validate::Issue> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: [f64; 2], b: [f64; 2]) -> bool {
+        (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12
+    }
+
+    #[test]
+    fn a_grown_square_has_its_sides_and_corners_moved_by_the_margin() {
+        let square = PolygonZone::new(vec![[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]);
+        let pieces = square.avoided_pieces(0.25);
+        assert_eq!(pieces.len(), 1);
+        let p = &pieces[0];
+        for h in &p.edges {
+            assert!((h.offset_km - 1.25).abs() < 1e-12, "{h:?}");
+        }
+        for v in &p.vertices {
+            assert!(close([v[0].abs(), v[1].abs()], [1.25, 1.25]), "{v:?}");
+        }
+        // The corner (1.2, 1.2) is inside the grown square but 0.28 km from the square:
+        // the shift is conservative by up to m·(√2 − 1) at a right angle.
+        assert!(p.contains_strictly([1.2, 1.2], 0.0));
+        assert!(-square.depth_km([1.2, 1.2]) > 0.25);
+    }
+
+    #[test]
+    fn clearance_is_the_distance_from_a_segment_to_the_zone() {
+        let square = PolygonZone::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        // A leg passing 0.5 km above the top side.
+        assert!((square.clearance_km([-1.0, 1.5], [2.0, 1.5]) - 0.5).abs() < 1e-12);
+        // A leg passing the corner (1, 1) diagonally: √2/2·0.2 km away.
+        let c = square.clearance_km([1.2, 1.0], [1.0, 1.2]);
+        assert!((c - 0.1 * 2f64.sqrt()).abs() < 1e-12, "{c}");
+        // A leg through the square, from outside to outside.
+        assert!(square.clearance_km([-1.0, 0.5], [2.0, 0.5]) < 1e-15);
+    }
+
+    #[test]
+    fn a_hole_is_outside_the_zone() {
+        let mut z = PolygonZone::new(vec![[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]);
+        z.holes_km = vec![vec![[1.0, 1.0], [3.0, 1.0], [3.0, 3.0], [1.0, 3.0]]];
+        assert!(z.check().is_ok());
+        assert!((z.depth_km([2.0, 2.0]) + 1.0).abs() < 1e-12);
+        assert!((z.depth_km([0.5, 2.0]) - 0.5).abs() < 1e-12);
+        assert!(!z.is_convex());
+        assert!(!z.contains_box([1.5, 2.5], [1.5, 2.5]));
+        assert!(z.contains_box([0.2, 0.8], [0.2, 3.8]));
+        // A hole crossing the outer ring is refused.
+        z.holes_km = vec![vec![[3.0, 1.0], [5.0, 1.0], [5.0, 3.0], [3.0, 3.0]]];
+        assert!(z.check().unwrap_err().contains("simple polygon"));
+        // A hole sharing a vertex with the outer ring is refused.
+        z.holes_km = vec![vec![[0.0, 0.0], [2.0, 1.0], [1.0, 2.0]]];
+        assert!(z.check().is_err());
+    }
+}
