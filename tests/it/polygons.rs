@@ -857,3 +857,35 @@ fn the_airspace_example_reads_its_geojson_file_and_exports_the_zones() {
     let inclusions = fences.iter().filter(|f| f["inclusion"] == true).count();
     assert_eq!(inclusions, 1, "the region polygon");
 }
+
+/// Receding horizon refuses what its visibility graph and exit points do not know, naming
+/// the field (docs/polygons.md, "Not done").
+#[test]
+fn receding_horizon_refuses_a_margin_and_a_region_polygon() {
+    use uavmilp::receding::{RecedingOptions, plan_receding};
+    let options = RecedingOptions {
+        horizon_steps: 8,
+        execute_steps: 2,
+        cost_to_go: true,
+    };
+    let run = |text: &str| {
+        plan_receding(
+            &scenario(text),
+            &options,
+            &uavmilp::PlanOptions::default(),
+            &uavmilp::observe::Quiet,
+        )
+        .expect_err("refused")
+        .to_string()
+    };
+    let margin = run(&wall(20, false).replace(
+        "interstep_avoidance = false",
+        "interstep_avoidance = false\nobstacle_margin_m = 10.0",
+    ));
+    assert!(margin.contains("model.obstacle_margin_m"), "{margin}");
+    let region = run(&wall(20, false).replace(
+        "[region]\nx_km = [-0.5, 4.5]\ny_km = [-3.0, 3.0]\n",
+        "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 3.0]]\n",
+    ));
+    assert!(region.contains("region.polygon_km"), "{region}");
+}
