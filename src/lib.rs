@@ -42,6 +42,7 @@ pub mod scenario;
 mod search;
 pub mod solution;
 pub mod solver;
+pub mod terrain;
 pub mod tradeoff;
 pub mod trajectory;
 pub mod verify;

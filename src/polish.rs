@@ -529,6 +529,12 @@ pub fn polish_with(
     options: &PolishOptions,
     solver: &dyn MilpSolver,
 ) -> Result<Polished, crate::Error> {
+    if s.terrain.is_some() {
+        return Err(refuse(
+            "not with [terrain]: the masked risk jumps at the shadows' edges, where its gradient says nothing"
+                .to_string(),
+        ));
+    }
     let clock = Instant::now();
     // Every constraint is the verifier's to judge but the cap: restoring a broken cap is this
     // method's first phase, and every accepted step is tested on the exact budget below.
@@ -665,6 +671,7 @@ mod tests {
                 },
             ],
             axis_ratio: 0.5,
+            terrain: None,
         };
         let f = RiskFunction::Ellipsoid(m.clone());
         for (x, y, vx, vy) in [
@@ -701,6 +708,7 @@ mod tests {
                 axis_ratio: 0.5,
             },
             dt_s: 20.0,
+            terrain: None,
         };
         let g = probability_gradient(&m, 12.0, 5.0, 0.03, -0.01).unwrap();
         let f = RiskFunction::Probability(m);

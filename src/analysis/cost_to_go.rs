@@ -27,7 +27,8 @@ pub struct CostToGo {
 /// slant range from the region to the radar; 0 with the radars' P_D models). Without the risk part a plan with μ2 > 0 would
 /// see every step towards the target cost exposure now and save none later, and hold back.
 pub fn leg_rate(s: &Scenario) -> f64 {
-    if !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
+    // Terrain: a masked radar adds nothing, so 0 is the floor.
+    if s.terrain.is_some() || !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
         // P_D models: no closed-form floor here; 0 is a valid one.
         return s.objective.mu_time;
     }

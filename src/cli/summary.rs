@@ -188,7 +188,28 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
         }
         None => {}
     }
+    if let Some(t) = r.verification.as_ref().and_then(|v| v.terrain.as_ref()) {
+        line("terrain", terrain_line(t));
+    }
     out
+}
+
+/// The terrain check's figures in one line: least clearance and masked share per radar.
+fn terrain_line(t: &uavmilp::verify::terrain::TerrainCheck) -> String {
+    let masked = t
+        .masked_share
+        .iter()
+        .enumerate()
+        .map(|(i, m)| format!("radar {i} {:.0} %", 100.0 * m))
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!(
+        "least clearance {:.1} m (step {}, asked {} m); steps masked: {}",
+        t.least_clearance_m,
+        t.least_clearance_step,
+        t.clearance_m,
+        if masked.is_empty() { "no radars".into() } else { masked }
+    )
 }
 
 /// Cells of the error grid per printed line: 14 × 7 characters keep a line within 100

@@ -154,7 +154,10 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
     if !rows.is_empty() {
         let coordinates: Vec<Value> = rows
             .iter()
-            .map(|row| position_3d(frame.to_geodetic([row.x_km, row.y_km]), flight_alt_m))
+            .map(|row| {
+                let alt = row.alt_m.unwrap_or(flight_alt_m);
+                position_3d(frame.to_geodetic([row.x_km, row.y_km]), alt)
+            })
             .collect();
         let speed: Vec<f64> = rows
             .iter()

@@ -29,6 +29,12 @@ pub struct TrajectoryRow {
     pub uy_ms2: Option<f64>,
     /// Risk cell chosen by the model at this step (`null` at t = 0).
     pub cell: Option<usize>,
+    /// With `[terrain]`: the altitude above mean sea level, m (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alt_m: Option<f64>,
+    /// With `[terrain]`: the ground height under the vehicle, m (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_m: Option<f64>,
 }
 
 /// The JSON report.
@@ -108,6 +114,7 @@ pub fn trajectory_rows(report: &Report) -> Vec<TrajectoryRow> {
     let Some(tr) = &report.trajectory else {
         return Vec::new();
     };
+    let terrain = report.verification.as_ref().and_then(|v| v.terrain.as_ref());
     tr.states
         .iter()
         .enumerate()
@@ -123,6 +130,8 @@ pub fn trajectory_rows(report: &Report) -> Vec<TrajectoryRow> {
                 ux_ms2: u.map(|u| u[0] * 1000.0),
                 uy_ms2: u.map(|u| u[1] * 1000.0),
                 cell: report.cells.get(t).copied().flatten(),
+                alt_m: terrain.and_then(|c| c.alt_m.get(t).copied()),
+                ground_m: terrain.and_then(|c| c.ground_m.get(t).copied()),
             }
         })
         .collect()

@@ -110,6 +110,9 @@ pub fn mission(
         previous = p;
     }
     let relative_alt_m = 1000.0 * scenario.vehicle.altitude_km;
+    // With [terrain] the altitude follows the position (terrain following with "agl").
+    let terrain = scenario.terrain.as_ref().and_then(|t| t.loaded.clone());
+    let home_alt_m = frame.altitude_m(0.0);
     let waypoints = kept
         .iter()
         .enumerate()
@@ -120,7 +123,9 @@ pub fn mission(
                 time_s: t as f64 * trajectory.dt_s,
                 position_km: p,
                 at: frame.to_geodetic(p),
-                relative_alt_m,
+                relative_alt_m: terrain
+                    .as_ref()
+                    .map_or(relative_alt_m, |t| t.vehicle_msl_m(p[0], p[1]) - home_alt_m),
                 acceptance_radius_m: 0.5 * legs[k].min(outgoing),
             }
         })
@@ -128,7 +133,7 @@ pub fn mission(
     let arrival_time_s = trajectory.arrival_time_s();
     Ok(Mission {
         home: frame.to_geodetic(start),
-        home_alt_m: frame.altitude_m(0.0),
+        home_alt_m,
         waypoints,
         cruise_speed_ms: legs.iter().sum::<f64>() / arrival_time_s,
         arrival_time_s,

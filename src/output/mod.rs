@@ -8,6 +8,7 @@ pub mod json;
 pub mod kml;
 pub mod mission;
 pub mod plot;
+pub mod plot_terrain;
 pub mod qgc_plan;
 pub mod wpl;
 

@@ -89,6 +89,10 @@ pub fn render_trajectories(
     path: &Path,
 ) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
+    // Terrain: hillshade, viewsheds and the trajectory (plot_terrain.rs).
+    if format == Format::Png && scenario.terrain.as_ref().is_some_and(|t| t.loaded.is_some()) {
+        return super::plot_terrain::render_terrain(scenario, tracks, path);
+    }
     let model = RiskFunction::from_scenario(scenario);
     let region = (scenario.region.x_km, scenario.region.y_km);
     let heat = HeatGrid::sample(region, format.heat_samples(), |x, y| {
@@ -307,6 +311,16 @@ fn output_error(path: &Path, message: String) -> crate::Error {
         path: path.display().to_string(),
         message,
     }
+}
+
+/// [`fonts`] for the other figures of this folder.
+pub(super) fn register_fonts() -> Result<(), String> {
+    fonts()
+}
+
+/// [`encode_png`] for the other figures of this folder.
+pub(super) fn png_bytes(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+    encode_png(rgb, w, h)
 }
 
 /// Registers the embedded fonts with `plotters` once.

@@ -22,6 +22,13 @@
 //!    with L_x, L_y, L_θ the largest slopes of f between neighbouring samples and s = 2 a
 //!    safety factor on those estimated slopes.
 //!
+//! **With terrain** ([`crate::terrain`]) the masked risk is discontinuous at the shadows'
+//! edges and no slope bound holds between samples; the plane is then fitted to
+//! [`super::RiskModel::upper_proxy`], the unmasked risk with each radar at the least height
+//! above its antenna over the cell, which lies above the masked risk at every position and
+//! heading of the cell (masking only removes risk, and the worst heading's risk falls with
+//! height). The masking is then not used by this fit: valid, and pessimistic in shadows.
+//!
 //! The bound is exact for functions whose slope between neighbouring samples never exceeds
 //! twice the largest slope seen on the sample; D and g are smooth at the scale of the default
 //! sample (17 × 17 positions per cell, 144 headings), and the tests check the guarantee on
@@ -184,6 +191,12 @@ pub fn conservative<M: RiskModel + ?Sized>(
     y_km: [f64; 2],
     sampling: &Sampling,
 ) -> Plane {
+    // A masked risk jumps at shadow edges, where no bound between samples holds: the plane
+    // is fitted to a smooth model above it instead (terrain: the unmasked risk at the cell's
+    // least height above each antenna; docs/terrain.md).
+    if let Some(proxy) = model.upper_proxy(x_km, y_km) {
+        return conservative(&proxy, x_km, y_km, sampling);
+    }
     let sample = CellSample::new(model, x_km, y_km, sampling);
     let (n, k, dx, dy, dth) = (sample.n, sample.k, sample.dx, sample.dy, sample.dth);
     let at = |i: usize, j: usize, h: usize| sample.at(i, j, h);
@@ -236,6 +249,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: 0.5,
+            terrain: None,
         }
     }
 

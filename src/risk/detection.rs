@@ -11,7 +11,10 @@
 //! β is the angle between the line of sight and the (horizontal) velocity; at |v| = 0,
 //! sin²β = 1. Several radars add.
 
+use std::sync::Arc;
+
 use crate::scenario::Scenario;
+use crate::terrain::Terrain;
 
 /// One radar as the detection function sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +36,10 @@ pub struct DetectionModel {
     pub radars: Vec<RadarSite>,
     /// Ellipsoid axis ratio b/a.
     pub axis_ratio: f64,
+    /// The terrain, where the scenario has one: each radar's h then comes from the vehicle's
+    /// and the antenna's heights, and a radar the ground masks adds nothing
+    /// ([`crate::terrain`]).
+    pub terrain: Option<Arc<Terrain>>,
 }
 
 impl DetectionModel {
@@ -50,14 +57,53 @@ impl DetectionModel {
                 })
                 .collect(),
             axis_ratio: s.vehicle.rcs_axis_ratio,
+            terrain: s.terrain.as_ref().and_then(|t| t.loaded.clone()),
         }
+    }
+
+    /// Radar i as it sees a vehicle at (x, y): its site with the vehicle's height above the
+    /// antenna, or `None` where the ground masks the vehicle.
+    pub fn site_at(&self, i: usize, x_km: f64, y_km: f64) -> Option<RadarSite> {
+        let r = self.radars[i];
+        match &self.terrain {
+            None => Some(r),
+            Some(t) => t.sight(i, x_km, y_km).map(|h_km| RadarSite { h_km, ..r }),
+        }
+    }
+
+    /// The model without its terrain, each radar's h the one of least |h| over the box of
+    /// positions: where every aspect's D falls with |h| (the worst heading's σ·max(1, b/a)/R⁴
+    /// does), its worst-heading envelope bounds the masked D from above on the box (used by
+    /// the conservative fit, `risk::conservative`). `None` without terrain.
+    pub fn unmasked_upper(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<DetectionModel> {
+        let t = self.terrain.as_ref()?;
+        Some(DetectionModel {
+            radars: self
+                .radars
+                .iter()
+                .enumerate()
+                .map(|(i, r)| RadarSite {
+                    h_km: least_abs(t.height_range_km(i, x_km, y_km)),
+                    ..*r
+                })
+                .collect(),
+            axis_ratio: self.axis_ratio,
+            terrain: None,
+        })
     }
 
     /// D at position (x, y) km with velocity (vx, vy) in any unit (only the direction counts).
     pub fn d(&self, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
-        self.radars
-            .iter()
-            .map(|r| single_radar(r, self.axis_ratio, x_km, y_km, vx, vy))
+        if self.terrain.is_none() {
+            return self
+                .radars
+                .iter()
+                .map(|r| single_radar(r, self.axis_ratio, x_km, y_km, vx, vy))
+                .sum();
+        }
+        (0..self.radars.len())
+            .filter_map(|i| self.site_at(i, x_km, y_km))
+            .map(|r| single_radar(&r, self.axis_ratio, x_km, y_km, vx, vy))
             .sum()
     }
 
@@ -70,6 +116,15 @@ impl DetectionModel {
                 self.d(x_km, y_km, th.cos(), th.sin())
             })
             .fold(0.0, f64::max)
+    }
+}
+
+/// The least |h| over an interval [lo, hi] of heights.
+pub(crate) fn least_abs([lo, hi]: [f64; 2]) -> f64 {
+    if lo <= 0.0 && hi >= 0.0 {
+        0.0
+    } else {
+        lo.abs().min(hi.abs())
     }
 }
 
@@ -100,6 +155,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: ratio,
+            terrain: None,
         }
     }
 

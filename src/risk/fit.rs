@@ -214,6 +214,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: 0.5,
+            terrain: None,
         }
     }
 

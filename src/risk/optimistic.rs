@@ -569,6 +569,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: ratio,
+            terrain: None,
         }
     }
 
@@ -699,6 +700,7 @@ mod tests {
             }],
             signature: sig,
             dt_s: 20.0,
+            terrain: None,
         })
     }
 

@@ -66,6 +66,13 @@ pub trait RiskModel {
         false
     }
 
+    /// A model that bounds this one from above at every heading over the box of positions,
+    /// smooth enough for the conservative fit's bound between samples, where this one is not
+    /// (terrain masking: the unmasked model at the box's least |h|); `None`: this one.
+    fn upper_proxy(&self, _x_km: [f64; 2], _y_km: [f64; 2]) -> Option<RiskFunction> {
+        None
+    }
+
     /// A proven lower bound of the value over a closed box of positions (km) and the given
     /// velocities, where the model has one ([`super::optimistic`]); `None` otherwise.
     fn lower_bound(
@@ -83,12 +90,20 @@ impl RiskModel for DetectionModel {
         self.d(x_km, y_km, vx, vy)
     }
 
+    fn upper_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<RiskFunction> {
+        self.unmasked_upper(x_km, y_km).map(RiskFunction::Ellipsoid)
+    }
+
     fn lower_bound(
         &self,
         x_km: [f64; 2],
         y_km: [f64; 2],
         headings: super::optimistic::Headings,
     ) -> Option<f64> {
+        // Masked: no bound is proven between samples (a shadow may fall between them).
+        if self.terrain.is_some() {
+            return None;
+        }
         Some(super::optimistic::detection_lower_bound(
             self, x_km, y_km, headings,
         ))
@@ -140,6 +155,9 @@ pub struct ProbabilityModel {
     pub signature: Signature,
     /// Step length Δt in seconds (one look per radar per step).
     pub dt_s: f64,
+    /// The terrain, where the scenario has one: each radar's h comes from the heights, and a
+    /// masked radar's look is its floor, P_D at zero signal (its false-alarm probability).
+    pub terrain: Option<Arc<crate::terrain::Terrain>>,
 }
 
 impl Signature {
@@ -185,29 +203,68 @@ pub fn angles_deg(rx: f64, ry: f64, h: f64, vx: f64, vy: f64) -> (f64, f64) {
 impl ProbabilityModel {
     /// P_D of radar `r` for the vehicle at (x, y) with velocity v.
     pub fn look(&self, r: &ProbabilityRadar, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
+        self.look_at(r, r.h_km, x_km, y_km, vx, vy)
+    }
+
+    /// P_D of radar `r` for the vehicle h km above it at (x, y) with velocity v.
+    fn look_at(&self, r: &ProbabilityRadar, h: f64, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
         let (rx, ry) = (x_km - r.x_km, y_km - r.y_km);
-        let rcs = self.signature.rcs_m2(rx, ry, r.h_km, vx, vy);
-        let range = (rx * rx + ry * ry + r.h_km * r.h_km).sqrt();
+        let rcs = self.signature.rcs_m2(rx, ry, h, vx, vy);
+        let range = (rx * rx + ry * ry + h * h).sqrt();
         match &r.pd {
             PdModel::RadarEquation(m) => m.pd(rcs, range),
             PdModel::Table(t) => t.pd(rcs, range),
         }
     }
 
+    /// P_D of radar i at the state, the terrain's masking and heights included.
+    pub fn look_terrain(&self, i: usize, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
+        let r = &self.radars[i];
+        match &self.terrain {
+            None => self.look_at(r, r.h_km, x_km, y_km, vx, vy),
+            Some(t) => match t.sight(i, x_km, y_km) {
+                Some(h) => self.look_at(r, h, x_km, y_km, vx, vy),
+                // No echo: the detector's floor, P_D at zero signal.
+                None => match &r.pd {
+                    PdModel::RadarEquation(m) => m.pd(0.0, 1.0),
+                    PdModel::Table(t) => t.pd(0.0, 1.0),
+                },
+            },
+        }
+    }
+
+    /// The model without its terrain, each radar's h the one of least |h| over the box
+    /// (see `DetectionModel::unmasked_upper`; with the ellipsoid signature the SNR is
+    /// proportional to D, so the same bound holds). `None` without terrain.
+    pub fn unmasked_upper(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<ProbabilityModel> {
+        let t = self.terrain.as_ref()?;
+        Some(ProbabilityModel {
+            radars: self
+                .radars
+                .iter()
+                .enumerate()
+                .map(|(i, r)| ProbabilityRadar {
+                    h_km: super::detection::least_abs(t.height_range_km(i, x_km, y_km)),
+                    ..r.clone()
+                })
+                .collect(),
+            signature: self.signature.clone(),
+            dt_s: self.dt_s,
+            terrain: None,
+        })
+    }
+
     /// g = Σ_r −ln(1 − min(P_D,r, [`PD_CAP`])) for one step.
     pub fn g(&self, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
-        self.radars
-            .iter()
-            .map(|r| -(-self.look(r, x_km, y_km, vx, vy).min(PD_CAP)).ln_1p())
+        (0..self.radars.len())
+            .map(|i| -(-self.look_terrain(i, x_km, y_km, vx, vy).min(PD_CAP)).ln_1p())
             .sum()
     }
 
     /// p = 1 − Π_r (1 − P_D,r) for one step.
     pub fn p(&self, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
-        1.0 - self
-            .radars
-            .iter()
-            .map(|r| 1.0 - self.look(r, x_km, y_km, vx, vy))
+        1.0 - (0..self.radars.len())
+            .map(|i| 1.0 - self.look_terrain(i, x_km, y_km, vx, vy))
             .product::<f64>()
     }
 }
@@ -272,6 +329,7 @@ impl RiskFunction {
             radars,
             signature,
             dt_s: s.time.dt_s,
+            terrain: s.terrain.as_ref().and_then(|t| t.loaded.clone()),
         })
     }
 
@@ -314,9 +372,19 @@ impl RiskModel for RiskFunction {
     ) -> Option<f64> {
         match self {
             RiskFunction::Ellipsoid(m) => m.lower_bound(x_km, y_km, headings),
+            RiskFunction::Probability(m) if m.terrain.is_some() => None,
             RiskFunction::Probability(m) => {
                 super::optimistic::probability_lower_bound(m, x_km, y_km, headings)
             }
+        }
+    }
+
+    fn upper_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<RiskFunction> {
+        match self {
+            RiskFunction::Ellipsoid(m) => m.upper_proxy(x_km, y_km),
+            RiskFunction::Probability(m) => m
+                .unmasked_upper(x_km, y_km)
+                .map(RiskFunction::Probability),
         }
     }
 }
@@ -366,6 +434,7 @@ mod tests {
             }],
             signature,
             dt_s: 20.0,
+            terrain: None,
         }
     }
 
@@ -398,6 +467,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: 0.5,
+            terrain: None,
         };
         let eq = RadarEquation::from_db(13.0, 10.0, 1.0, 1e-6);
         for (x, y, vx, vy) in [

@@ -11,12 +11,14 @@ mod detection;
 mod latlon;
 mod parse;
 mod polygon;
+mod terrain;
 mod validate;
 
 pub use crate::geo::Geo;
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
 pub use polygon::{ConvexPiece, HalfPlane, PIECE_OVERLAP_KM, PolygonZone};
+pub use terrain::{AltitudeMode, DEFAULT_MAST_M, TerrainSettings, step_reach_km};
 pub(crate) use validate::receding as validate_receding;
 pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS};
 
@@ -27,6 +29,7 @@ use serde::{Deserialize, Serialize};
 pub fn validate(s: &Scenario) -> Result<(), validate::Issue> {
     validate::checks(s)?;
     polygon::checks(s)?;
+    terrain::checks(s)?;
     detection::validate(s)
 }
 
@@ -81,6 +84,10 @@ pub struct Scenario {
     /// is then the mission's overall step limit.
     #[serde(default)]
     pub receding: Option<RecedingSettings>,
+    /// Terrain: a DEM, line-of-sight masking and terrain following (`terrain.rs`,
+    /// docs/terrain.md); flat ground without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainSettings>,
 }
 
 /// The `[receding]` table: receding-horizon planning (`crate::receding`, issue #6).
@@ -120,6 +127,14 @@ pub struct Vehicle {
     /// or inscribed (corners on the circle: a plan never exceeds them).
     #[serde(default)]
     pub limit_polygon: LimitPolygon,
+    /// How the altitude is set: `"fixed"` (`altitude_km`, the default) or `"agl"` (terrain
+    /// following at `terrain.clearance_m`, needs `[terrain]`).
+    #[serde(default, skip_serializing_if = "is_fixed")]
+    pub altitude_mode: AltitudeMode,
+}
+
+fn is_fixed(m: &AltitudeMode) -> bool {
+    *m == AltitudeMode::Fixed
 }
 
 /// The N-gon of the speed and acceleration limits (docs/model.md, "Limits").
@@ -226,6 +241,10 @@ pub struct Radar {
     /// Ground elevation of the radar in km; the vehicle flies `altitude_km − elevation_km` above it.
     #[serde(default)]
     pub elevation_km: f64,
+    /// With `[terrain]`: antenna height above the DEM at the radar, m (default
+    /// [`DEFAULT_MAST_M`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mast_m: Option<f64>,
 }
 
 fn one() -> f64 {

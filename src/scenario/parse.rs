@@ -84,6 +84,7 @@ impl Scenario {
         };
         validate(&scenario).map_err(invalid)?;
         super::detection::load_tables(&mut scenario, base_dir).map_err(invalid)?;
+        super::terrain::load(&mut scenario, base_dir).map_err(invalid)?;
         Ok(scenario)
     }
 

@@ -52,6 +52,7 @@ use crate::risk::{RiskFunction, RiskModel};
 use crate::scenario::{CapOn, Obstacle, Scenario};
 use crate::trajectory::Trajectory;
 
+pub mod terrain;
 #[cfg(test)]
 mod tests;
 
@@ -121,6 +122,9 @@ pub enum ViolationKind {
     /// The exact exposure (or exact P_detect) lies above the scenario's stated cap
     /// (`exposure_budget`, `detection_probability_max`).
     Cap,
+    /// With `[terrain]`: a sample or a leg clears the ground by less than
+    /// `terrain.clearance_m` ([`terrain`]).
+    Clearance,
 }
 
 /// One failed check.
@@ -167,6 +171,10 @@ pub struct Verification {
     pub max_speed_kmh: f64,
     /// Largest Euclidean acceleration over the controls, m/s².
     pub max_accel_ms2: f64,
+    /// With `[terrain]`: the least clearance, the masked share per radar and the per-step
+    /// altitudes ([`terrain::TerrainCheck`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<terrain::TerrainCheck>,
 }
 
 /// Verifies a trajectory with the default [`Tolerances`].
@@ -196,6 +204,12 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         c.arrival();
         c.waypoints();
     }
+    let terrain = terrain::check(scenario, trajectory).map(|(check, short)| {
+        for (step, message) in short {
+            c.push(ViolationKind::Clearance, Some(step), message);
+        }
+        check
+    });
     let states = trajectory.states.get(1..).unwrap_or(&[]);
     let max_speed_kmh = states
         .iter()
@@ -224,6 +238,7 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         max_accel_ms2,
         violations: c.violations,
         segment_crossings: c.crossings,
+        terrain,
     }
 }
 

@@ -469,6 +469,7 @@ fn true_exposure_is_the_sum_of_d_over_steps_one_to_arrival() {
         position_km: [0.5, 1.0],
         sigma: 2.0,
         elevation_km: 1.0,
+        mast_m: None,
     });
     let tr = integrate([0.0; 2], [0.0; 2], &[[U, 0.0], [0.0, U]]);
     let k: f64 = 0.5;

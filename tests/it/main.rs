@@ -23,4 +23,5 @@ mod radar_models;
 mod receding;
 mod reports;
 mod scales;
+mod terrain;
 mod tradeoff;

@@ -75,6 +75,7 @@ fn formulations_agree_on_obstacles_waypoints_budgets_and_radars() {
         position_km: [2.0, 1.0],
         sigma: 0.5,
         elevation_km: 0.2,
+        mast_m: None,
     });
     two_radars.name = Some("two-radars".into());
     assert_same_optimum(&two_radars);

@@ -648,6 +648,7 @@ proptest! {
         let detection = DetectionModel {
             radars: vec![uavmilp::risk::RadarSite { x_km: radar[0], y_km: radar[1], h_km: h, sigma: 1.0 }],
             axis_ratio: ratio,
+            terrain: None,
         };
         let (x, y) = ([corner[0], corner[0] + size[0]], [corner[1], corner[1] + size[1]]);
         let plane = five_point(&detection, x, y, speed, &FIVE_POINTS);

@@ -1,0 +1,502 @@
+//! Terrain (issue #15): the ground under the vehicle and between it and the radars.
+//!
+//! # The height model
+//!
+//! A DEM ([`dem::Dem`], WGS-84 longitude/latitude nodes, bilinear) is resampled once, when the
+//! scenario is read, onto a regular grid of the scenario's own km frame ([`HeightGrid`]): node
+//! spacing half the DEM's (in km at the `[geo]` origin), each node the DEM's bilinear height
+//! at that node's latitude and longitude (`geo::LocalFrame::to_geodetic`). Every height this
+//! crate uses afterwards — the vehicle's altitude, line of sight, the verifier's clearance —
+//! is the bilinear height of that km grid, so the planner and the verifier see one surface.
+//! [`Terrain::resample_error_m`] reports how far it lies from the DEM's own bilinear surface
+//! at the km cells' centres.
+//!
+//! # Line of sight
+//!
+//! Radar i's antenna stands `mast_m` above the ground at the radar, at height Z_a above mean
+//! sea level. Over an Earth of effective radius k·R (k = `terrain.refraction_k`, 4/3 by
+//! default, for standard atmospheric refraction; R = 6371.0088 km) heights along the ground
+//! path at distance s from the radar fall by s²/(2kR) below the radar's tangent plane. The
+//! vehicle at ground distance d and height Z_v sees the antenna when
+//!
+//! ```text
+//! g(t) = Z_a + t·(Z_v − d²/2kR − Z_a) − Z(t) + (t·d)²/2kR > 0   for every t in [0, 1],
+//! ```
+//!
+//! Z(t) the ground height at the point a fraction t along the path. Along a straight line the
+//! bilinear Z is a quadratic in t inside each grid cell, so g is a quadratic per cell; the
+//! test walks every cell the path crosses and takes each quadratic's exact minimum. The radar
+//! horizon is included: over flat ground the last visible distance is √(2kR·h_a) + √(2kR·h_v)
+//! (tested). Slant ranges in the detection functions stay the flat ones, √(ρ² + h²).
+//!
+//! # Altitude
+//!
+//! `vehicle.altitude_mode = "fixed"`: the vehicle flies at `origin_alt_m + 1000·altitude_km`
+//! above mean sea level (validation asks for `terrain.clearance_m` over the highest ground of
+//! the region). `"agl"`: terrain following — at each position p the altitude is
+//! `clearance_m` over the highest ground node within reach L of p, L the longest leg one step
+//! can fly (|v| ≤ v_max / cos(π/N) and the acceleration term). Every leg then lies within L of
+//! both its ends, and its altitude, linear between the two, clears every point of the ground
+//! under it by `clearance_m`: the clearance holds along the legs, not only at the samples.
+
+pub mod dem;
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+pub use dem::{Dem, DemError, Missing};
+
+/// Mean Earth radius (IUGG R1), km.
+pub const EARTH_RADIUS_KM: f64 = 6371.0088;
+
+/// Largest number of nodes of the km grid a scenario may ask for.
+pub const MAX_GRID_NODES: usize = 6_000_000;
+
+/// Heights on a regular grid of the scenario's km frame, bilinear between nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeightGrid {
+    /// x of node column 0, km.
+    pub x0_km: f64,
+    /// y of node row 0, km.
+    pub y0_km: f64,
+    /// Node spacing along x, km.
+    pub dx_km: f64,
+    /// Node spacing along y, km.
+    pub dy_km: f64,
+    /// Node columns.
+    pub nx: usize,
+    /// Node rows.
+    pub ny: usize,
+    /// Heights above mean sea level, m, index i + nx·j.
+    pub z_m: Vec<f64>,
+}
+
+impl HeightGrid {
+    fn cell_of(&self, x: f64, y: f64) -> (usize, usize, f64, f64) {
+        let fx = ((x - self.x0_km) / self.dx_km).clamp(0.0, (self.nx - 1) as f64);
+        let fy = ((y - self.y0_km) / self.dy_km).clamp(0.0, (self.ny - 1) as f64);
+        let i = (fx.floor() as usize).min(self.nx - 2);
+        let j = (fy.floor() as usize).min(self.ny - 2);
+        (i, j, fx - i as f64, fy - j as f64)
+    }
+
+    /// The bilinear height at (x, y) km (clamped to the grid's edge outside it).
+    pub fn at(&self, x_km: f64, y_km: f64) -> f64 {
+        let (i, j, tx, ty) = self.cell_of(x_km, y_km);
+        let z = |a: usize, b: usize| self.z_m[a + self.nx * b];
+        (1.0 - ty) * ((1.0 - tx) * z(i, j) + tx * z(i + 1, j))
+            + ty * ((1.0 - tx) * z(i, j + 1) + tx * z(i + 1, j + 1))
+    }
+
+    /// Range of node indices [lo, hi] of the cells that meet [a, b] along one axis.
+    fn span(a: f64, b: f64, o: f64, d: f64, n: usize) -> (usize, usize) {
+        let lo = ((a - o) / d).floor().clamp(0.0, (n - 1) as f64) as usize;
+        let hi = ((b - o) / d).floor().clamp(0.0, (n - 2) as f64) as usize + 1;
+        (lo.min(hi), hi)
+    }
+
+    /// [min, max] of the nodes of every cell that meets the box: bounds of the bilinear
+    /// surface over the box (a bilinear cell lies between its nodes).
+    pub fn node_range(&self, x_km: [f64; 2], y_km: [f64; 2]) -> [f64; 2] {
+        let (i0, i1) = Self::span(x_km[0], x_km[1], self.x0_km, self.dx_km, self.nx);
+        let (j0, j1) = Self::span(y_km[0], y_km[1], self.y0_km, self.dy_km, self.ny);
+        let mut r = [f64::INFINITY, f64::NEG_INFINITY];
+        for j in j0..=j1 {
+            for &z in &self.z_m[i0 + self.nx * j..=i1 + self.nx * j] {
+                r = [r[0].min(z), r[1].max(z)];
+            }
+        }
+        r
+    }
+
+    /// x of node column i, km.
+    pub fn x_km(&self, i: usize) -> f64 {
+        self.x0_km + self.dx_km * i as f64
+    }
+
+    /// y of node row j, km.
+    pub fn y_km(&self, j: usize) -> f64 {
+        self.y0_km + self.dy_km * j as f64
+    }
+}
+
+/// A radar antenna on the terrain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Antenna {
+    /// Ground position x, km.
+    pub x_km: f64,
+    /// Ground position y, km.
+    pub y_km: f64,
+    /// Ground height at the radar above mean sea level, m.
+    pub ground_m: f64,
+    /// Antenna height above mean sea level (ground + mast), m.
+    pub msl_m: f64,
+}
+
+/// How the vehicle's altitude follows from its position.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Flight {
+    /// One altitude above mean sea level, m.
+    Fixed {
+        /// Altitude above mean sea level, m.
+        msl_m: f64,
+    },
+    /// Terrain following: clearance over the highest node within reach (module docs).
+    Agl {
+        /// Clearance over the ground, m.
+        clearance_m: f64,
+        /// The longest leg of one step, km.
+        reach_km: f64,
+        /// Per node (i, j): the highest node of the block of `window` nodes from (i, j).
+        block_max_m: Vec<f64>,
+        /// Block size in nodes (x, y).
+        window: (usize, usize),
+    },
+}
+
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+thread_local! {
+    static SIGHT_MEMO: RefCell<HashMap<(u64, usize, u64, u64, u64), bool>> = RefCell::new(HashMap::new());
+}
+
+/// The loaded terrain of a scenario.
+#[derive(Debug, Clone)]
+pub struct Terrain {
+    /// The heights on the scenario's km grid.
+    pub grid: HeightGrid,
+    /// k·R, km.
+    pub effective_radius_km: f64,
+    /// One antenna per radar, in the scenario's order.
+    pub antennas: Vec<Antenna>,
+    /// The vehicle's altitude rule.
+    pub flight: Flight,
+    /// The clearance asked for (`terrain.clearance_m`), m.
+    pub clearance_m: f64,
+    /// The DEM file as read.
+    pub source: String,
+    /// Largest |km grid − DEM bilinear| seen at the km cells' centres, m.
+    pub resample_error_m: f64,
+    id: u64,
+}
+
+impl PartialEq for Terrain {
+    fn eq(&self, o: &Terrain) -> bool {
+        self.grid == o.grid
+            && self.effective_radius_km == o.effective_radius_km
+            && self.antennas == o.antennas
+            && self.flight == o.flight
+            && self.clearance_m == o.clearance_m
+            && self.source == o.source
+    }
+}
+
+impl Terrain {
+    /// A terrain from its parts; `flight` as [`Flight::Fixed`] or an `Agl` whose block
+    /// maxima are computed here from `clearance_m` and `reach_km`.
+    pub fn new(
+        grid: HeightGrid,
+        refraction_k: f64,
+        antennas: Vec<Antenna>,
+        flight: Flight,
+        clearance_m: f64,
+        source: String,
+        resample_error_m: f64,
+    ) -> Terrain {
+        let flight = match flight {
+            Flight::Agl {
+                clearance_m,
+                reach_km,
+                ..
+            } => {
+                let wx = (2.0 * reach_km / grid.dx_km).ceil() as usize + 2;
+                let wy = (2.0 * reach_km / grid.dy_km).ceil() as usize + 2;
+                Flight::Agl {
+                    clearance_m,
+                    reach_km,
+                    block_max_m: block_max(&grid, wx, wy),
+                    window: (wx, wy),
+                }
+            }
+            f => f,
+        };
+        Terrain {
+            grid,
+            effective_radius_km: refraction_k * EARTH_RADIUS_KM,
+            antennas,
+            flight,
+            clearance_m,
+            source,
+            resample_error_m,
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+        }
+    }
+
+    /// The ground height at (x, y) km, m above mean sea level.
+    pub fn ground_m(&self, x_km: f64, y_km: f64) -> f64 {
+        self.grid.at(x_km, y_km)
+    }
+
+    /// The vehicle's altitude above mean sea level at (x, y) km, m.
+    pub fn vehicle_msl_m(&self, x_km: f64, y_km: f64) -> f64 {
+        match &self.flight {
+            Flight::Fixed { msl_m } => *msl_m,
+            Flight::Agl {
+                clearance_m,
+                reach_km,
+                block_max_m,
+                ..
+            } => {
+                let g = &self.grid;
+                let (i, _) = HeightGrid::span(x_km - reach_km, x_km, g.x0_km, g.dx_km, g.nx);
+                let (j, _) = HeightGrid::span(y_km - reach_km, y_km, g.y0_km, g.dy_km, g.ny);
+                clearance_m + block_max_m[i + g.nx * j]
+            }
+        }
+    }
+
+    /// Bounds [lo, hi] of the vehicle's altitude over a box of positions, m.
+    pub fn vehicle_msl_range_m(&self, x_km: [f64; 2], y_km: [f64; 2]) -> [f64; 2] {
+        match &self.flight {
+            Flight::Fixed { msl_m } => [*msl_m, *msl_m],
+            Flight::Agl {
+                clearance_m,
+                reach_km,
+                ..
+            } => {
+                let lo = self.grid.node_range(x_km, y_km)[0];
+                let l = reach_km + self.grid.dx_km.max(self.grid.dy_km);
+                let hi = self
+                    .grid
+                    .node_range([x_km[0] - l, x_km[1] + l], [y_km[0] - l, y_km[1] + l])[1];
+                [clearance_m + lo, clearance_m + hi]
+            }
+        }
+    }
+
+    /// Height of the vehicle at (x, y) above radar i's antenna, km, where the antenna sees
+    /// it; `None` where the ground masks it.
+    pub fn sight(&self, radar: usize, x_km: f64, y_km: f64) -> Option<f64> {
+        let z = self.vehicle_msl_m(x_km, y_km);
+        self.visible(radar, x_km, y_km, z)
+            .then(|| (z - self.antennas[radar].msl_m) / 1000.0)
+    }
+
+    /// True when radar i's antenna sees a point at (x, y) km, `z_msl_m` above mean sea level
+    /// (module docs: line of sight over the km grid with the effective Earth radius).
+    pub fn visible(&self, radar: usize, x_km: f64, y_km: f64, z_msl_m: f64) -> bool {
+        let key = (self.id, radar, x_km.to_bits(), y_km.to_bits(), z_msl_m.to_bits());
+        if let Some(v) = SIGHT_MEMO.with(|m| m.borrow().get(&key).copied()) {
+            return v;
+        }
+        let v = self.line_of_sight(&self.antennas[radar], x_km, y_km, z_msl_m);
+        SIGHT_MEMO.with(|m| {
+            let mut m = m.borrow_mut();
+            if m.len() > 500_000 {
+                m.clear();
+            }
+            m.insert(key, v);
+        });
+        v
+    }
+
+    /// The least g(t) of the module docs over the path (m): > 0 when visible.
+    pub fn sight_margin_m(&self, a: &Antenna, x_km: f64, y_km: f64, z_msl_m: f64) -> f64 {
+        let g = &self.grid;
+        let (ax, ay) = (a.x_km, a.y_km);
+        let (ex, ey) = (x_km - ax, y_km - ay);
+        let d = ex.hypot(ey);
+        let kr2 = 2.0 * self.effective_radius_km;
+        let end = z_msl_m - 1000.0 * d * d / kr2;
+        let f = |t: f64| {
+            let s = t * d;
+            a.msl_m + t * (end - a.msl_m) - g.at(ax + t * ex, ay + t * ey) + 1000.0 * s * s / kr2
+        };
+        let mut ts = vec![0.0, 1.0];
+        let mut crossings = |o: f64, step: f64, from: f64, delta: f64| {
+            if delta.abs() < 1e-15 {
+                return;
+            }
+            let (lo, hi) = (from.min(from + delta), from.max(from + delta));
+            let k0 = ((lo - o) / step).ceil() as i64;
+            let k1 = ((hi - o) / step).floor() as i64;
+            for k in k0..=k1 {
+                let t = (o + step * k as f64 - from) / delta;
+                if t > 0.0 && t < 1.0 {
+                    ts.push(t);
+                }
+            }
+        };
+        crossings(g.x0_km, g.dx_km, ax, ex);
+        crossings(g.y0_km, g.dy_km, ay, ey);
+        ts.sort_by(f64::total_cmp);
+        let mut least = f64::INFINITY;
+        let mut g0 = f(0.0);
+        least = least.min(g0);
+        for w in ts.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            if t1 - t0 <= 0.0 {
+                continue;
+            }
+            let gm = f(0.5 * (t0 + t1));
+            let g1 = f(t1);
+            // The quadratic through (0, g0), (½, gm), (1, g1) and its least value on [0, 1].
+            let b = 4.0 * gm - 3.0 * g0 - g1;
+            let c = 2.0 * (g1 + g0) - 4.0 * gm;
+            let mut m = g0.min(g1);
+            if c > 0.0 {
+                let tau = -b / (2.0 * c);
+                if tau > 0.0 && tau < 1.0 {
+                    m = m.min(g0 + b * tau + c * tau * tau);
+                }
+            }
+            least = least.min(m);
+            g0 = g1;
+        }
+        least
+    }
+
+    fn line_of_sight(&self, a: &Antenna, x_km: f64, y_km: f64, z_msl_m: f64) -> bool {
+        self.sight_margin_m(a, x_km, y_km, z_msl_m) > 0.0
+    }
+
+    /// Bounds [lo, hi] of the vehicle's height above radar i's antenna over a box, km.
+    pub fn height_range_km(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> [f64; 2] {
+        let [lo, hi] = self.vehicle_msl_range_m(x_km, y_km);
+        let a = self.antennas[radar].msl_m;
+        [(lo - a) / 1000.0, (hi - a) / 1000.0]
+    }
+}
+
+/// Per node (i, j), the highest node of the block i..i+wx, j..j+wy (clamped to the grid).
+fn block_max(g: &HeightGrid, wx: usize, wy: usize) -> Vec<f64> {
+    let (nx, ny) = (g.nx, g.ny);
+    let mut rows = vec![f64::NEG_INFINITY; nx * ny];
+    for j in 0..ny {
+        let row = &g.z_m[nx * j..nx * (j + 1)];
+        for i in 0..nx {
+            rows[i + nx * j] = row[i..(i + wx).min(nx)]
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max);
+        }
+    }
+    let mut out = vec![f64::NEG_INFINITY; nx * ny];
+    for j in 0..ny {
+        for jj in j..(j + wy).min(ny) {
+            for i in 0..nx {
+                let v = rows[i + nx * jj];
+                if v > out[i + nx * j] {
+                    out[i + nx * j] = v;
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(nx: usize, ny: usize, dx: f64, z: impl Fn(f64, f64) -> f64) -> HeightGrid {
+        let mut z_m = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                z_m.push(z(dx * i as f64, dx * j as f64));
+            }
+        }
+        HeightGrid {
+            x0_km: 0.0,
+            y0_km: 0.0,
+            dx_km: dx,
+            dy_km: dx,
+            nx,
+            ny,
+            z_m,
+        }
+    }
+
+    fn antenna(z: f64) -> Antenna {
+        Antenna {
+            x_km: 0.0,
+            y_km: 0.0,
+            ground_m: 0.0,
+            msl_m: z,
+        }
+    }
+
+    #[test]
+    fn radar_horizon_over_flat_ground_is_the_closed_form() {
+        let grid = flat(1401, 3, 0.05, |_, _| 0.0);
+        let t = Terrain::new(
+            grid,
+            4.0 / 3.0,
+            vec![antenna(10.0)],
+            Flight::Fixed { msl_m: 100.0 },
+            0.0,
+            "flat".into(),
+            0.0,
+        );
+        let kr = 4.0 / 3.0 * EARTH_RADIUS_KM;
+        let horizon = (2.0 * kr * 0.010).sqrt() + (2.0 * kr * 0.100).sqrt();
+        assert!((horizon - 54.25).abs() < 0.05, "{horizon}");
+        assert!(t.sight(0, 0.995 * horizon, 0.0).is_some());
+        assert!(t.sight(0, 1.005 * horizon, 0.0).is_none());
+        assert!(t.sight(0, 10.0, 0.05).is_some());
+        // The margin at the horizon is zero to rounding.
+        let m = t.sight_margin_m(&t.antennas[0], horizon, 0.0, 100.0);
+        assert!(m.abs() < 1e-6, "{m}");
+    }
+
+    #[test]
+    fn a_ridge_masks_the_ground_behind_it_and_not_above_it() {
+        // A ridge 300 m high along x = 5 km, 0.4 km wide at the top.
+        let grid = flat(201, 41, 0.05, |x, _| if (x - 5.0).abs() <= 0.2 { 300.0 } else { 0.0 });
+        let fixed = |z| {
+            Terrain::new(
+                grid.clone(),
+                4.0 / 3.0,
+                vec![antenna(10.0)],
+                Flight::Fixed { msl_m: z },
+                0.0,
+                "ridge".into(),
+                0.0,
+            )
+        };
+        let low = fixed(100.0);
+        assert!(low.sight(0, 4.0, 1.0).is_some());
+        assert!(low.sight(0, 6.0, 1.0).is_none());
+        assert!(low.sight(0, 9.5, 1.0).is_none());
+        // Straight line from 10 m at x = 0 to 400 m at 8 km is at 10 + 390·4.8/8 = 244 m at
+        // the ridge's near edge: still below 300 m; at 1200 m it passes over.
+        assert!(fixed(400.0).sight(0, 8.0, 1.0).is_none());
+        assert!(fixed(1200.0).sight(0, 8.0, 1.0).is_some());
+    }
+
+    #[test]
+    fn agl_altitude_clears_the_highest_node_within_reach() {
+        let grid = flat(101, 101, 0.1, |x, y| 10.0 * x + y);
+        let t = Terrain::new(
+            grid,
+            4.0 / 3.0,
+            vec![antenna(10.0)],
+            Flight::Agl {
+                clearance_m: 50.0,
+                reach_km: 0.5,
+                block_max_m: Vec::new(),
+                window: (0, 0),
+            },
+            50.0,
+            "slope".into(),
+            0.0,
+        );
+        for &(x, y) in &[(2.0, 3.0), (5.55, 1.23), (9.0, 9.0)] {
+            let z = t.vehicle_msl_m(x, y);
+            let want = 50.0 + 10.0 * (x + 0.5_f64).min(10.0) + (y + 0.5_f64).min(10.0);
+            assert!(z >= want - 1e-9, "{x} {y}: {z} < {want}");
+            assert!(z <= want + 10.0 * 0.2 + 0.2 + 1e-9, "{x} {y}: {z} ≫ {want}");
+        }
+    }
+}
