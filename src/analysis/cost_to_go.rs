@@ -28,7 +28,8 @@ pub struct CostToGo {
 /// see every step towards the target cost exposure now and save none later, and hold back.
 pub fn leg_rate(s: &Scenario) -> f64 {
     // Terrain: a masked radar adds nothing, so 0 is the floor.
-    if s.terrain.is_some() || !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_)) {
+    if s.terrain.is_some() || !matches!(RiskFunction::from_scenario(s), RiskFunction::Ellipsoid(_))
+    {
         // P_D models: no closed-form floor here; 0 is a valid one.
         return s.objective.mu_time;
     }

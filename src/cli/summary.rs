@@ -208,7 +208,11 @@ fn terrain_line(t: &uavmilp::verify::terrain::TerrainCheck) -> String {
         t.least_clearance_m,
         t.least_clearance_step,
         t.clearance_m,
-        if masked.is_empty() { "no radars".into() } else { masked }
+        if masked.is_empty() {
+            "no radars".into()
+        } else {
+            masked
+        }
     )
 }
 

@@ -114,7 +114,10 @@ pub fn trajectory_rows(report: &Report) -> Vec<TrajectoryRow> {
     let Some(tr) = &report.trajectory else {
         return Vec::new();
     };
-    let terrain = report.verification.as_ref().and_then(|v| v.terrain.as_ref());
+    let terrain = report
+        .verification
+        .as_ref()
+        .and_then(|v| v.terrain.as_ref());
     tr.states
         .iter()
         .enumerate()

@@ -127,7 +127,12 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
     if !rows.is_empty() {
         let coordinates = rows
             .iter()
-            .map(|r| coordinate(frame.to_geodetic([r.x_km, r.y_km]), r.alt_m.unwrap_or(flight_alt_m)))
+            .map(|r| {
+                coordinate(
+                    frame.to_geodetic([r.x_km, r.y_km]),
+                    r.alt_m.unwrap_or(flight_alt_m),
+                )
+            })
             .collect::<Vec<_>>()
             .join(" ");
         let geometry = format!(
@@ -150,7 +155,10 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
                     r.t, r.time_s, r.x_km, r.y_km
                 ),
                 "step",
-                &point(frame.to_geodetic([r.x_km, r.y_km]), r.alt_m.unwrap_or(flight_alt_m)),
+                &point(
+                    frame.to_geodetic([r.x_km, r.y_km]),
+                    r.alt_m.unwrap_or(flight_alt_m),
+                ),
             );
         }
     }

@@ -90,7 +90,12 @@ pub fn render_trajectories(
 ) -> Result<Vec<u8>, crate::Error> {
     let format = Format::of(path)?;
     // Terrain: hillshade, viewsheds and the trajectory (plot_terrain.rs).
-    if format == Format::Png && scenario.terrain.as_ref().is_some_and(|t| t.loaded.is_some()) {
+    if format == Format::Png
+        && scenario
+            .terrain
+            .as_ref()
+            .is_some_and(|t| t.loaded.is_some())
+    {
         return super::plot_terrain::render_terrain(scenario, tracks, path);
     }
     let model = RiskFunction::from_scenario(scenario);

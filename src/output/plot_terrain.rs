@@ -76,8 +76,10 @@ fn draw(
             .file_name()
             .map_or(t.source.clone(), |f| f.to_string_lossy().into_owned()),
         match s.vehicle.altitude_mode {
-            crate::scenario::AltitudeMode::Fixed => format!("{:.0} m above sea level", t.vehicle_msl_m(xr[0], yr[0])),
-            crate::scenario::AltitudeMode::Agl => format!("terrain following, {} m clearance", t.clearance_m),
+            crate::scenario::AltitudeMode::Fixed =>
+                format!("{:.0} m above sea level", t.vehicle_msl_m(xr[0], yr[0])),
+            crate::scenario::AltitudeMode::Agl =>
+                format!("terrain following, {} m clearance", t.clearance_m),
         }
     );
     let area = root
@@ -103,7 +105,9 @@ fn draw(
         .grid
         .z_m
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &z| (a.0.min(z), a.1.max(z)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &z| {
+            (a.0.min(z), a.1.max(z))
+        });
     // Viewshed on a coarser lattice of pixels.
     let (vw, vh) = (pw.div_ceil(VIEW_STEP), ph.div_ceil(VIEW_STEP));
     let seen: Vec<Vec<bool>> = (0..t.antennas.len())
@@ -127,7 +131,11 @@ fn draw(
             // Light from azimuth 315°, 45° up; the normal is (−gx, −gy, 1).
             let (lx, ly, lz) = (-0.5, 0.5, std::f64::consts::FRAC_1_SQRT_2);
             let shade = ((-gx * lx - gy * ly + lz) / (gx * gx + gy * gy + 1.0).sqrt()).max(0.0);
-            let f = if zhi > zlo { (z - zlo) / (zhi - zlo) } else { 0.5 };
+            let f = if zhi > zlo {
+                (z - zlo) / (zhi - zlo)
+            } else {
+                0.5
+            };
             let base = [
                 120.0 + 110.0 * f,
                 170.0 + 40.0 * f - 60.0 * f * f,
@@ -186,17 +194,28 @@ fn draw(
             Circle::new((m.target_km[0], m.target_km[1]), 7, BLACK.stroke_width(2)),
         ])
         .map_err(e)?;
-    for track in tracks {
+    for (k, track) in tracks.iter().enumerate() {
         let Some(tr) = &track.report.trajectory else {
             continue;
         };
-        let pts: Vec<(f64, f64)> = tr.states.iter().map(|st| (st.position_km[0], st.position_km[1])).collect();
+        let colour = if tracks.len() == 1 {
+            BLACK
+        } else {
+            super::plot::track_colour(k)
+        };
+        let pts: Vec<(f64, f64)> = tr
+            .states
+            .iter()
+            .map(|st| (st.position_km[0], st.position_km[1]))
+            .collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), WHITE.stroke_width(4)))
             .map_err(e)?;
         chart
-            .draw_series(LineSeries::new(pts.clone(), BLACK.stroke_width(2)))
-            .map_err(e)?;
+            .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+            .map_err(e)?
+            .label(format!("{}: {}", track.label, figures(track.report)))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(3)));
         for &(x, y) in pts.iter().skip(1) {
             let z = t.vehicle_msl_m(x, y);
             let hidden = (0..t.antennas.len()).all(|r| !t.visible(r, x, y, z));
@@ -207,6 +226,16 @@ fn draw(
             };
             chart.draw_series([dot]).map_err(e)?;
         }
+    }
+    if tracks.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", 13).into_font())
+            .draw()
+            .map_err(e)?;
     }
     Ok(())
 }

@@ -382,9 +382,9 @@ impl RiskModel for RiskFunction {
     fn upper_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<RiskFunction> {
         match self {
             RiskFunction::Ellipsoid(m) => m.upper_proxy(x_km, y_km),
-            RiskFunction::Probability(m) => m
-                .unmasked_upper(x_km, y_km)
-                .map(RiskFunction::Probability),
+            RiskFunction::Probability(m) => {
+                m.unmasked_upper(x_km, y_km).map(RiskFunction::Probability)
+            }
         }
     }
 }

@@ -200,7 +200,10 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
         yb = [yb[0].min(r.position_km[1]), yb[1].max(r.position_km[1])];
     }
     let rad = std::f64::consts::PI / 180.0;
-    let dx_dem = dem.dlon_deg * rad * crate::terrain::EARTH_RADIUS_KM * geo.origin_lat_deg.to_radians().cos();
+    let dx_dem = dem.dlon_deg
+        * rad
+        * crate::terrain::EARTH_RADIUS_KM
+        * geo.origin_lat_deg.to_radians().cos();
     let dy_dem = dem.dlat_deg * rad * crate::terrain::EARTH_RADIUS_KM;
     let (dx, dy) = (dx_dem / 2.0, dy_dem / 2.0);
     let pad_x = reach + dx;
@@ -211,8 +214,18 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
     if nx.saturating_mul(ny) > MAX_GRID_NODES {
         return Err(issue(
             "terrain.dem",
-            format!("{:?} (spacing {:.1} × {:.1} m over {:.1} × {:.1} km: {} nodes)", t.dem, 1000.0 * dx, 1000.0 * dy, nx as f64 * dx, ny as f64 * dy, nx * ny),
-            &format!("at most {MAX_GRID_NODES} nodes of half the DEM's spacing over the region and radars: a coarser DEM or a smaller region"),
+            format!(
+                "{:?} (spacing {:.1} × {:.1} m over {:.1} × {:.1} km: {} nodes)",
+                t.dem,
+                1000.0 * dx,
+                1000.0 * dy,
+                nx as f64 * dx,
+                ny as f64 * dy,
+                nx * ny
+            ),
+            &format!(
+                "at most {MAX_GRID_NODES} nodes of half the DEM's spacing over the region and radars: a coarser DEM or a smaller region"
+            ),
         ));
     }
     let (lon_r, lat_r) = dem.extent_deg();
@@ -223,8 +236,16 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
         frame.to_geodetic([x0, y0 + dy * (ny - 1) as f64]),
         frame.to_geodetic([x0 + dx * (nx - 1) as f64, y0 + dy * (ny - 1) as f64]),
     ];
-    let lon_need = corners.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| [a[0].min(c.lon_deg), a[1].max(c.lon_deg)]);
-    let lat_need = corners.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| [a[0].min(c.lat_deg), a[1].max(c.lat_deg)]);
+    let lon_need = corners
+        .iter()
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| {
+            [a[0].min(c.lon_deg), a[1].max(c.lon_deg)]
+        });
+    let lat_need = corners
+        .iter()
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |a, c| {
+            [a[0].min(c.lat_deg), a[1].max(c.lat_deg)]
+        });
     for j in 0..ny {
         for i in 0..nx {
             let (x, y) = (x0 + dx * i as f64, y0 + dy * j as f64);
@@ -241,14 +262,20 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
                         &format!(
                             "a DEM covering the region, the radars{} and half a DEM cell around them: lon {:.5} to {:.5}, lat {:.5} to {:.5} (the point ({x:.3}, {y:.3}) km is outside)",
                             if agl { ", one step's reach" } else { "" },
-                            lon_need[0], lon_need[1], lat_need[0], lat_need[1]
+                            lon_need[0],
+                            lon_need[1],
+                            lat_need[0],
+                            lat_need[1]
                         ),
                     ));
                 }
                 Err(Missing::NoData { lon_deg, lat_deg }) => {
                     return Err(issue(
                         "terrain.dem",
-                        format!("{:?} ({file}: NODATA at lon {lon_deg:.5}, lat {lat_deg:.5})", t.dem),
+                        format!(
+                            "{:?} ({file}: NODATA at lon {lon_deg:.5}, lat {lat_deg:.5})",
+                            t.dem
+                        ),
                         &format!(
                             "heights at every DEM node around the region and the radars (the point ({x:.3}, {y:.3}) km needs it): fill the gap or move the region"
                         ),

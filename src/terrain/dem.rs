@@ -138,13 +138,17 @@ impl Dem {
                 ));
             }
             let raw = words.next().unwrap_or("");
-            let value: f64 = raw.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                err(
-                    format!("line {} ({key})", n + 1),
-                    raw,
-                    "a finite number after the keyword",
-                )
-            })?;
+            let value: f64 = raw
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    err(
+                        format!("line {} ({key})", n + 1),
+                        raw,
+                        "a finite number after the keyword",
+                    )
+                })?;
             if words.next().is_some() {
                 return Err(err(
                     format!("line {} ({key})", n + 1),
@@ -155,9 +159,20 @@ impl Dem {
             header.push((key_lc, value, n + 1));
             lines.next();
         }
-        let get = |k: &str| header.iter().find(|(key, _, _)| key == k).map(|h| (h.1, h.2));
+        let get = |k: &str| {
+            header
+                .iter()
+                .find(|(key, _, _)| key == k)
+                .map(|h| (h.1, h.2))
+        };
         let need = |k: &str| {
-            get(k).ok_or_else(|| err(format!("header {k}"), "missing", "the ESRI ASCII header keyword"))
+            get(k).ok_or_else(|| {
+                err(
+                    format!("header {k}"),
+                    "missing",
+                    "the ESRI ASCII header keyword",
+                )
+            })
         };
         let count = |k: &str| -> Result<usize, DemError> {
             let (v, line) = need(k)?;
@@ -232,10 +247,14 @@ impl Dem {
                 ));
             }
             for w in words {
-                let v: f64 = w.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                    err(format!("line {}", n + 1), w, "a finite height in metres")
-                })?;
-                values.push(if nodata.is_some_and(|nd| v == nd) {
+                let v: f64 = w
+                    .parse()
+                    .ok()
+                    .filter(|v: &f64| v.is_finite())
+                    .ok_or_else(|| {
+                        err(format!("line {}", n + 1), w, "a finite height in metres")
+                    })?;
+                values.push(if nodata.is_some_and(|nd| same_value(v, nd)) {
                     None
                 } else {
                     Some(v)
@@ -250,7 +269,9 @@ impl Dem {
                 &format!("nrows = {ny} rows of data"),
             ));
         }
-        Ok(Dem::from_rows_north_first(lon0, lat0, cell, cell, nx, ny, values))
+        Ok(Dem::from_rows_north_first(
+            lon0, lat0, cell, cell, nx, ny, values,
+        ))
     }
 
     /// Reads a GeoTIFF from any seekable reader; `file` names it in errors.
@@ -271,7 +292,11 @@ impl Dem {
         let (w, h) = d.dimensions().map_err(tiff_err)?;
         let (nx, ny) = (w as usize, h as usize);
         if nx < 2 || ny < 2 {
-            return Err(err("dimensions", format!("{nx} × {ny}"), "at least 2 × 2 pixels"));
+            return Err(err(
+                "dimensions",
+                format!("{nx} × {ny}"),
+                "at least 2 × 2 pixels",
+            ));
         }
         let missing = |tag: &'static str| {
             move |_| {
@@ -306,7 +331,8 @@ impl Dem {
                 "[i, j, k, lon, lat, z] (at least one tie point)",
             ));
         }
-        let geo = GeoKeys::parse(&keys).map_err(|(field, value, expected)| err(field, value, &expected))?;
+        let geo = GeoKeys::parse(&keys)
+            .map_err(|(field, value, expected)| err(field, value, &expected))?;
         let (dlon, dlat) = (scale[0], scale[1]);
         // Centre of pixel (0, 0) (the north-west corner pixel), from the tie point.
         let shift = if geo.pixel_is_point { 0.0 } else { 0.5 };
@@ -366,11 +392,13 @@ impl Dem {
             .into_iter()
             .map(|v| {
                 let is_nodata = !v.is_finite()
-                    || nodata.is_some_and(|nd| v == nd || (v - nd).abs() <= 1e-6 * nd.abs());
+                    || nodata.is_some_and(|nd| (v - nd).abs() <= 1e-6 * nd.abs().max(1.0));
                 (!is_nodata).then_some(v)
             })
             .collect();
-        Ok(Dem::from_rows_north_first(lon_w, lat_s, dlon, dlat, nx, ny, values))
+        Ok(Dem::from_rows_north_first(
+            lon_w, lat_s, dlon, dlat, nx, ny, values,
+        ))
     }
 
     fn from_rows_north_first(
@@ -401,8 +429,14 @@ impl Dem {
     /// [west, east] longitudes and [south, north] latitudes of the nodes, degrees.
     pub fn extent_deg(&self) -> ([f64; 2], [f64; 2]) {
         (
-            [self.lon0_deg, self.lon0_deg + self.dlon_deg * (self.nx - 1) as f64],
-            [self.lat0_deg, self.lat0_deg + self.dlat_deg * (self.ny - 1) as f64],
+            [
+                self.lon0_deg,
+                self.lon0_deg + self.dlon_deg * (self.nx - 1) as f64,
+            ],
+            [
+                self.lat0_deg,
+                self.lat0_deg + self.dlat_deg * (self.ny - 1) as f64,
+            ],
         )
     }
 
@@ -416,12 +450,19 @@ impl Dem {
         let fx = (lon_deg - self.lon0_deg) / self.dlon_deg;
         let fy = (lat_deg - self.lat0_deg) / self.dlat_deg;
         let tol = 1e-9;
-        if !(fx >= -tol && fy >= -tol && fx <= (self.nx - 1) as f64 + tol && fy <= (self.ny - 1) as f64 + tol) {
+        if !(fx >= -tol
+            && fy >= -tol
+            && fx <= (self.nx - 1) as f64 + tol
+            && fy <= (self.ny - 1) as f64 + tol)
+        {
             return Err(Missing::Outside);
         }
         let i = (fx.floor().max(0.0) as usize).min(self.nx - 2);
         let j = (fy.floor().max(0.0) as usize).min(self.ny - 2);
-        let (tx, ty) = ((fx - i as f64).clamp(0.0, 1.0), (fy - j as f64).clamp(0.0, 1.0));
+        let (tx, ty) = (
+            (fx - i as f64).clamp(0.0, 1.0),
+            (fy - j as f64).clamp(0.0, 1.0),
+        );
         let mut acc = 0.0;
         for (di, dj, w) in [
             (0, 0, (1.0 - tx) * (1.0 - ty)),
@@ -441,6 +482,11 @@ impl Dem {
         }
         Ok(acc)
     }
+}
+
+/// True when two numbers read from text are the same (NODATA markers are written alike).
+fn same_value(a: f64, b: f64) -> bool {
+    (a - b).abs() <= f64::EPSILON * b.abs().max(1.0)
 }
 
 /// The GeoKeys this reader needs.
@@ -466,10 +512,10 @@ impl GeoKeys {
         for k in keys[4..4 + 4 * keys[3] as usize].chunks(4) {
             let inline = (k[1] == 0).then_some(k[3]);
             match (k[0], inline) {
-                (1024, v) => model = v, // GTModelTypeGeoKey
+                (1024, v) => model = v,                     // GTModelTypeGeoKey
                 (1025, v) => pixel_is_point = v == Some(2), // GTRasterTypeGeoKey
-                (2048, v) => geographic = v, // GeographicTypeGeoKey
-                (2050, v) => datum = v,  // GeogGeodeticDatumGeoKey
+                (2048, v) => geographic = v,                // GeographicTypeGeoKey
+                (2050, v) => datum = v,                     // GeogGeodeticDatumGeoKey
                 (3072, Some(code)) => {
                     return Err((
                         "ProjectedCSTypeGeoKey",
@@ -525,7 +571,10 @@ mod tests {
         assert!((centre - (1.0 + 2.0 + 4.0 + 5.0) / 4.0).abs() < 1e-12);
         assert_eq!(
             d.height_m(-83.5, 36.3),
-            Err(Missing::NoData { lon_deg: -83.25, lat_deg: 36.25 })
+            Err(Missing::NoData {
+                lon_deg: -83.25,
+                lat_deg: 36.25
+            })
         );
         assert_eq!(d.height_m(-85.0, 36.3), Err(Missing::Outside));
     }
@@ -533,18 +582,41 @@ mod tests {
     #[test]
     fn asc_errors_name_the_line_the_field_and_what_was_expected() {
         let e = Dem::parse_asc(&SMALL.replace("cellsize 0.5", "cellsize x"), "a.asc").unwrap_err();
-        assert_eq!(e.to_string(), "a.asc: line 5 (cellsize) = x: expected a finite number after the keyword");
+        assert_eq!(
+            e.to_string(),
+            "a.asc: line 5 (cellsize) = x: expected a finite number after the keyword"
+        );
         let e = Dem::parse_asc(&SMALL.replace("cellsize 0.5", "cellsize 30"), "a.asc").unwrap_err();
-        assert!(e.to_string().starts_with("a.asc: line 5 (cellsize) = 30: expected a node spacing in degrees"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("a.asc: line 5 (cellsize) = 30: expected a node spacing in degrees"),
+            "{e}"
+        );
         let e = Dem::parse_asc(&SMALL.replace("4 5 -9999", "4 5"), "a.asc").unwrap_err();
-        assert_eq!(e.to_string(), "a.asc: line 8 = 2 values: expected ncols = 3 values on each row");
-        let e = Dem::parse_asc(&SMALL.replace("xllcorner -84.5", "xllcorner 500000"), "a.asc")
-            .unwrap_err();
-        assert!(e.to_string().contains("line 3 (xllcorner) = 500000.25"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "a.asc: line 8 = 2 values: expected ncols = 3 values on each row"
+        );
+        let e = Dem::parse_asc(
+            &SMALL.replace("xllcorner -84.5", "xllcorner 500000"),
+            "a.asc",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("line 3 (xllcorner) = 500000.25"),
+            "{e}"
+        );
         let e = Dem::parse_asc(&SMALL.replace("ncols", "columns"), "a.asc").unwrap_err();
-        assert!(e.to_string().starts_with("a.asc: line 1 (header) = columns: expected one of ncols"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("a.asc: line 1 (header) = columns: expected one of ncols"),
+            "{e}"
+        );
         let e = Dem::parse_asc(&SMALL.replace("4 5 -9999\n", ""), "a.asc").unwrap_err();
-        assert_eq!(e.to_string(), "a.asc: rows = 1: expected nrows = 2 rows of data");
+        assert_eq!(
+            e.to_string(),
+            "a.asc: rows = 1: expected nrows = 2 rows of data"
+        );
     }
 
     fn write_tiff(keys: &[u16], values: &[f32], nodata: Option<&str>) -> Vec<u8> {
@@ -555,9 +627,13 @@ mod tests {
             let mut enc = TiffEncoder::new(&mut buf).unwrap();
             let mut img = enc.new_image::<colortype::Gray32Float>(3, 2).unwrap();
             let e = img.encoder();
-            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.5, 0.0][..]).unwrap();
-            e.write_tag(Tag::ModelTiepointTag, &[0.0f64, 0.0, 0.0, -84.5, 37.0, 0.0][..])
+            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.5, 0.0][..])
                 .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, -84.5, 37.0, 0.0][..],
+            )
+            .unwrap();
             e.write_tag(Tag::GeoKeyDirectoryTag, keys).unwrap();
             if let Some(nd) = nodata {
                 e.write_tag(Tag::GdalNodata, nd).unwrap();
@@ -571,7 +647,11 @@ mod tests {
 
     #[test]
     fn geotiff_parses_back_to_the_same_grid_as_the_asc() {
-        let bytes = write_tiff(&WGS84_KEYS, &[1.0, 2.0, 3.0, 4.0, 5.0, -9999.0], Some("-9999"));
+        let bytes = write_tiff(
+            &WGS84_KEYS,
+            &[1.0, 2.0, 3.0, 4.0, 5.0, -9999.0],
+            Some("-9999"),
+        );
         let t = Dem::read_geotiff(std::io::Cursor::new(bytes), "t.tif").unwrap();
         let a = Dem::parse_asc(SMALL, "small.asc").unwrap();
         assert_eq!(t, a);
@@ -588,11 +668,23 @@ mod tests {
             "p.tif",
         )
         .unwrap_err();
-        assert!(e.to_string().starts_with("p.tif: ProjectedCSTypeGeoKey = EPSG:32616: expected a geographic WGS-84 grid"), "{e}");
+        assert!(
+            e.to_string().starts_with(
+                "p.tif: ProjectedCSTypeGeoKey = EPSG:32616: expected a geographic WGS-84 grid"
+            ),
+            "{e}"
+        );
         let mut nad27 = WGS84_KEYS.to_vec();
         nad27[15] = 4267;
-        let e = Dem::read_geotiff(std::io::Cursor::new(write_tiff(&nad27, &[0.0; 6], None)), "n.tif")
-            .unwrap_err();
-        assert!(e.to_string().starts_with("n.tif: GeographicTypeGeoKey = EPSG:4267: expected EPSG:4326"), "{e}");
+        let e = Dem::read_geotiff(
+            std::io::Cursor::new(write_tiff(&nad27, &[0.0; 6], None)),
+            "n.tif",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("n.tif: GeographicTypeGeoKey = EPSG:4267: expected EPSG:4326"),
+            "{e}"
+        );
     }
 }

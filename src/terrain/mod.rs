@@ -157,8 +157,13 @@ pub enum Flight {
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
+/// (terrain id, radar, x bits, y bits, altitude bits).
+type SightKey = (u64, usize, u64, u64, u64);
+
 thread_local! {
-    static SIGHT_MEMO: RefCell<HashMap<(u64, usize, u64, u64, u64), bool>> = RefCell::new(HashMap::new());
+    /// Line-of-sight answers by position: the fits and the plots ask at one position for
+    /// many headings.
+    static SIGHT_MEMO: RefCell<HashMap<SightKey, bool>> = RefCell::new(HashMap::new());
 }
 
 /// The loaded terrain of a scenario.
@@ -286,7 +291,13 @@ impl Terrain {
     /// True when radar i's antenna sees a point at (x, y) km, `z_msl_m` above mean sea level
     /// (module docs: line of sight over the km grid with the effective Earth radius).
     pub fn visible(&self, radar: usize, x_km: f64, y_km: f64, z_msl_m: f64) -> bool {
-        let key = (self.id, radar, x_km.to_bits(), y_km.to_bits(), z_msl_m.to_bits());
+        let key = (
+            self.id,
+            radar,
+            x_km.to_bits(),
+            y_km.to_bits(),
+            z_msl_m.to_bits(),
+        );
         if let Some(v) = SIGHT_MEMO.with(|m| m.borrow().get(&key).copied()) {
             return v;
         }
@@ -453,7 +464,9 @@ mod tests {
     #[test]
     fn a_ridge_masks_the_ground_behind_it_and_not_above_it() {
         // A ridge 300 m high along x = 5 km, 0.4 km wide at the top.
-        let grid = flat(201, 41, 0.05, |x, _| if (x - 5.0).abs() <= 0.2 { 300.0 } else { 0.0 });
+        let grid = flat(201, 41, 0.05, |x, _| {
+            if (x - 5.0).abs() <= 0.2 { 300.0 } else { 0.0 }
+        });
         let fixed = |z| {
             Terrain::new(
                 grid.clone(),
@@ -473,6 +486,58 @@ mod tests {
         // the ridge's near edge: still below 300 m; at 1200 m it passes over.
         assert!(fixed(400.0).sight(0, 8.0, 1.0).is_none());
         assert!(fixed(1200.0).sight(0, 8.0, 1.0).is_some());
+    }
+
+    #[test]
+    fn exact_line_of_sight_agrees_with_a_dense_sample_of_the_path() {
+        let grid = flat(121, 97, 0.083, |x, y| {
+            300.0 + 180.0 * (1.7 * x).sin() * (0.9 * y).cos() + 90.0 * (0.5 * x + 1.3 * y).sin()
+        });
+        let t = Terrain::new(
+            grid.clone(),
+            4.0 / 3.0,
+            vec![Antenna {
+                x_km: 4.1,
+                y_km: 3.3,
+                ground_m: grid.at(4.1, 3.3),
+                msl_m: grid.at(4.1, 3.3) + 15.0,
+            }],
+            Flight::Fixed { msl_m: 700.0 },
+            0.0,
+            "waves".into(),
+            0.0,
+        );
+        let a = t.antennas[0];
+        let kr2 = 2.0 * t.effective_radius_km;
+        let mut state = 12345_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut seen, mut hidden) = (0, 0);
+        for _ in 0..400 {
+            let (x, y) = (0.2 + 9.5 * next(), 0.2 + 7.5 * next());
+            let z = grid.at(x, y) + 5.0 + 400.0 * next();
+            let exact = t.sight_margin_m(&a, x, y, z);
+            let (ex, ey) = (x - a.x_km, y - a.y_km);
+            let d = ex.hypot(ey);
+            let n = 20_000;
+            let sampled = (0..=n)
+                .map(|k| {
+                    let f = k as f64 / n as f64;
+                    a.msl_m + f * (z - 1000.0 * d * d / kr2 - a.msl_m)
+                        - grid.at(a.x_km + f * ex, a.y_km + f * ey)
+                        + 1000.0 * (f * d) * (f * d) / kr2
+                })
+                .fold(f64::INFINITY, f64::min);
+            // The exact minimum is never above a sample's, and a dense sample comes close.
+            assert!(exact <= sampled + 1e-9, "{exact} > {sampled}");
+            assert!(sampled - exact < 0.05, "{exact} vs {sampled} at ({x}, {y})");
+            if exact > 0.0 { seen += 1 } else { hidden += 1 }
+        }
+        assert!(seen > 50 && hidden > 50, "{seen} seen, {hidden} hidden");
     }
 
     #[test]

@@ -84,7 +84,10 @@ dem = "{dem}"
 
 /// The text with terrain following.
 fn agl(text: &str) -> String {
-    text.replace("rcs_axis_ratio = 0.5\n", "rcs_axis_ratio = 0.5\naltitude_mode = \"agl\"\n")
+    text.replace(
+        "rcs_axis_ratio = 0.5\n",
+        "rcs_axis_ratio = 0.5\naltitude_mode = \"agl\"\n",
+    )
 }
 
 /// A DEM over the test region: flat at 0 m but a north–south ridge 400 m high between
@@ -92,9 +95,16 @@ fn agl(text: &str) -> String {
 fn ridge_dem(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("ridge.asc");
     let (w, e) = (lon_of(4.5), lon_of(5.5));
-    write_asc(&path, LON0 - 0.05, LAT0 - 0.05, 0.001, (221, 141), |lon, _| {
-        if lon >= w && lon <= e { 400.0 } else { 0.0 }
-    });
+    write_asc(
+        &path,
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, _| {
+            if lon >= w && lon <= e { 400.0 } else { 0.0 }
+        },
+    );
     path
 }
 
@@ -128,19 +138,39 @@ fn a_ridge_between_radar_and_route_gives_zero_exposure_behind_it() {
     let v = verify::verify(&s, tr);
     assert!(v.passed, "{:?}", v.violations);
     // Over the ridge's top (x ≤ 5.5 km) the vehicle may still be seen; beyond, never.
-    let behind = tr.states.iter().skip(1).filter(|st| st.position_km[0] > 5.6).count();
+    let behind = tr
+        .states
+        .iter()
+        .skip(1)
+        .filter(|st| st.position_km[0] > 5.6)
+        .count();
     assert!(behind >= 3, "{behind} steps behind the ridge");
     let in_front: f64 = tr
         .states
         .iter()
         .skip(1)
         .filter(|st| st.position_km[0] <= 5.6)
-        .map(|st| masked.value(st.position_km[0], st.position_km[1], st.velocity_kms[0], st.velocity_kms[1]) * s.time.dt_s)
+        .map(|st| {
+            masked.value(
+                st.position_km[0],
+                st.position_km[1],
+                st.velocity_kms[0],
+                st.velocity_kms[1],
+            ) * s.time.dt_s
+        })
         .sum();
-    assert!((v.exposure_true - in_front).abs() <= 1e-12 * in_front.max(1e-30), "{} vs {in_front}", v.exposure_true);
+    assert!(
+        (v.exposure_true - in_front).abs() <= 1e-12 * in_front.max(1e-30),
+        "{} vs {in_front}",
+        v.exposure_true
+    );
     let check = v.terrain.expect("terrain figures");
     assert!(check.masked_share[0] > 0.3, "{:?}", check.masked_share);
-    assert!(check.least_clearance_m >= 50.0 - 1e-6, "{}", check.least_clearance_m);
+    assert!(
+        check.least_clearance_m >= 50.0 - 1e-6,
+        "{}",
+        check.least_clearance_m
+    );
     assert!(check.alt_m.iter().all(|&z| (z - 450.0).abs() < 1e-9));
 }
 
@@ -148,7 +178,9 @@ fn a_ridge_between_radar_and_route_gives_zero_exposure_behind_it() {
 fn the_radar_horizon_over_flat_ground_is_at_the_hand_computed_distance() {
     let dir = scratch("terrain-horizon");
     let path = dir.join("flat.asc");
-    write_asc(&path, LON0 - 0.02, LAT0 - 0.02, 0.005, (161, 13), |_, _| 0.0);
+    write_asc(&path, LON0 - 0.02, LAT0 - 0.02, 0.005, (161, 13), |_, _| {
+        0.0
+    });
     // Antenna 10 m up, vehicle 100 m up, k = 4/3: d = √(2kR·0.010) + √(2kR·0.100) km.
     let kr = 4.0 / 3.0 * 6371.0088;
     let d = (2.0 * kr * 0.010_f64).sqrt() + (2.0 * kr * 0.100_f64).sqrt();
@@ -196,25 +228,50 @@ dem = "flat.asc"
 fn terrain_following_never_comes_below_the_clearance() {
     let dir = scratch("terrain-agl");
     let path = dir.join("hills.asc");
-    write_asc(&path, LON0 - 0.05, LAT0 - 0.05, 0.001, (221, 141), |lon, lat| {
-        let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-        300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos() + 80.0 * (x * 0.4 + y).sin()
-    });
-    let s = read(&dir, &agl(&scenario_text("hills.asc", "clearance_m = 60.0"))).expect("valid");
-    assert_eq!(s.vehicle.altitude_mode, uavmilp::scenario::AltitudeMode::Agl);
+    write_asc(
+        &path,
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
+            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos() + 80.0 * (x * 0.4 + y).sin()
+        },
+    );
+    let s = read(
+        &dir,
+        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
+    )
+    .expect("valid");
+    assert_eq!(
+        s.vehicle.altitude_mode,
+        uavmilp::scenario::AltitudeMode::Agl
+    );
     let report = solve(&s);
     let tr = report.trajectory.as_ref().expect("a plan");
     let v = verify::verify(&s, tr);
     assert!(v.passed, "{:?}", v.violations);
     let check = v.terrain.expect("terrain figures");
-    assert!(check.least_clearance_m >= 60.0 - 1e-3, "{}", check.least_clearance_m);
+    assert!(
+        check.least_clearance_m >= 60.0 - 1e-3,
+        "{}",
+        check.least_clearance_m
+    );
     // The altitude follows the ground: it is not one level.
-    let (lo, hi) = check.alt_m.iter().fold((f64::INFINITY, 0.0_f64), |a, &z| (a.0.min(z), a.1.max(z)));
+    let (lo, hi) = check
+        .alt_m
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |a, &z| (a.0.min(z), a.1.max(z)));
     assert!(hi - lo > 20.0, "{lo} … {hi}");
     // The JSON carries alt_m and ground_m per point.
-    let json: serde_json::Value = serde_json::from_str(&uavmilp::output::json::to_json(&report)).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::json::to_json(&report)).unwrap();
     let p = &json["trajectory"][1];
-    assert!(p["alt_m"].as_f64().unwrap() - p["ground_m"].as_f64().unwrap() >= 60.0 - 1e-3, "{p}");
+    assert!(
+        p["alt_m"].as_f64().unwrap() - p["ground_m"].as_f64().unwrap() >= 60.0 - 1e-3,
+        "{p}"
+    );
 }
 
 #[test]
@@ -235,7 +292,12 @@ fn the_verifier_fails_a_leg_that_cuts_the_ground() {
     assert!(!v.passed);
     let m = &v.violations[0];
     assert_eq!(m.kind, verify::ViolationKind::Clearance);
-    assert!(m.message.contains("clears the ground by 50.00 m, below terrain.clearance_m = 60 m"), "{}", m.message);
+    assert!(
+        m.message
+            .contains("clears the ground by 50.00 m, below terrain.clearance_m = 60 m"),
+        "{}",
+        m.message
+    );
 }
 
 fn expect_error(dir: &Path, text: &str, wanted: &str) {
@@ -248,24 +310,54 @@ fn bad_dems_and_settings_are_refused_with_the_field_and_what_was_expected() {
     let dir = scratch("terrain-bad");
     ridge_dem(&dir);
     // Not covering: a DEM west of the region.
-    write_asc(&dir.join("west.asc"), LON0 - 0.2, LAT0 - 0.05, 0.001, (120, 141), |_, _| 0.0);
+    write_asc(
+        &dir.join("west.asc"),
+        LON0 - 0.2,
+        LAT0 - 0.05,
+        0.001,
+        (120, 141),
+        |_, _| 0.0,
+    );
     expect_error(
         &dir,
         &scenario_text("west.asc", ""),
         "terrain.dem = \"west.asc\" (",
     );
-    expect_error(&dir, &scenario_text("west.asc", ""), "expected a DEM covering the region, the radars");
+    expect_error(
+        &dir,
+        &scenario_text("west.asc", ""),
+        "expected a DEM covering the region, the radars",
+    );
     // NODATA inside the region.
     let hole = lon_of(7.0);
-    write_asc(&dir.join("hole.asc"), LON0 - 0.05, LAT0 - 0.05, 0.001, (221, 141), |lon, lat| {
-        if (lon - hole).abs() < 0.0015 && (lat - (LAT0 + 0.018)).abs() < 0.0015 { -9999.0 } else { 0.0 }
-    });
+    write_asc(
+        &dir.join("hole.asc"),
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            if (lon - hole).abs() < 0.0015 && (lat - (LAT0 + 0.018)).abs() < 0.0015 {
+                -9999.0
+            } else {
+                0.0
+            }
+        },
+    );
     expect_error(&dir, &scenario_text("hole.asc", ""), "NODATA at lon");
     // A malformed header names its line.
     std::fs::write(dir.join("broken.asc"), "ncols 3\nnrows two\n").unwrap();
-    expect_error(&dir, &scenario_text("broken.asc", ""), "broken.asc: line 2 (nrows) = two): expected a finite number after the keyword");
+    expect_error(
+        &dir,
+        &scenario_text("broken.asc", ""),
+        "broken.asc: line 2 (nrows) = two): expected a finite number after the keyword",
+    );
     // A missing file.
-    expect_error(&dir, &scenario_text("nowhere.asc", ""), "terrain.dem = \"nowhere.asc\"");
+    expect_error(
+        &dir,
+        &scenario_text("nowhere.asc", ""),
+        "terrain.dem = \"nowhere.asc\"",
+    );
     // A flight level below the ridge.
     expect_error(
         &dir,
@@ -274,22 +366,38 @@ fn bad_dems_and_settings_are_refused_with_the_field_and_what_was_expected() {
     );
     // [terrain] needs [geo].
     let no_geo = scenario_text("ridge.asc", "").replace("[geo]\n", "[ignored]\n");
-    let no_geo = no_geo.replace("[ignored]\norigin_lat_deg = 36.5\norigin_lon_deg = -84\norigin_alt_m = 0.0\n", "");
-    expect_error(&dir, &no_geo, "terrain = dem = \"ridge.asc\": expected a [geo] table as well");
+    let no_geo = no_geo.replace(
+        "[ignored]\norigin_lat_deg = 36.5\norigin_lon_deg = -84\norigin_alt_m = 0.0\n",
+        "",
+    );
+    expect_error(
+        &dir,
+        &no_geo,
+        "terrain = dem = \"ridge.asc\": expected a [geo] table as well",
+    );
     // The optimistic fit has no proven bound with masking.
     expect_error(
         &dir,
-        &scenario_text("ridge.asc", "").replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"optimistic\""),
+        &scenario_text("ridge.asc", "")
+            .replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"optimistic\""),
         "risk.fit = \"optimistic\": expected another fit with [terrain]",
     );
     // A mast without terrain.
     let mast = scenario_text("ridge.asc", "")
         .replace("sigma = 1.0\n", "sigma = 1.0\nmast_m = 20.0\n")
         .replace("[terrain]\ndem = \"ridge.asc\"\n", "");
-    expect_error(&dir, &mast, "radars[0].mast_m = 20: expected no mast height without a [terrain] table");
+    expect_error(
+        &dir,
+        &mast,
+        "radars[0].mast_m = 20: expected no mast height without a [terrain] table",
+    );
     // An unknown projection in a GeoTIFF.
     std::fs::write(dir.join("utm.tif"), utm_tiff()).unwrap();
-    expect_error(&dir, &scenario_text("utm.tif", ""), "ProjectedCSTypeGeoKey = EPSG:32616): expected a geographic WGS-84 grid");
+    expect_error(
+        &dir,
+        &scenario_text("utm.tif", ""),
+        "ProjectedCSTypeGeoKey = EPSG:32616): expected a geographic WGS-84 grid",
+    );
 }
 
 /// A 2 × 2 GeoTIFF in UTM zone 16N.
@@ -301,9 +409,18 @@ fn utm_tiff() -> Vec<u8> {
         let mut enc = TiffEncoder::new(&mut buf).unwrap();
         let mut img = enc.new_image::<colortype::Gray32Float>(2, 2).unwrap();
         let e = img.encoder();
-        e.write_tag(Tag::ModelPixelScaleTag, &[30.0f64, 30.0, 0.0][..]).unwrap();
-        e.write_tag(Tag::ModelTiepointTag, &[0.0f64, 0.0, 0.0, 500000.0, 4000000.0, 0.0][..]).unwrap();
-        e.write_tag(Tag::GeoKeyDirectoryTag, &[1u16, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 32616][..]).unwrap();
+        e.write_tag(Tag::ModelPixelScaleTag, &[30.0f64, 30.0, 0.0][..])
+            .unwrap();
+        e.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0f64, 0.0, 0.0, 500000.0, 4000000.0, 0.0][..],
+        )
+        .unwrap();
+        e.write_tag(
+            Tag::GeoKeyDirectoryTag,
+            &[1u16, 1, 0, 2, 1024, 0, 1, 1, 3072, 0, 1, 32616][..],
+        )
+        .unwrap();
         img.write_data(&[0.0f32; 4]).unwrap();
     }
     buf.into_inner()
@@ -329,17 +446,35 @@ fn a_geotiff_dem_reads_as_the_same_terrain_as_its_asc() {
     let mut buf = std::io::Cursor::new(Vec::new());
     {
         let mut enc = TiffEncoder::new(&mut buf).unwrap();
-        let mut img = enc.new_image::<colortype::Gray32Float>(nx as u32, ny as u32).unwrap();
+        let mut img = enc
+            .new_image::<colortype::Gray32Float>(nx as u32, ny as u32)
+            .unwrap();
         let e = img.encoder();
-        e.write_tag(Tag::ModelPixelScaleTag, &[dem.dlon_deg, dem.dlat_deg, 0.0][..]).unwrap();
-        e.write_tag(Tag::ModelTiepointTag, &[0.0, 0.0, 0.0, west, north, 0.0][..]).unwrap();
-        e.write_tag(Tag::GeoKeyDirectoryTag, &[1u16, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 1, 2048, 0, 1, 4326][..]).unwrap();
+        e.write_tag(
+            Tag::ModelPixelScaleTag,
+            &[dem.dlon_deg, dem.dlat_deg, 0.0][..],
+        )
+        .unwrap();
+        e.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0, 0.0, 0.0, west, north, 0.0][..],
+        )
+        .unwrap();
+        e.write_tag(
+            Tag::GeoKeyDirectoryTag,
+            &[
+                1u16, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 1, 2048, 0, 1, 4326,
+            ][..],
+        )
+        .unwrap();
         img.write_data(&rows).unwrap();
     }
     std::fs::write(dir.join("ridge.tif"), buf.into_inner()).unwrap();
     let tif = uavmilp::terrain::Dem::read(&dir.join("ridge.tif")).unwrap();
     assert_eq!((tif.nx, tif.ny), (nx, ny));
-    assert!((tif.lon0_deg - dem.lon0_deg).abs() < 1e-9 && (tif.lat0_deg - dem.lat0_deg).abs() < 1e-9);
+    assert!(
+        (tif.lon0_deg - dem.lon0_deg).abs() < 1e-9 && (tif.lat0_deg - dem.lat0_deg).abs() < 1e-9
+    );
     assert_eq!(tif.heights_m, dem.heights_m);
     let a = read(&dir, &scenario_text("ridge.asc", "")).unwrap();
     let b = read(&dir, &scenario_text("ridge.tif", "")).unwrap();
@@ -348,6 +483,12 @@ fn a_geotiff_dem_reads_as_the_same_terrain_as_its_asc() {
         b.terrain.unwrap().loaded.unwrap(),
     );
     assert_eq!(ta.grid.nx, tb.grid.nx);
-    let worst = ta.grid.z_m.iter().zip(&tb.grid.z_m).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+    let worst = ta
+        .grid
+        .z_m
+        .iter()
+        .zip(&tb.grid.z_m)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-6, "{worst}");
 }
