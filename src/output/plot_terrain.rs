@@ -67,7 +67,7 @@ fn draw(
     root.fill(&WHITE).map_err(e)?;
     let (xr, yr) = (s.region.x_km, s.region.y_km);
     let title = match tracks {
-        [one] => format!("{}: {}", s.display_name(), figures(one.report)),
+        [one] => format!("{}: {}", s.display_name(), figures(s, one.report)),
         _ => format!("{}: {} trajectories", s.display_name(), tracks.len()),
     };
     let sub = format!(
@@ -214,7 +214,7 @@ fn draw(
         chart
             .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
             .map_err(e)?
-            .label(format!("{}: {}", track.label, figures(track.report)))
+            .label(format!("{}: {}", track.label, figures(s, track.report)))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(3)));
         for &(x, y) in pts.iter().skip(1) {
             let z = t.vehicle_msl_m(x, y);
@@ -240,12 +240,14 @@ fn draw(
     Ok(())
 }
 
-fn figures(r: &Report) -> String {
-    match (r.arrival_time_s(), r.exposure.as_ref()) {
-        (Some(t), Some(e)) => format!(
+/// Status, arrival and the true exposure over this terrain (a plan made on another model,
+/// e.g. flat earth, is judged on this one).
+fn figures(s: &Scenario, r: &Report) -> String {
+    match (r.arrival_time_s(), &r.trajectory) {
+        (Some(t), Some(tr)) => format!(
             "{}, arrival {t} s, true masked exposure {:.3e}",
             r.status.word(),
-            e.exposure_true
+            crate::verify::true_exposure(s, tr)
         ),
         _ => r.status.word().to_string(),
     }
