@@ -119,8 +119,14 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
         ));
     }
 
+    let terrain = scenario.terrain.as_ref().and_then(|t| t.loaded.clone());
     for (k, radar) in scenario.radars.iter().enumerate() {
-        let ground_alt_m = frame.altitude_m(radar.elevation_km);
+        // With [terrain] the radar stands on the DEM.
+        let ground_alt_m = terrain
+            .as_ref()
+            .map_or(frame.altitude_m(radar.elevation_km), |t| {
+                t.antennas[k].ground_m
+            });
         features.push(feature(
             point(&frame, radar.position_km, ground_alt_m),
             json!({

@@ -272,6 +272,40 @@ fn terrain_following_never_comes_below_the_clearance() {
         p["alt_m"].as_f64().unwrap() - p["ground_m"].as_f64().unwrap() >= 60.0 - 1e-3,
         "{p}"
     );
+    // The GeoJSON track and the QGroundControl plan carry the per-step altitudes.
+    let geo: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::geojson::to_geojson(&s, &report).unwrap()).unwrap();
+    let track = geo["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["kind"] == "trajectory")
+        .expect("a trajectory feature");
+    for (k, c) in track["geometry"]["coordinates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        let z = c[2].as_f64().unwrap();
+        assert!(
+            (z - check.alt_m[k]).abs() < 1e-3,
+            "step {k}: {z} vs {}",
+            check.alt_m[k]
+        );
+    }
+    let qgc: serde_json::Value =
+        serde_json::from_str(&uavmilp::output::qgc_plan::to_qgc_plan(&s, &report).unwrap())
+            .unwrap();
+    let items = qgc["mission"]["items"].as_array().unwrap();
+    let alts: Vec<f64> = items
+        .iter()
+        .filter_map(|i| i["Altitude"].as_f64())
+        .collect();
+    assert!(alts.len() > 3, "{items:?}");
+    let spread = alts.iter().fold(0.0_f64, |a, &z| a.max(z))
+        - alts.iter().fold(f64::INFINITY, |a, &z| a.min(z));
+    assert!(spread > 20.0, "per-waypoint altitudes {alts:?}");
 }
 
 #[test]
