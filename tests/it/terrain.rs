@@ -526,3 +526,55 @@ fn a_geotiff_dem_reads_as_the_same_terrain_as_its_asc() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-6, "{worst}");
 }
+
+/// The conservative planes stay above the masked exact risk at every position and heading of
+/// their cells, in shadow or not, fixed altitude or terrain following (they are fitted to the
+/// unmasked risk at each cell's least height over the antenna).
+#[test]
+fn conservative_planes_lie_above_the_masked_risk() {
+    use uavmilp::risk::RiskTable;
+    let dir = scratch("terrain-conservative");
+    ridge_dem(&dir);
+    write_asc(
+        &dir.join("hills.asc"),
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
+            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
+        },
+    );
+    let conservative =
+        |t: String| t.replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"conservative\"");
+    for text in [
+        conservative(scenario_text("ridge.asc", "")),
+        conservative(agl(&scenario_text("hills.asc", "clearance_m = 60.0"))),
+    ] {
+        let s = read(&dir, &text).expect("valid");
+        let f = RiskFunction::from_scenario(&s);
+        let table = RiskTable::from_scenario(&s, &f);
+        let mut state = 7_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut positive = 0;
+        for _ in 0..3000 {
+            let (x, y) = (10.0 * next(), 4.0 * next());
+            let th = std::f64::consts::TAU * next();
+            let (vx, vy) = (0.1 * th.cos(), 0.1 * th.sin());
+            let exact = f.value(x, y, vx, vy);
+            let plane = table.eval(x, y, vx, vy).expect("inside the grid");
+            assert!(
+                plane >= exact * (1.0 - 1e-9),
+                "({x}, {y}, {th}): plane {plane} < exact {exact}"
+            );
+            positive += usize::from(exact > 0.0);
+        }
+        assert!(positive > 300, "{positive} visible samples");
+    }
+}
