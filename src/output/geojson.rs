@@ -144,8 +144,14 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
         ));
     }
 
+    let terrain = scenario.terrain.as_ref().and_then(|t| t.loaded.clone());
     for (k, radar) in scenario.radars.iter().enumerate() {
-        let ground_alt_m = frame.altitude_m(radar.elevation_km);
+        // With [terrain] the radar stands on the DEM.
+        let ground_alt_m = terrain
+            .as_ref()
+            .map_or(frame.altitude_m(radar.elevation_km), |t| {
+                t.antennas[k].ground_m
+            });
         features.push(feature(
             point(&frame, radar.position_km, ground_alt_m),
             json!({
@@ -179,7 +185,10 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
     if !rows.is_empty() {
         let coordinates: Vec<Value> = rows
             .iter()
-            .map(|row| position_3d(frame.to_geodetic([row.x_km, row.y_km]), flight_alt_m))
+            .map(|row| {
+                let alt = row.alt_m.unwrap_or(flight_alt_m);
+                position_3d(frame.to_geodetic([row.x_km, row.y_km]), alt)
+            })
             .collect();
         let speed: Vec<f64> = rows
             .iter()

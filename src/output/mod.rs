@@ -9,6 +9,7 @@ pub mod kml;
 pub mod mission;
 pub mod plot;
 mod plot_text;
+pub mod plot_terrain;
 pub mod qgc_plan;
 pub mod wpl;
 

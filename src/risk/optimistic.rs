@@ -638,6 +638,7 @@ mod tests {
                 sigma: 1.0,
             }],
             axis_ratio: ratio,
+            terrain: None,
         }
     }
 
@@ -808,6 +809,7 @@ mod tests {
             }],
             signature: sig,
             dt_s: 20.0,
+            terrain: None,
         })
     }
 

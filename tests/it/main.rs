@@ -23,5 +23,6 @@ mod radar_models;
 mod receding;
 mod reports;
 mod scales;
+mod terrain;
 mod tradeoff;
 mod warm_start;
