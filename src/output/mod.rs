@@ -8,8 +8,8 @@ pub mod json;
 pub mod kml;
 pub mod mission;
 pub mod plot;
-mod plot_text;
 pub mod plot_terrain;
+mod plot_text;
 pub mod qgc_plan;
 pub mod wpl;
 
