@@ -247,6 +247,20 @@ pub struct Subproblem {
     pub root_bound: Option<f64>,
 }
 
+impl Subproblem {
+    /// An arrival step settled without a solve (its bounds, or a build that proved it empty).
+    pub(crate) fn pruned(arrival_step: usize) -> Subproblem {
+        Subproblem {
+            arrival_step: Some(arrival_step),
+            status: SubproblemStatus::Pruned,
+            model: ModelSize::default(),
+            solve_time_s: 0.0,
+            nodes: 0,
+            root_bound: None,
+        }
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

@@ -289,14 +289,7 @@ pub(crate) fn decomposed(
             }
         };
         if skip {
-            search.subproblems.push(Subproblem {
-                arrival_step: Some(t),
-                status: SubproblemStatus::Pruned,
-                model: ModelSize::default(),
-                solve_time_s: 0.0,
-                nodes: 0,
-                root_bound: None,
-            });
+            search.subproblems.push(Subproblem::pruned(t));
             solved[t] = true;
             continue;
         }
@@ -316,14 +309,7 @@ pub(crate) fn decomposed(
         search.build_time_s += build_start.elapsed().as_secs_f64();
         match built {
             Err(ProvenInfeasible(_)) => {
-                search.subproblems.push(Subproblem {
-                    arrival_step: Some(t),
-                    status: SubproblemStatus::Pruned,
-                    model: ModelSize::default(),
-                    solve_time_s: 0.0,
-                    nodes: 0,
-                    root_bound: None,
-                });
+                search.subproblems.push(Subproblem::pruned(t));
                 solved[t] = true;
             }
             Ok(built) => {

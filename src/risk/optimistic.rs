@@ -496,8 +496,19 @@ pub fn optimistic<M: RiskModel + ?Sized>(
 ) -> Option<Plane> {
     let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
     let envelope = sample.envelope(f64::min, f64::INFINITY);
-    let mut plane = best_lower_plane(&sample, &envelope);
-    let scale = scale_of(&envelope);
+    let plane = best_lower_plane(&sample, &envelope);
+    proven_below(model, plane, x_km, y_km, scale_of(&envelope))
+}
+
+/// `plane` lowered by the proven least excess of f over it on the cell, every heading and at
+/// rest ([`min_excess`]): on or below f everywhere on the cell.
+fn proven_below<M: RiskModel + ?Sized>(
+    model: &M,
+    mut plane: Plane,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    scale: f64,
+) -> Option<Plane> {
     let moving = min_excess(
         model,
         &plane,
@@ -548,18 +559,8 @@ pub fn extra_planes<M: RiskModel + ?Sized>(
     let mut planes = Vec::with_capacity(EXTRA_PLANES);
     for (qx, qy) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
         let anchor = (x_km[0] + qx * w, y_km[0] + qy * l);
-        let mut plane = best_lower_plane_at(&sample, &envelope, anchor);
-        let moving = min_excess(
-            model,
-            &plane,
-            x_km,
-            y_km,
-            Headings::Within([0.0, TAU]),
-            scale,
-        )?;
-        let rest = min_excess(model, &plane, x_km, y_km, Headings::Rest, scale)?;
-        plane.e += moving.min(rest);
-        planes.push(plane);
+        let plane = best_lower_plane_at(&sample, &envelope, anchor);
+        planes.push(proven_below(model, plane, x_km, y_km, scale)?);
     }
     Some(planes)
 }

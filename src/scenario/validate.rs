@@ -5,6 +5,10 @@ use super::Scenario;
 
 /// Largest coordinate magnitude accepted, km: beyond it the MILP's numbers lose meaning.
 pub const MAX_COORDINATE_KM: f64 = 1.0e5;
+
+/// Highest flight altitude accepted, km: above every aircraft's ceiling (high-altitude UAVs
+/// fly near 20 km).
+pub const MAX_ALTITUDE_KM: f64 = 30.0;
 /// Largest speed accepted, km/h.
 pub const MAX_SPEED_KMH: f64 = 1.0e5;
 /// Largest acceleration accepted, m/s².
@@ -197,6 +201,17 @@ pub(super) fn checks(s: &Scenario) -> Result<(), Issue> {
         ));
     }
     positive("vehicle.altitude_km", v.altitude_km, MAX_COORDINATE_KM)?;
+    if v.altitude_km > MAX_ALTITUDE_KM {
+        // Accepted before, it planned as if no radar were there (exposure ~1e-14 at 10 000 km).
+        return Err(issue(
+            "vehicle.altitude_km",
+            v.altitude_km,
+            &format!(
+                "an altitude of at most {MAX_ALTITUDE_KM} km above the radars' ground (an \
+                 aircraft in the atmosphere; is it in metres?)"
+            ),
+        ));
+    }
     positive("vehicle.rcs_axis_ratio", v.rcs_axis_ratio, 1.0e3)?;
 
     positive("time.dt_s", s.time.dt_s, 1.0e6)?;

@@ -215,6 +215,7 @@ corpus! {
     absurd_dt: "absurd-dt.toml" => Field("time.dt_s"), "1e300";
     absurd_region: "absurd-region.toml" => Field("region.y_km"), "1e300";
     absurd_speed: "absurd-speed.toml" => Field("vehicle.v_max_kmh"), "1e300";
+    absurd_altitude: "absurd-altitude.toml" => Field("vehicle.altitude_km"), "at most 30 km";
     absurd_start_velocity: "absurd-start-velocity.toml" => Field("mission.start_velocity_kmh"), "1e300";
     absurd_breakpoints: "absurd-breakpoints.toml" => Field("risk.x_breaks_km"), "1e300";
     absurd_radar_elevation: "absurd-radar-elevation.toml" => Field("radars[0].elevation_km"), "1e300";
