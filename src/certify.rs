@@ -451,7 +451,11 @@ pub fn certify(
         rounds.push(round);
         let status = report.status;
         let had_trajectory = report.trajectory.is_some();
-        let table = RiskTable::from_scenario(&s, &model);
+        // The cells this round's plan was fitted on (a refit would double the fitting time).
+        let table = report
+            .table
+            .clone()
+            .unwrap_or_else(|| std::sync::Arc::new(RiskTable::from_scenario(&s, &model)));
         let wanted = deficits(&s, &table, &model, &report);
         last_report = Some(report);
         let gap = gap_of(lower, best.as_ref().map(|b| b.0));

@@ -119,10 +119,11 @@ pub fn plan_with(
             crate::risk::optimistic::NOT_PROVABLE.into(),
         ));
     }
-    let table = RiskTable::from_scenario(scenario, &detection);
+    let table = Arc::new(RiskTable::from_scenario(scenario, &detection));
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     report.build_time_s = fit_start.elapsed().as_secs_f64();
     report.fit_max_rel_error = fit_error.max_rel_error;
+    report.table = Some(Arc::clone(&table));
 
     // Analyse, once for the pre-checks and the search. The grid-path bounds are wanted by a
     // budget, and by the decomposed search unless switched off or the exposure cannot change

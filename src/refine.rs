@@ -300,7 +300,11 @@ fn next_grid(
         Some(_) => {}
     }
     let model = RiskFunction::from_scenario(s);
-    let table = RiskTable::from_scenario(s, &model);
+    // The cells the round's plan was fitted on.
+    let table = report
+        .table
+        .clone()
+        .unwrap_or_else(|| std::sync::Arc::new(RiskTable::from_scenario(s, &model)));
     let dt = trajectory.dt_s;
     // Every step seen by a radar: (t, its cell, D, D_L).
     let steps: Vec<(usize, usize, f64, f64)> = trajectory

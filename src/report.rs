@@ -125,6 +125,10 @@ pub struct Report {
     /// After an infeasible solve: the row names of the solver's irreducible infeasible
     /// subset of the canonical model's LP relaxation, where it found one.
     pub conflict_rows: Vec<String>,
+    /// The fitted risk table the plan used (shared, not copied), for drivers that look at the
+    /// same cells again (the certificate's and the refinement's next grid); `None` where no
+    /// table was fitted.
+    pub table: Option<std::sync::Arc<crate::risk::RiskTable>>,
 }
 
 impl Report {
@@ -149,6 +153,7 @@ impl Report {
             verification: None,
             subproblems: Vec::new(),
             conflict_rows: Vec::new(),
+            table: None,
         }
     }
 
