@@ -401,6 +401,7 @@ pub fn certify(
     // guaranteed planes (cap_on = "guaranteed", which never under-rate the risk) is not.
     s.objective.cap_on = CapOn::Fit;
     let mut lower: Option<f64> = None;
+    let mut lower_table: Option<std::sync::Arc<RiskTable>> = None;
     let mut rounds = Vec::new();
     let mut build_estimate_s = 1.0;
     let (stop, words) = loop {
@@ -419,9 +420,12 @@ pub fn certify(
             &s,
             &PlanOptions {
                 time_limit_s: Some(solve_s),
+                // The previous lower-bound round's proven planes serve its unsplit cells.
+                earlier_table: lower_table.clone(),
                 ..plan_options.starting_from(start)
             },
         )?;
+        lower_table = report.table.clone();
         // The next, finer grid takes longer to fit and build.
         build_estimate_s = 2.0 * report.build_time_s;
         let lb = lower_bound_of(&report, mip_gap);

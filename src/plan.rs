@@ -47,6 +47,10 @@ pub struct PlanOptions {
     /// plans (refinement and certificate rounds, sweeps, fronts): to measure what the warm
     /// starts bring.
     pub without_warm_starts: bool,
+    /// A table fitted earlier with the same fit on the same risk function (the previous
+    /// certificate round's): cells with the same box keep its proven planes instead of being
+    /// fitted again ([`RiskTable::from_scenario_reusing`]).
+    pub earlier_table: Option<Arc<RiskTable>>,
 }
 
 impl PlanOptions {
@@ -119,7 +123,11 @@ pub fn plan_with(
             crate::risk::optimistic::NOT_PROVABLE.into(),
         ));
     }
-    let table = Arc::new(RiskTable::from_scenario(scenario, &detection));
+    let table = Arc::new(RiskTable::from_scenario_reusing(
+        scenario,
+        &detection,
+        options.earlier_table.as_deref(),
+    ));
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     report.build_time_s = fit_start.elapsed().as_secs_f64();
     report.fit_max_rel_error = fit_error.max_rel_error;

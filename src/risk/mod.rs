@@ -120,6 +120,34 @@ pub struct RiskTable {
 impl RiskTable {
     /// Fits every cell of a (validated) scenario with the scenario's fit.
     pub fn from_scenario<M: RiskModel + Sync + ?Sized>(s: &Scenario, model: &M) -> RiskTable {
+        RiskTable::from_scenario_reusing(s, model, None)
+    }
+
+    /// As [`RiskTable::from_scenario`], taking the planes of every cell whose box is exactly
+    /// one of `earlier`'s cells — a table fitted with the same fit on the same risk function,
+    /// e.g. the previous certificate round's (its unsplit cells) — instead of proving them
+    /// again. Only the optimistic fit without heading sectors reuses (its proofs are the
+    /// costly fit; sector offsets are folded into the planes, so those are refitted).
+    pub fn from_scenario_reusing<M: RiskModel + Sync + ?Sized>(
+        s: &Scenario,
+        model: &M,
+        earlier: Option<&RiskTable>,
+    ) -> RiskTable {
+        let reusable = s.risk.fit == FitKind::Optimistic && s.risk.heading_sectors.is_none();
+        let earlier = earlier.filter(|_| reusable);
+        let key = |x: [f64; 2], y: [f64; 2]| [x[0], x[1], y[0], y[1]].map(f64::to_bits);
+        let known: std::collections::HashMap<[u64; 4], usize> =
+            earlier.map_or_else(Default::default, |t| {
+                t.cells
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (key(c.x_km, c.y_km), i))
+                    .collect()
+            });
+        let earlier_cell = |x: [f64; 2], y: [f64; 2]| {
+            let i = *known.get(&key(x, y))?;
+            earlier.map(|t| (t, i))
+        };
         let v_max = s.vehicle.v_max_kms();
         let five_point_speed = s
             .risk
@@ -132,7 +160,10 @@ impl RiskTable {
             FitKind::Conservative => {
                 conservative::conservative(model, x, y, &conservative::Sampling::default())
             }
-            FitKind::Optimistic => optimistic::optimistic(model, x, y).expect(NOT_PROVABLE),
+            FitKind::Optimistic => match earlier_cell(x, y) {
+                Some((t, i)) => t.cells[i].plane,
+                None => optimistic::optimistic(model, x, y).expect(NOT_PROVABLE),
+            },
         };
         let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
         if needs_guaranteed_planes(s) {
@@ -158,8 +189,12 @@ impl RiskTable {
                     .cells
                     .par_iter()
                     .map(|c| {
-                        optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane)
-                            .expect(NOT_PROVABLE)
+                        let reused = earlier_cell(c.x_km, c.y_km)
+                            .and_then(|(t, i)| Some(t.lower_planes.as_ref()?[i].clone()));
+                        reused.unwrap_or_else(|| {
+                            optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane)
+                                .expect(NOT_PROVABLE)
+                        })
                     })
                     .collect(),
             );

@@ -292,3 +292,43 @@ fn the_optimistic_objective_counts_every_extra_plane() {
         );
     }
 }
+
+/// A certificate round reuses the previous round's proven planes for the cells it did not
+/// split (`RiskTable::from_scenario_reusing`): the table is the one a fresh fit gives, and the
+/// kept cells' planes really come from the earlier table.
+#[test]
+fn a_finer_grid_keeps_the_proven_planes_of_its_unsplit_cells() {
+    use uavmilp::risk::{RiskFunction, RiskTable};
+    let coarse = with_fit(&small(1.5, 20.0), FitKind::Optimistic);
+    let model = RiskFunction::from_scenario(&coarse);
+    let mut earlier = RiskTable::from_scenario(&coarse, &model);
+    let mut finer = coarse.clone();
+    let mut xs = coarse.x_breaks_km();
+    xs.insert(1, 0.5 * (xs[0] + xs[1]));
+    finer.risk.x_breaks_km = Some(xs);
+    let fresh = RiskTable::from_scenario(&finer, &model);
+    assert_eq!(
+        RiskTable::from_scenario_reusing(&finer, &model, Some(&earlier)),
+        fresh,
+        "reuse must give the fresh fit"
+    );
+    // Mark one kept cell's planes in the earlier table: the reusing fit must carry the mark.
+    let kept = earlier.cells.len() - 1;
+    earlier.cells[kept].plane.e -= 1.0;
+    earlier.lower_planes.as_mut().expect("extra planes")[kept][0].e -= 1.0;
+    let reused = RiskTable::from_scenario_reusing(&finer, &model, Some(&earlier));
+    let same_box = reused
+        .cells
+        .iter()
+        .position(|c| c.x_km == earlier.cells[kept].x_km && c.y_km == earlier.cells[kept].y_km)
+        .expect("the last cell is not split");
+    assert_eq!(reused.cells[same_box].plane, earlier.cells[kept].plane);
+    assert_eq!(
+        reused.lower_planes.as_ref().unwrap()[same_box][0],
+        earlier.lower_planes.as_ref().unwrap()[kept][0]
+    );
+    assert_eq!(
+        reused.cells[0], fresh.cells[0],
+        "a split cell is fitted anew"
+    );
+}
