@@ -258,10 +258,7 @@ impl Builder<'_> {
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
             // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes).
-            let extra_count = table.lower_planes.as_ref().map_or(0, |l| {
-                copies.iter().map(|c| l[c.0].len()).min().unwrap_or(0)
-            });
-            for k in 0..extra_count {
+            for k in 0..table.lower_plane_count() {
                 let extra = table.lower_planes.as_ref().expect("counted above");
                 let mut row = vec![(e, 1.0)];
                 let mut rhs = 0.0;

@@ -189,11 +189,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
         // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes),
         // on the same W and δ.
-        let extra_count = table
-            .lower_planes
-            .as_ref()
-            .map_or(0, |l| l.iter().map(Vec::len).min().unwrap_or(0));
-        for k in 0..extra_count {
+        for k in 0..table.lower_plane_count() {
             let extra = table.lower_planes.as_ref().expect("counted above");
             let mut row = vec![(e, 1.0)];
             for (i, delta, ws) in &products {

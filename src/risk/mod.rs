@@ -223,6 +223,14 @@ impl RiskTable {
         }
     }
 
+    /// How many extra lower planes every cell has ([`RiskTable::lower_planes`]; each cell has
+    /// the same number, a cell without its own repeating its plane): one exposure row each.
+    pub fn lower_plane_count(&self) -> usize {
+        self.lower_planes
+            .as_ref()
+            .map_or(0, |l| l.iter().map(Vec::len).min().unwrap_or(0))
+    }
+
     /// Cell i's plane and its extra lower planes, if any ([`RiskTable::lower_planes`]).
     pub fn planes_of(&self, i: usize) -> impl Iterator<Item = &Plane> {
         std::iter::once(&self.cells[i].plane).chain(

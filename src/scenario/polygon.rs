@@ -643,14 +643,7 @@ impl Region {
         (0..n)
             .map(|i| {
                 let (a, b) = (ring[i], ring[(i + 1) % n]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                let normal = [d[1] / len, -d[0] / len];
-                HalfPlane {
-                    normal,
-                    offset_km: normal[0] * a[0] + normal[1] * a[1],
-                    diagonal: false,
-                }
+                half_plane(a, b, false)
             })
             .collect()
     }

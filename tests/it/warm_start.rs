@@ -113,7 +113,7 @@ fn a_start_from_another_weight_leaves_this_weights_optimum() {
     let (warm, starts) = plan_from(&s, Some(&tr));
     assert_same_optimum(&cold, &warm);
     assert_eq!(starts.len(), 1);
-    // The same trajectory is the optimum of neither unless the weight does not matter.
+    // The μ2 = 0 start is a worse point at μ2 = 30: the search must still reach this optimum.
     assert!(warm.objective.unwrap() <= cold.objective.unwrap() + 1e-6);
 }
 
