@@ -131,6 +131,15 @@ pub fn plan_with(
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     report.build_time_s = fit_start.elapsed().as_secs_f64();
     report.fit_max_rel_error = fit_error.max_rel_error;
+    if let Some(layers) = &table.layers {
+        // Each layer's planes against the risk at its own altitude.
+        for (k, t) in layers.iter().enumerate() {
+            let at = RiskFunction::from_scenario(&scenario.at_layer(k));
+            let e = t.fit_error(&at, scenario.vehicle.v_max_kms(), 7, 16);
+            report.fit_max_rel_error = report.fit_max_rel_error.max(e.max_rel_error);
+        }
+        report.build_time_s = fit_start.elapsed().as_secs_f64();
+    }
     report.table = Some(Arc::clone(&table));
 
     // Analyse, once for the pre-checks and the search. The grid-path bounds are wanted by a
@@ -149,6 +158,15 @@ pub fn plan_with(
     if let Some(cause) = analysis.obvious_infeasibility() {
         report.message = Some(cause);
         return Ok(report);
+    }
+
+    if table.layers.is_some() && formulation == Formulation::Paper {
+        return Err(crate::Error::Scenario(crate::ScenarioError::Invalid {
+            source_name: scenario.display_name().to_string(),
+            field: "model.formulation".into(),
+            value: "\"paper\"".into(),
+            expected: "\"decomposed\" or \"canonical\" with altitude_mode = \"layers\" (the paper's cell encoding has no layers)".into(),
+        }));
     }
 
     // Search.
@@ -194,12 +212,21 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
     report.mip_gap = report
         .best_bound
         .map(|b| ((best.objective - b) / best.objective.abs().max(1e-12)).max(0.0));
-    report.exposure = Some(solution::exposure_figures(
-        &extracted.trajectory,
-        &extracted.cells,
-        analysis.table(),
-        detection,
-    ));
+    report.exposure = Some(if analysis.table().layers.is_some() {
+        solution::layered_exposure_figures(
+            scenario,
+            &extracted.trajectory,
+            &extracted.cells,
+            analysis.table(),
+        )
+    } else {
+        solution::exposure_figures(
+            &extracted.trajectory,
+            &extracted.cells,
+            analysis.table(),
+            detection,
+        )
+    });
     report.verification = Some(verify::verify(scenario, &extracted.trajectory));
     report.trajectory = Some(extracted.trajectory);
     report.cells = extracted.cells;

@@ -340,6 +340,7 @@ fn integrate(start: State, controls: &[[f64; 2]], dt: f64) -> Trajectory {
         dt_s: dt,
         states,
         controls_kms2: controls.to_vec(),
+        alt_m: None,
     }
 }
 

@@ -608,6 +608,7 @@ pub fn plan_receding_with(
         dt_s: s.time.dt_s,
         states,
         controls_kms2: controls,
+        alt_m: None,
     };
     let mut report = Report::unsolved(s, Formulation::Decomposed);
     report.fit_max_rel_error = fit_error.max_rel_error;

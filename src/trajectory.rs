@@ -21,6 +21,11 @@ pub struct Trajectory {
     pub states: Vec<State>,
     /// Controls (ux, uy) in km/s², one fewer than the states.
     pub controls_kms2: Vec<[f64; 2]>,
+    /// Per state, the altitude above mean sea level in m where the plan chose it
+    /// (`vehicle.altitude_mode = "layers"`: the layer of each step); `None` where the
+    /// altitude follows from the position (fixed level, terrain following).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alt_m: Option<Vec<f64>>,
 }
 
 impl Trajectory {

@@ -74,6 +74,7 @@ impl<'a> Analysis<'a> {
                 heading: None,
                 guaranteed: None,
                 lower_planes: None,
+                layers: None,
                 ..table.clone()
             }),
             cap_path_bounds: OnceLock::new(),

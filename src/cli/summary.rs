@@ -191,6 +191,9 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
     }
     if let Some(t) = r.verification.as_ref().and_then(|v| v.terrain.as_ref()) {
         line("terrain", terrain_line(t));
+        if !t.layers.is_empty() {
+            line("layers", layers_line(t));
+        }
     }
     out
 }
@@ -214,6 +217,34 @@ fn terrain_line(t: &uavmilp::verify::terrain::TerrainCheck) -> String {
         } else {
             masked
         }
+    )
+}
+
+/// With altitude layers: the layers the plan flies at, per step and how many steps each.
+fn layers_line(t: &uavmilp::verify::terrain::TerrainCheck) -> String {
+    let per_step: Vec<String> = t
+        .layers
+        .iter()
+        .map(|k| k.map_or("?".into(), |k| k.to_string()))
+        .collect();
+    let mut used: Vec<(usize, f64, usize)> = Vec::new();
+    for (k, z) in t.layers.iter().zip(&t.alt_m) {
+        if let Some(k) = *k {
+            match used.iter_mut().find(|u| u.0 == k) {
+                Some(u) => u.2 += 1,
+                None => used.push((k, *z, 1)),
+            }
+        }
+    }
+    used.sort_by_key(|u| u.0);
+    let counts: Vec<String> = used
+        .iter()
+        .map(|(k, z, n)| format!("{k} ({z} m) × {n}"))
+        .collect();
+    format!(
+        "used {}; per step 0…: {}",
+        counts.join(", "),
+        per_step.join(" ")
     )
 }
 

@@ -10,7 +10,8 @@
 //! One file per piece, each adding its rows to the state of `builder.rs`: `kinematics.rs`
 //! (dynamics, limits), `mission.rs` (arrival, region, obstacles, waypoints), `cells.rs` (the
 //! risk cells and exposure) or `paper.rs` (the paper's encoding of the same), `heading.rs`
-//! (heading sectors, for either encoding), `path_cuts.rs` (grid-path inequalities) and
+//! (heading sectors, for either encoding), `layers.rs` (the cells as (cell, layer) pairs with
+//! `altitude_mode = "layers"`), `path_cuts.rs` (grid-path inequalities) and
 //! `terminal.rs` (the terminal cost of a receding-horizon plan).
 //!
 //! Steps t = 0..T, Δt = `dt_s`. Columns: r_t, v_t (t = 0..T, fixed at t = 0), u_t
@@ -68,6 +69,7 @@ mod builder;
 mod cells;
 mod heading;
 mod kinematics;
+mod layers;
 pub mod milp;
 mod mission;
 mod paper;
@@ -103,6 +105,30 @@ pub struct Layout {
     pub arrival: Vec<Option<Var>>,
     /// The risk part, where the model has one.
     pub risk: Option<RiskLayout>,
+    /// The altitude layers, with `vehicle.altitude_mode = "layers"` (`layers.rs`).
+    pub layers: Option<LayerLayout>,
+}
+
+/// Where the layer choice lives (`layers.rs`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LayerLayout {
+    /// The layers, m above mean sea level.
+    pub alt_m: Vec<f64>,
+    /// Per step t = 0..=T and layer k: the binaries whose sum is 1 when step t flies at layer
+    /// k, and a constant (1 where that is the step's only choice). Empty at a step that can
+    /// only come after arrival.
+    pub at: Vec<Vec<(Vec<Var>, f64)>>,
+}
+
+impl LayerLayout {
+    /// The layer of step t at a point of the model: the one whose indicator is largest.
+    pub fn layer_at(&self, values: &[f64], t: usize) -> Option<usize> {
+        self.at.get(t)?.iter().enumerate().map(|(k, (vars, c))| {
+            (k, c + vars.iter().map(|v| values[v.0]).sum::<f64>())
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+    }
 }
 
 /// Where the cell and exposure variables live.
@@ -242,7 +268,10 @@ fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfe
     b.polygons()?;
     b.waypoints()?;
     let idle = s.objective.mu_risk == 0.0 && s.objective.exposure_budget.is_none();
-    if !(opts.drop_idle_risk && idle) {
+    if table.layers.is_some() {
+        // Never idle: the layers' clearance rides on the (cell, layer) pairs.
+        b.layered_cells(table)?;
+    } else if !(opts.drop_idle_risk && idle) {
         if opts.paper_cells {
             paper::risk(&mut b, table);
         } else {

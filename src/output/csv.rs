@@ -57,7 +57,8 @@ fn render(report: &Report, geo: Option<&(LocalFrame, f64)>) -> String {
                 ",{:.9},{:.9},{:.3}",
                 p.lat_deg,
                 p.lon_deg,
-                frame.altitude_m(*altitude_km)
+                // With [terrain] the verifier's per-step altitude (terrain following, layers).
+                r.alt_m.unwrap_or_else(|| frame.altitude_m(*altitude_km))
             ));
         }
         out.push('\n');

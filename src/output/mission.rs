@@ -110,7 +110,8 @@ pub fn mission(
         previous = p;
     }
     let relative_alt_m = 1000.0 * scenario.vehicle.altitude_km;
-    // With [terrain] the altitude follows the position (terrain following with "agl").
+    // With [terrain] the altitude follows the position (terrain following with "agl"), or
+    // is the trajectory's own (altitude layers).
     let terrain = scenario.terrain.as_ref().and_then(|t| t.loaded.clone());
     let home_alt_m = frame.altitude_m(0.0);
     let waypoints = kept
@@ -123,9 +124,12 @@ pub fn mission(
                 time_s: t as f64 * trajectory.dt_s,
                 position_km: p,
                 at: frame.to_geodetic(p),
-                relative_alt_m: terrain
-                    .as_ref()
-                    .map_or(relative_alt_m, |t| t.vehicle_msl_m(p[0], p[1]) - home_alt_m),
+                relative_alt_m: match (&terrain, trajectory.alt_m.as_ref()) {
+                    // With altitude layers, the step's own layer.
+                    (Some(_), Some(alt)) => alt[t] - home_alt_m,
+                    (Some(tr), None) => tr.vehicle_msl_m(p[0], p[1]) - home_alt_m,
+                    (None, _) => relative_alt_m,
+                },
                 acceptance_radius_m: 0.5 * legs[k].min(outgoing),
             }
         })

@@ -80,6 +80,10 @@ fn draw(
                 format!("{:.0} m above sea level", t.vehicle_msl_m(xr[0], yr[0])),
             crate::scenario::AltitudeMode::Agl =>
                 format!("terrain following, {} m clearance", t.clearance_m),
+            crate::scenario::AltitudeMode::Layers => format!(
+                "tint at the lowest of the layers {:?} m; dots at each step's own layer",
+                t.layers_m()
+            ),
         }
     );
     let area = root
@@ -216,8 +220,13 @@ fn draw(
             .map_err(e)?
             .label(format!("{}: {}", track.label, figures(s, track.report)))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(3)));
-        for &(x, y) in pts.iter().skip(1) {
-            let z = t.vehicle_msl_m(x, y);
+        for (k, &(x, y)) in pts.iter().enumerate().skip(1) {
+            // With altitude layers the step's own altitude.
+            let z = tr
+                .alt_m
+                .as_ref()
+                .and_then(|a| a.get(k).copied())
+                .unwrap_or_else(|| t.vehicle_msl_m(x, y));
             let hidden = (0..t.antennas.len()).all(|r| !t.visible(r, x, y, z));
             let dot = if hidden {
                 Circle::new((x, y), 4, BLACK.stroke_width(2))

@@ -115,6 +115,11 @@ pub struct RiskTable {
     /// the fit is the optimistic one without heading sectors: the MILP's exposure is at least
     /// each of them too (rows, no binaries), so D_L is the largest of the cell's planes.
     pub lower_planes: Option<Vec<Vec<Plane>>>,
+    /// With `vehicle.altitude_mode = "layers"`: per altitude layer, the table fitted to the
+    /// masked risk at that layer's altitude (same cells; `Scenario::at_layer`). The cells'
+    /// own planes are then those of the lowest layer, and [`RiskTable::min_over`] and
+    /// [`RiskTable::max_over`] bound every layer's. `None` otherwise.
+    pub layers: Option<Vec<RiskTable>>,
 }
 
 impl RiskTable {
@@ -199,6 +204,18 @@ impl RiskTable {
                     .collect(),
             );
         }
+        if let Some(n) = s.layer_count() {
+            // One table per layer, each on the masked risk at its own altitude.
+            table.layers = Some(
+                (0..n)
+                    .into_par_iter()
+                    .map(|k| {
+                        let at = s.at_layer(k);
+                        RiskTable::from_scenario(&at, &RiskFunction::from_scenario(&at))
+                    })
+                    .collect(),
+            );
+        }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(if s.risk.fit == FitKind::Optimistic {
                 optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max)
@@ -243,6 +260,13 @@ impl RiskTable {
     /// The least D_L of cell i (without sector offsets) over a box of positions and
     /// |vx|, |vy| ≤ v_bound_kms: a lower bound, the largest of its planes' minima.
     pub fn min_over(&self, i: usize, x_km: [f64; 2], y_km: [f64; 2], v_bound_kms: f64) -> f64 {
+        if let Some(layers) = &self.layers {
+            // The least over the layers: whichever the step flies at.
+            return layers
+                .iter()
+                .map(|t| t.min_over(i, x_km, y_km, v_bound_kms))
+                .fold(f64::INFINITY, f64::min);
+        }
         self.planes_of(i)
             .map(|p| p.min_over(x_km, y_km, v_bound_kms))
             .fold(f64::NEG_INFINITY, f64::max)
@@ -251,6 +275,12 @@ impl RiskTable {
     /// The largest D_L of cell i (without sector offsets) over such a box: the largest of its
     /// planes' maxima.
     pub fn max_over(&self, i: usize, x_km: [f64; 2], y_km: [f64; 2], v_bound_kms: f64) -> f64 {
+        if let Some(layers) = &self.layers {
+            return layers
+                .iter()
+                .map(|t| t.max_over(i, x_km, y_km, v_bound_kms))
+                .fold(f64::NEG_INFINITY, f64::max);
+        }
         self.planes_of(i)
             .map(|p| p.max_over(x_km, y_km, v_bound_kms))
             .fold(f64::NEG_INFINITY, f64::max)
@@ -280,6 +310,7 @@ impl RiskTable {
             heading: None,
             guaranteed: None,
             lower_planes: None,
+            layers: None,
         }
     }
 

@@ -278,6 +278,54 @@ pub enum RiskFunction {
     Probability(ProbabilityModel),
 }
 
+/// The risk function at every state of a trajectory: with `altitude_mode = "layers"` the one
+/// at the state's own altitude (`Trajectory::alt_m`, [`Scenario::at_altitude`]), otherwise
+/// the scenario's at every state.
+#[derive(Debug, Clone)]
+pub struct StepRisk {
+    /// The distinct functions.
+    functions: Vec<RiskFunction>,
+    /// Per state, the index of its function.
+    index: Vec<usize>,
+}
+
+impl StepRisk {
+    /// The functions of `tr`'s states. With layers and no altitudes on the trajectory, the
+    /// scenario's own (its lowest layer; the verifier reports the missing altitudes).
+    pub fn of(s: &Scenario, tr: &crate::trajectory::Trajectory) -> StepRisk {
+        let layered = s.layer_count().is_some();
+        match tr.alt_m.as_ref().filter(|_| layered) {
+            None => StepRisk {
+                functions: vec![RiskFunction::from_scenario(s)],
+                index: vec![0; tr.states.len()],
+            },
+            Some(alt) => {
+                let mut seen: Vec<u64> = Vec::new();
+                let mut functions = Vec::new();
+                let index = (0..tr.states.len())
+                    .map(|t| {
+                        let z = alt.get(t).copied().unwrap_or(f64::NAN);
+                        match seen.iter().position(|&b| b == z.to_bits()) {
+                            Some(i) => i,
+                            None => {
+                                seen.push(z.to_bits());
+                                functions.push(RiskFunction::from_scenario(&s.at_altitude(z)));
+                                functions.len() - 1
+                            }
+                        }
+                    })
+                    .collect();
+                StepRisk { functions, index }
+            }
+        }
+    }
+
+    /// The function at state t.
+    pub fn at(&self, t: usize) -> &RiskFunction {
+        &self.functions[self.index[t]]
+    }
+}
+
 impl RiskFunction {
     /// The risk function of a validated scenario (tables loaded when it was read).
     ///

@@ -129,10 +129,21 @@ pub struct Vehicle {
     /// or inscribed (corners on the circle: a plan never exceeds them).
     #[serde(default)]
     pub limit_polygon: LimitPolygon,
-    /// How the altitude is set: `"fixed"` (`altitude_km`, the default) or `"agl"` (terrain
-    /// following at `terrain.clearance_m`, needs `[terrain]`).
+    /// How the altitude is set: `"fixed"` (`altitude_km`, the default), `"agl"` (terrain
+    /// following at `terrain.clearance_m`, needs `[terrain]`) or `"layers"` (one of
+    /// `altitude_layers_m` per step, chosen by the MILP, needs `[terrain]`).
     #[serde(default, skip_serializing_if = "is_fixed")]
     pub altitude_mode: AltitudeMode,
+    /// With `altitude_mode = "layers"`: the altitudes the vehicle may fly at, m above mean
+    /// sea level, strictly increasing (`terrain.rs`, docs/terrain.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_layers_m: Option<Vec<f64>>,
+    /// With `"layers"`: the largest climb rate, m/s (one layer up per step must fit in it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb_rate_ms: Option<f64>,
+    /// With `"layers"`: the largest descent rate, m/s (one layer down per step must fit in it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub descent_rate_ms: Option<f64>,
 }
 
 fn is_fixed(m: &AltitudeMode) -> bool {

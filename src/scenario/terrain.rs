@@ -48,6 +48,144 @@ pub enum AltitudeMode {
     Fixed,
     /// Terrain following at `terrain.clearance_m` over the ground (needs `[terrain]`).
     Agl,
+    /// One of `vehicle.altitude_layers_m` per step, chosen by the MILP: at most one layer up
+    /// or down per step, every layer used clearing the ground within a step's reach by
+    /// `terrain.clearance_m` (needs `[terrain]`).
+    Layers,
+}
+
+impl AltitudeMode {
+    /// The mode's name in a scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            AltitudeMode::Fixed => "fixed",
+            AltitudeMode::Agl => "agl",
+            AltitudeMode::Layers => "layers",
+        }
+    }
+}
+
+/// Largest number of altitude layers (each multiplies the risk cells' binaries).
+pub const MAX_LAYERS: usize = 16;
+
+/// The checks of `altitude_layers_m`, `climb_rate_ms` and `descent_rate_ms`.
+fn layer_checks(s: &Scenario) -> Result<(), Issue> {
+    let v = &s.vehicle;
+    let layers = v.altitude_mode == AltitudeMode::Layers;
+    if !layers {
+        for (field, set) in [
+            ("vehicle.altitude_layers_m", v.altitude_layers_m.is_some()),
+            ("vehicle.climb_rate_ms", v.climb_rate_ms.is_some()),
+            ("vehicle.descent_rate_ms", v.descent_rate_ms.is_some()),
+        ] {
+            if set {
+                return Err(issue(
+                    field,
+                    "given",
+                    &format!(
+                        "no {field} with altitude_mode = \"{}\" (it applies to altitude_mode = \"layers\" only)",
+                        v.altitude_mode.name()
+                    ),
+                ));
+            }
+        }
+        return Ok(());
+    }
+    let Some(alt) = &v.altitude_layers_m else {
+        return Err(issue(
+            "vehicle.altitude_layers_m",
+            "missing",
+            "a list of altitudes in metres above mean sea level with altitude_mode = \"layers\", e.g. [400.0, 600.0]",
+        ));
+    };
+    let shown = format!("{alt:?}");
+    if alt.is_empty() || alt.len() > MAX_LAYERS {
+        return Err(issue(
+            "vehicle.altitude_layers_m",
+            &shown,
+            &format!("from 1 to {MAX_LAYERS} altitudes"),
+        ));
+    }
+    if let Some(k) = alt
+        .iter()
+        .position(|z| !(z.is_finite() && (-500.0..=2.0e4).contains(z)))
+    {
+        return Err(issue(
+            format!("vehicle.altitude_layers_m[{k}]"),
+            alt[k],
+            "an altitude in metres above mean sea level from -500 to 20000",
+        ));
+    }
+    if let Some(k) = (1..alt.len()).find(|&k| alt[k] <= alt[k - 1]) {
+        return Err(issue(
+            "vehicle.altitude_layers_m",
+            &shown,
+            &format!(
+                "strictly increasing altitudes (layer {k} at {} m is not above layer {} at {} m)",
+                alt[k],
+                k - 1,
+                alt[k - 1]
+            ),
+        ));
+    }
+    let dt = s.time.dt_s;
+    for (field, rate, up) in [
+        ("vehicle.climb_rate_ms", v.climb_rate_ms, true),
+        ("vehicle.descent_rate_ms", v.descent_rate_ms, false),
+    ] {
+        let Some(rate) = rate else {
+            return Err(issue(
+                field,
+                "missing",
+                "a rate in m/s with altitude_mode = \"layers\"",
+            ));
+        };
+        if !(rate.is_finite() && rate > 0.0 && rate <= 1.0e3) {
+            return Err(issue(field, rate, "a rate in m/s, above 0 and at most 1000"));
+        }
+        // One layer change per step must be within the rate: the model then needs no rate
+        // row (a change of one layer is all it allows).
+        if let Some(k) = (1..alt.len()).find(|&k| alt[k] - alt[k - 1] > rate * dt * (1.0 + 1e-12)) {
+            let gap = alt[k] - alt[k - 1];
+            return Err(issue(
+                field,
+                rate,
+                &format!(
+                    "a rate of at least {:.4} m/s: the {} from layer {} ({} m) to layer {} ({} m) \
+                     is {gap} m in one step of time.dt_s = {dt} s (add layers between them or \
+                     lengthen the step)",
+                    gap / dt,
+                    if up { "climb" } else { "descent" },
+                    if up { k - 1 } else { k },
+                    if up { alt[k - 1] } else { alt[k] },
+                    if up { k } else { k - 1 },
+                    if up { alt[k] } else { alt[k - 1] },
+                ),
+            ));
+        }
+    }
+    if let Some(k) = s.risk.heading_sectors {
+        return Err(issue(
+            "risk.heading_sectors",
+            k,
+            "no heading sectors with altitude_mode = \"layers\" (not implemented for layered cells)",
+        ));
+    }
+    if s.objective.exposure_budget.is_some() || s.objective.detection_probability_max.is_some() {
+        return Err(issue(
+            "objective",
+            "a cap (exposure_budget or detection_probability_max)",
+            "no exposure cap with altitude_mode = \"layers\" (the cap's bounds are not implemented for layered cells)",
+        ));
+    }
+    if s.model.formulation == super::Formulation::Paper {
+        return Err(issue(
+            "model.formulation",
+            "\"paper\"",
+            "\"decomposed\" or \"canonical\" with altitude_mode = \"layers\" (the paper's cell encoding has no layers)",
+        ));
+    }
+    Ok(())
 }
 
 fn issue(field: impl Into<String>, value: impl std::fmt::Display, expected: &str) -> Issue {
@@ -60,12 +198,13 @@ fn issue(field: impl Into<String>, value: impl std::fmt::Display, expected: &str
 
 /// The checks that need no file.
 pub(crate) fn checks(s: &Scenario) -> Result<(), Issue> {
+    layer_checks(s)?;
     let Some(t) = &s.terrain else {
-        if s.vehicle.altitude_mode == AltitudeMode::Agl {
+        if s.vehicle.altitude_mode != AltitudeMode::Fixed {
             return Err(issue(
                 "vehicle.altitude_mode",
-                "\"agl\"",
-                "\"fixed\" without a [terrain] table (terrain following needs a DEM: add [terrain] dem = \"file.asc\")",
+                format!("\"{}\"", s.vehicle.altitude_mode.name()),
+                "\"fixed\" without a [terrain] table (terrain following and altitude layers need a DEM: add [terrain] dem = \"file.asc\")",
             ));
         }
         if let Some(r) = s.radars.iter().position(|r| r.mast_m.is_some()) {
@@ -114,22 +253,26 @@ pub(crate) fn checks(s: &Scenario) -> Result<(), Issue> {
                 "no elevation with [terrain]: the radar stands on the DEM, its antenna mast_m above it",
             ));
         }
-        if s.vehicle.altitude_mode == AltitudeMode::Agl && t.clearance_m <= mast {
+        if s.vehicle.altitude_mode != AltitudeMode::Fixed && t.clearance_m <= mast {
             return Err(issue(
                 "terrain.clearance_m",
                 t.clearance_m,
                 &format!(
-                    "a clearance above radars[{r}].mast_m = {mast} m with altitude_mode = \"agl\" \
-                     (the vehicle must fly above every antenna)"
+                    "a clearance above radars[{r}].mast_m = {mast} m with altitude_mode = \"{}\" \
+                     (the vehicle must fly above every antenna)",
+                    s.vehicle.altitude_mode.name()
                 ),
             ));
         }
     }
-    if s.vehicle.altitude_mode == AltitudeMode::Agl && t.clearance_m <= 0.0 {
+    if s.vehicle.altitude_mode != AltitudeMode::Fixed && t.clearance_m <= 0.0 {
         return Err(issue(
             "terrain.clearance_m",
             t.clearance_m,
-            "a positive clearance with altitude_mode = \"agl\"",
+            &format!(
+                "a positive clearance with altitude_mode = \"{}\"",
+                s.vehicle.altitude_mode.name()
+            ),
         ));
     }
     if s.risk.fit == super::FitKind::Optimistic {
@@ -190,7 +333,7 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
         )
     })?;
     let frame = crate::geo::LocalFrame::new(&geo);
-    let agl = s.vehicle.altitude_mode == AltitudeMode::Agl;
+    let agl = s.vehicle.altitude_mode != AltitudeMode::Fixed;
     let reach = if agl { step_reach_km(s) } else { 0.0 };
     // The box the heights are needed on: the region, the radars, and a step's reach.
     let mut xb = s.region.x_km;
@@ -317,7 +460,13 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
             }
         })
         .collect();
-    let flight = if agl {
+    let flight = if s.vehicle.altitude_mode == AltitudeMode::Layers {
+        let alt_m = s.vehicle.altitude_layers_m.clone().expect("checked");
+        Flight::Layers {
+            alt_m,
+            reach_km: reach * (1.0 + 1e-9) + 1e-9,
+        }
+    } else if agl {
         Flight::Agl {
             clearance_m: t.clearance_m,
             reach_km: reach * (1.0 + 1e-9) + 1e-9,
@@ -363,8 +512,66 @@ pub(crate) fn load(s: &mut Scenario, base_dir: &Path) -> Result<(), Issue> {
         file,
         resample_error_m,
     );
+    // With layers the start must clear at some layer (the step and the legs from it: module
+    // docs of crate::terrain), so that the model has a layer to begin with.
+    let [x0, y0] = s.mission.start_km;
+    if let Some(floor) = terrain.layer_floor_m([x0, x0], [y0, y0]) {
+        let alt = terrain.layers_m();
+        if alt[alt.len() - 1] < floor {
+            return Err(issue(
+                "vehicle.altitude_layers_m",
+                format!("{alt:?}"),
+                &format!(
+                    "a layer of at least {floor:.1} m above mean sea level: the highest ground within one \
+                     step's reach ({reach:.3} km) of the start is {:.1} m and terrain.clearance_m = {} m",
+                    floor - t.clearance_m,
+                    t.clearance_m
+                ),
+            ));
+        }
+    }
     if let Some(t) = s.terrain.as_mut() {
         t.loaded = Some(Arc::new(terrain));
     }
     Ok(())
+}
+
+impl Scenario {
+    /// With `altitude_mode = "layers"` and the DEM loaded: the number of layers.
+    pub fn layer_count(&self) -> Option<usize> {
+        let t = self.terrain.as_ref()?.loaded.as_ref()?;
+        let n = t.layers_m().len();
+        (self.vehicle.altitude_mode == AltitudeMode::Layers && n > 0).then_some(n)
+    }
+
+    /// This scenario flown at layer `k` of `altitude_layers_m` throughout: `altitude_mode =
+    /// "fixed"` at that altitude over the same terrain (a layer's masked risk, its fit, and
+    /// the exact exposure of a step flown at it). Panics without layers.
+    pub fn at_layer(&self, k: usize) -> Scenario {
+        let z = self
+            .terrain
+            .as_ref()
+            .and_then(|t| t.loaded.as_ref())
+            .map(|t| t.layers_m()[k])
+            .expect("a scenario with altitude layers");
+        self.at_altitude(z)
+    }
+
+    /// This scenario flown at `msl_m` above mean sea level throughout (see
+    /// [`Scenario::at_layer`]); the scenario itself where it has no loaded terrain.
+    pub fn at_altitude(&self, msl_m: f64) -> Scenario {
+        let mut s = self.clone();
+        let origin_m = s.geo.map_or(0.0, |g| g.origin_alt_m);
+        if let Some(t) = s.terrain.as_mut()
+            && let Some(loaded) = t.loaded.as_ref()
+        {
+            t.loaded = Some(Arc::new(loaded.at_altitude(msl_m)));
+            s.vehicle.altitude_mode = AltitudeMode::Fixed;
+            s.vehicle.altitude_layers_m = None;
+            s.vehicle.climb_rate_ms = None;
+            s.vehicle.descent_rate_ms = None;
+            s.vehicle.altitude_km = (msl_m - origin_m) / 1000.0;
+        }
+        s
+    }
 }

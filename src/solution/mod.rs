@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::model::{Built, Layout};
-use crate::risk::probability::mission_probability;
+use crate::risk::probability::{StepRisk, mission_probability};
 use crate::risk::{RiskModel, RiskTable};
 use crate::scenario::Scenario;
 use crate::trajectory::{State, Trajectory};
@@ -74,13 +74,82 @@ pub fn extract(layout: &Layout, values: &[f64], dt_s: f64) -> Extracted {
             })
         })
         .collect();
+    // With altitude layers, each step's altitude is its chosen layer's.
+    let alt_m = layout.layers.as_ref().map(|l| {
+        (0..=arrival)
+            .map(|t| l.layer_at(values, t).map_or(f64::NAN, |k| l.alt_m[k]))
+            .collect()
+    });
     Extracted {
         trajectory: Trajectory {
             dt_s,
             states,
             controls_kms2,
+            alt_m,
         },
         cells,
+    }
+}
+
+/// [`exposure_figures`] with altitude layers: each step's plane from the table of its own
+/// layer ([`RiskTable::layers`], the layer read off `Trajectory::alt_m`) and its exact risk
+/// at its own altitude ([`StepRisk`]). Without layers on the table or altitudes on the
+/// trajectory, [`exposure_figures`] with the scenario's risk function.
+pub fn layered_exposure_figures(
+    s: &Scenario,
+    trajectory: &Trajectory,
+    cells: &[Option<usize>],
+    table: &RiskTable,
+) -> ExposureFigures {
+    let (Some(layers), Some(alt)) = (table.layers.as_ref(), trajectory.alt_m.as_ref()) else {
+        return exposure_figures(
+            trajectory,
+            cells,
+            table,
+            &crate::risk::RiskFunction::from_scenario(s),
+        );
+    };
+    let alt_layers = s
+        .terrain
+        .as_ref()
+        .and_then(|t| t.loaded.as_ref())
+        .map(|t| t.layers_m().to_vec())
+        .unwrap_or_default();
+    let models = StepRisk::of(s, trajectory);
+    let mut linear = 0.0;
+    let mut exact = 0.0;
+    let mut worst: Option<f64> = None;
+    let mut escape = Some(1.0);
+    for (t, st) in trajectory.states.iter().enumerate().skip(1) {
+        let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
+        let model = models.at(t);
+        let layer = alt
+            .get(t)
+            .and_then(|&z| alt_layers.iter().position(|&l| (l - z).abs() <= 1e-6));
+        let table_t = layer.and_then(|k| layers.get(k)).unwrap_or(table);
+        let cell = cells
+            .get(t)
+            .copied()
+            .flatten()
+            .or_else(|| table_t.cell_at(x, y));
+        let dl = cell.map_or(0.0, |i| table_t.value(i, x, y, vx, vy));
+        let d = model.value(x, y, vx, vy);
+        linear += dl.max(0.0) * trajectory.dt_s;
+        exact += d * trajectory.dt_s;
+        if d > 0.0 {
+            let e = (dl - d).abs() / d;
+            worst = Some(worst.map_or(e, |w: f64| w.max(e)));
+        }
+        escape = match (escape, model.step_probability(x, y, vx, vy)) {
+            (Some(e), Some(p)) => Some(e * (1.0 - p)),
+            _ => None,
+        };
+    }
+    ExposureFigures {
+        exposure_linear: linear,
+        exposure_true: exact,
+        max_rel_linearization_error: worst,
+        detection_probability: escape.filter(|_| s.detection.has_probability()).map(|e| 1.0 - e),
     }
 }
 

@@ -38,6 +38,12 @@
 //! can fly (|v| ≤ v_max / cos(π/N) and the acceleration term). Every leg then lies within L of
 //! both its ends, and its altitude, linear between the two, clears every point of the ground
 //! under it by `clearance_m`: the clearance holds along the legs, not only at the samples.
+//! `"layers"`: the MILP chooses one of `altitude_layers_m` per step, one layer up or down at
+//! most from one step to the next; a step in a box may use a layer only when it clears by
+//! `clearance_m` the highest ground within reach L of the box ([`Terrain::layer_floor_m`]).
+//! Each leg is at most L long and lies within L of both its ends, and its altitude, linear
+//! between the two steps' layers, is at least the lower of the two, which clears the ground
+//! within L of its own step: the clearance holds along every leg.
 
 pub mod dem;
 
@@ -153,6 +159,17 @@ pub enum Flight {
         /// Block size in nodes (x, y).
         window: (usize, usize),
     },
+    /// Altitude layers (`altitude_mode = "layers"`): the MILP chooses one per step, so the
+    /// altitude is a property of the trajectory (`Trajectory::alt_m`), not of the position.
+    /// Where one altitude must stand for every layer (the plots' viewsheds, a risk function
+    /// asked without a step), it is the lowest layer; [`Terrain::at_altitude`] gives the
+    /// terrain flown at one layer.
+    Layers {
+        /// The layers, m above mean sea level, strictly increasing.
+        alt_m: Vec<f64>,
+        /// The longest leg of one step, km (the reach of the clearance rule).
+        reach_km: f64,
+    },
 }
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
@@ -258,6 +275,47 @@ impl Terrain {
                 let (j, _) = HeightGrid::span(y_km - reach_km, y_km, g.y0_km, g.dy_km, g.ny);
                 clearance_m + block_max_m[i + g.nx * j]
             }
+            Flight::Layers { alt_m, .. } => alt_m[0],
+        }
+    }
+
+    /// This terrain flown at one altitude above mean sea level (a layer's risk, its fit and
+    /// its exact exposure): the same ground and antennas, [`Flight::Fixed`] at `msl_m`.
+    pub fn at_altitude(&self, msl_m: f64) -> Terrain {
+        Terrain {
+            flight: Flight::Fixed { msl_m },
+            ..self.clone()
+        }
+    }
+
+    /// The highest ground within `reach_km` of a box of positions, m: the highest node of
+    /// every grid cell that meets the box grown by the reach (a bilinear cell lies below its
+    /// highest node). A leg of at most `reach_km` from a point of the box stays under it.
+    pub fn highest_within_m(&self, x_km: [f64; 2], y_km: [f64; 2], reach_km: f64) -> f64 {
+        self.grid.node_range(
+            [x_km[0] - reach_km, x_km[1] + reach_km],
+            [y_km[0] - reach_km, y_km[1] + reach_km],
+        )[1]
+    }
+
+    /// With [`Flight::Layers`]: the lowest altitude a step anywhere in the box may fly at,
+    /// m — `clearance_m` over the highest ground within one step's reach of it. A layer at or
+    /// above it clears, at the step and along both legs that meet it (module docs); `None`
+    /// with another flight rule.
+    pub fn layer_floor_m(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<f64> {
+        match &self.flight {
+            Flight::Layers { reach_km, .. } => {
+                Some(self.clearance_m + self.highest_within_m(x_km, y_km, *reach_km))
+            }
+            _ => None,
+        }
+    }
+
+    /// The layers, m above mean sea level, with [`Flight::Layers`] (empty otherwise).
+    pub fn layers_m(&self) -> &[f64] {
+        match &self.flight {
+            Flight::Layers { alt_m, .. } => alt_m,
+            _ => &[],
         }
     }
 
@@ -277,6 +335,7 @@ impl Terrain {
                     .node_range([x_km[0] - l, x_km[1] + l], [y_km[0] - l, y_km[1] + l])[1];
                 [clearance_m + lo, clearance_m + hi]
             }
+            Flight::Layers { alt_m, .. } => [alt_m[0], alt_m[alt_m.len() - 1]],
         }
     }
 

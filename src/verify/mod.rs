@@ -47,8 +47,8 @@
 
 use serde::Serialize;
 
-use crate::risk::probability::{effective_exposure_budget, exposure_of_probability};
-use crate::risk::{RiskFunction, RiskModel};
+use crate::risk::probability::{StepRisk, effective_exposure_budget, exposure_of_probability};
+use crate::risk::RiskModel;
 use crate::scenario::{CapOn, Obstacle, Scenario};
 use crate::trajectory::Trajectory;
 
@@ -125,6 +125,9 @@ pub enum ViolationKind {
     /// With `[terrain]`: a sample or a leg clears the ground by less than
     /// `terrain.clearance_m` ([`terrain`]).
     Clearance,
+    /// With altitude layers: a step's altitude is missing or no layer, or changes by more
+    /// than one layer or faster than the climb or descent rate ([`terrain`]).
+    Altitude,
 }
 
 /// One failed check.
@@ -206,8 +209,8 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
         c.waypoints();
     }
     let terrain = terrain::check(scenario, trajectory).map(|(check, short)| {
-        for (step, message) in short {
-            c.push(ViolationKind::Clearance, Some(step), message);
+        for (kind, step, message) in short {
+            c.push(kind, Some(step), message);
         }
         check
     });
@@ -300,16 +303,19 @@ fn cap_excess(s: &Scenario, exposure_true: f64, p_detect: Option<f64>) -> Option
 /// scenario's Δt (docs/model.md, "What a plan reports"). The start state is not counted.
 /// With P_D models for the radars, D is the detection rate g/Δt and this sum is
 /// Σ g_t = −ln(1 − P_detect) ([`crate::risk::probability`]).
+/// With altitude layers, each state's risk is the masked risk at its own altitude
+/// (`Trajectory::alt_m`; [`crate::risk::probability::StepRisk`]).
 pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
-    let model = RiskFunction::from_scenario(scenario);
+    let models = StepRisk::of(scenario, trajectory);
     let dt = scenario.time.dt_s;
     trajectory
         .states
         .iter()
+        .enumerate()
         .skip(1)
-        .map(|st| {
+        .map(|(t, st)| {
             let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
-            model.value(x, y, vx, vy) * dt
+            models.at(t).value(x, y, vx, vy) * dt
         })
         .sum()
 }
@@ -317,14 +323,15 @@ pub fn true_exposure(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
 /// The exact probability of being detected on the mission, 1 − Π_{t=1..arrival} (1 − p_t),
 /// from the radars' P_D models; `None` with the ellipsoid's D. The start state is not counted.
 pub fn detection_probability(scenario: &Scenario, trajectory: &Trajectory) -> Option<f64> {
-    let model = RiskFunction::from_scenario(scenario);
+    let models = StepRisk::of(scenario, trajectory);
     let escape = trajectory
         .states
         .iter()
+        .enumerate()
         .skip(1)
-        .map(|st| {
+        .map(|(t, st)| {
             let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
-            model.step_probability(x, y, vx, vy).map(|p| 1.0 - p)
+            models.at(t).step_probability(x, y, vx, vy).map(|p| 1.0 - p)
         })
         .product::<Option<f64>>()?;
     Some(1.0 - escape)

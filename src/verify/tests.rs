@@ -61,6 +61,7 @@ fn integrate(r0: [f64; 2], v0: [f64; 2], controls: &[[f64; 2]]) -> Trajectory {
         dt_s: DT,
         states,
         controls_kms2: controls.to_vec(),
+        alt_m: None,
     }
 }
 
@@ -455,6 +456,7 @@ fn other_shape_faults() {
         dt_s: DT,
         states: vec![],
         controls_kms2: vec![],
+        alt_m: None,
     };
     let v = verify(&scenario(), &tr);
     assert_eq!(only(&v, ViolationKind::Shape), [None]);

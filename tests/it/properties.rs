@@ -435,6 +435,7 @@ impl Flight {
             dt_s: dt,
             states,
             controls_kms2: controls,
+            alt_m: None,
         }
     }
 
