@@ -104,6 +104,9 @@ pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
             s.time.dt_s * s.vehicle.v_component_bound_kms()
         ));
     }
+    if let Some(walled) = super::layer_reach::walled_by_layers(s) {
+        return Some(walled);
+    }
     let steps = steps.max(around);
     if steps > horizon {
         let speed = s.vehicle.v_max_kmh;

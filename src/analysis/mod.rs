@@ -21,6 +21,7 @@ pub(crate) mod cost_to_go;
 pub(crate) mod diagnose;
 mod free_space;
 mod hop_kernel;
+mod layer_reach;
 pub(crate) mod path_bounds;
 pub(crate) mod reach;
 

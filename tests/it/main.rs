@@ -12,6 +12,7 @@ mod docs_links;
 mod export;
 mod feasible;
 mod infeasible;
+mod layers;
 mod limits;
 mod observe;
 mod outputs;

@@ -10,12 +10,12 @@ use uavmilp::verify;
 use crate::common::{scratch, solve};
 
 /// The `[geo]` origin of every test here.
-const LAT0: f64 = 36.5;
-const LON0: f64 = -84.0;
+pub(crate) const LAT0: f64 = 36.5;
+pub(crate) const LON0: f64 = -84.0;
 
 /// Writes an ESRI ASCII grid: `nx × ny` nodes from (lon0, lat0) at `cell` degrees, the height
 /// a function of (lon, lat) at each node; rows north first, as the format says.
-fn write_asc(
+pub(crate) fn write_asc(
     path: &Path,
     lon0: f64,
     lat0: f64,
@@ -37,7 +37,7 @@ fn write_asc(
 }
 
 /// Longitude of x km east of the origin (to well under a cell at these distances).
-fn lon_of(x_km: f64) -> f64 {
+pub(crate) fn lon_of(x_km: f64) -> f64 {
     LON0 + x_km / (111.32 * LAT0.to_radians().cos())
 }
 
@@ -92,7 +92,7 @@ fn agl(text: &str) -> String {
 
 /// A DEM over the test region: flat at 0 m but a north–south ridge 400 m high between
 /// x ≈ 4.5 and 5.5 km.
-fn ridge_dem(dir: &Path) -> std::path::PathBuf {
+pub(crate) fn ridge_dem(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("ridge.asc");
     let (w, e) = (lon_of(4.5), lon_of(5.5));
     write_asc(
@@ -108,7 +108,7 @@ fn ridge_dem(dir: &Path) -> std::path::PathBuf {
     path
 }
 
-fn read(dir: &Path, text: &str) -> Result<Scenario, uavmilp::ScenarioError> {
+pub(crate) fn read(dir: &Path, text: &str) -> Result<Scenario, uavmilp::ScenarioError> {
     let file = dir.join("scenario.toml");
     std::fs::write(&file, text).expect("written");
     Scenario::from_file(&file)
