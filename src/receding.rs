@@ -359,6 +359,16 @@ pub fn plan_receding_with(
     solver: &dyn MilpSolver,
     observer: &dyn Observer<Iteration>,
 ) -> Result<RecedingReport, crate::Error> {
+    if scenario.layer_count().is_some() {
+        // Each plan would choose its own first layer: the seams could jump layers.
+        return Err(crate::scenario::ScenarioError::Invalid {
+            source_name: scenario.display_name().to_string(),
+            field: "vehicle.altitude_mode".into(),
+            value: "\"layers\"".into(),
+            expected: "\"fixed\" or \"agl\" with receding-horizon planning (altitude layers are planned over the whole horizon)".into(),
+        }
+        .into());
+    }
     let s = scenario;
     let settings = RecedingSettings {
         horizon_steps: receding.horizon_steps as u32,

@@ -158,8 +158,7 @@ impl Builder<'_> {
                 }
                 // The step can only come after arrival: A_t ≥ 1.
                 let terms = self.arrived_before(t, 1.0);
-                self.milp
-                    .row(format!("layer_none[t={t}]"), 1.0, terms, POS);
+                self.milp.row(format!("layer_none[t={t}]"), 1.0, terms, POS);
                 continue;
             }
             at[t] = vec![(Vec::new(), 0.0); n_layers];

@@ -123,11 +123,13 @@ pub struct LayerLayout {
 impl LayerLayout {
     /// The layer of step t at a point of the model: the one whose indicator is largest.
     pub fn layer_at(&self, values: &[f64], t: usize) -> Option<usize> {
-        self.at.get(t)?.iter().enumerate().map(|(k, (vars, c))| {
-            (k, c + vars.iter().map(|v| values[v.0]).sum::<f64>())
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(k, _)| k)
+        self.at
+            .get(t)?
+            .iter()
+            .enumerate()
+            .map(|(k, (vars, c))| (k, c + vars.iter().map(|v| values[v.0]).sum::<f64>()))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
     }
 }
 

@@ -141,7 +141,11 @@ fn layer_checks(s: &Scenario) -> Result<(), Issue> {
             ));
         };
         if !(rate.is_finite() && rate > 0.0 && rate <= 1.0e3) {
-            return Err(issue(field, rate, "a rate in m/s, above 0 and at most 1000"));
+            return Err(issue(
+                field,
+                rate,
+                "a rate in m/s, above 0 and at most 1000",
+            ));
         }
         // One layer change per step must be within the rate: the model then needs no rate
         // row (a change of one layer is all it allows).

@@ -149,7 +149,9 @@ pub fn layered_exposure_figures(
         exposure_linear: linear,
         exposure_true: exact,
         max_rel_linearization_error: worst,
-        detection_probability: escape.filter(|_| s.detection.has_probability()).map(|e| 1.0 - e),
+        detection_probability: escape
+            .filter(|_| s.detection.has_probability())
+            .map(|e| 1.0 - e),
     }
 }
 

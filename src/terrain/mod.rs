@@ -600,6 +600,64 @@ mod tests {
     }
 
     #[test]
+    fn a_layer_floor_is_the_highest_ground_within_reach_as_terrain_following_reads_it() {
+        // One rule, two readings: terrain following's altitude at a point is never below the
+        // layer floor of that point (its block covers the point's reach square and more), and
+        // the floor of a box is the floor of its worst point.
+        let grid = flat(101, 101, 0.1, |x, y| {
+            200.0 + 90.0 * (1.3 * x).sin() * (0.7 * y).cos()
+        });
+        let make = |flight| {
+            Terrain::new(
+                grid.clone(),
+                4.0 / 3.0,
+                vec![antenna(10.0)],
+                flight,
+                50.0,
+                "waves".into(),
+                0.0,
+            )
+        };
+        let agl = make(Flight::Agl {
+            clearance_m: 50.0,
+            reach_km: 0.7,
+            block_max_m: Vec::new(),
+            window: (0, 0),
+        });
+        let layers = make(Flight::Layers {
+            alt_m: vec![300.0, 400.0],
+            reach_km: 0.7,
+        });
+        for &(x, y) in &[(2.0, 3.0), (5.55, 1.23), (9.0, 9.0), (4.04, 7.77)] {
+            let floor = layers.layer_floor_m([x, x], [y, y]).unwrap();
+            assert!(agl.vehicle_msl_m(x, y) >= floor - 1e-9, "({x}, {y})");
+            // Every node within the reach square is under the floor.
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    let (nx, ny) = (grid.x_km(i), grid.y_km(j));
+                    if (nx - x).abs() <= 0.7 && (ny - y).abs() <= 0.7 {
+                        assert!(grid.z_m[i + grid.nx * j] + 50.0 <= floor + 1e-9);
+                    }
+                }
+            }
+        }
+        let (bx, by) = ([3.0, 4.5], [2.0, 2.6]);
+        let box_floor = layers.layer_floor_m(bx, by).unwrap();
+        for &(x, y) in &[(3.0, 2.0), (3.7, 2.3), (4.5, 2.6)] {
+            assert!(layers.layer_floor_m([x, x], [y, y]).unwrap() <= box_floor + 1e-9);
+        }
+        // Without layers there is no floor, and the layers stand at the lowest where one
+        // altitude must stand for all.
+        assert!(agl.layer_floor_m(bx, by).is_none());
+        assert!((layers.vehicle_msl_m(1.0, 1.0) - 300.0).abs() < 1e-12);
+        assert_eq!(layers.vehicle_msl_range_m(bx, by), [300.0, 400.0]);
+        assert_eq!(
+            layers.at_altitude(400.0).flight,
+            Flight::Fixed { msl_m: 400.0 }
+        );
+    }
+
+    #[test]
     fn agl_altitude_clears_the_highest_node_within_reach() {
         let grid = flat(101, 101, 0.1, |x, y| 10.0 * x + y);
         let t = Terrain::new(

@@ -47,8 +47,8 @@
 
 use serde::Serialize;
 
-use crate::risk::probability::{StepRisk, effective_exposure_budget, exposure_of_probability};
 use crate::risk::RiskModel;
+use crate::risk::probability::{StepRisk, effective_exposure_budget, exposure_of_probability};
 use crate::scenario::{CapOn, Obstacle, Scenario};
 use crate::trajectory::Trajectory;
 

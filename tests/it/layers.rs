@@ -77,7 +77,10 @@ fn solve_as(s: &Scenario, formulation: Formulation) -> Report {
 /// The exact exposure recomputed here, each step at its own altitude.
 fn exposure_at_own_altitudes(s: &Scenario, r: &Report) -> f64 {
     let tr = r.trajectory.as_ref().expect("a plan");
-    let alt = tr.alt_m.as_ref().expect("layers put the altitudes on the trajectory");
+    let alt = tr
+        .alt_m
+        .as_ref()
+        .expect("layers put the altitudes on the trajectory");
     tr.states
         .iter()
         .zip(alt)
@@ -106,18 +109,33 @@ fn a_layers_plan_goes_low_behind_the_ridge_and_beats_the_fixed_high_plan() {
     let v = verify::verify(&s, tr);
     assert!(v.passed, "{:?}", v.violations);
     let check = v.terrain.as_ref().expect("terrain figures");
-    assert!(check.least_clearance_m >= 60.0 - 1e-3, "{}", check.least_clearance_m);
+    assert!(
+        check.least_clearance_m >= 60.0 - 1e-3,
+        "{}",
+        check.least_clearance_m
+    );
     let alt = tr.alt_m.as_ref().unwrap();
     assert_eq!(alt.len(), tr.states.len());
-    assert_eq!(check.alt_m, *alt, "the verifier flies the trajectory's own altitudes");
+    assert_eq!(
+        check.alt_m, *alt,
+        "the verifier flies the trajectory's own altitudes"
+    );
     // Every altitude a layer, one layer at most per step, within the rates.
     let idx: Vec<usize> = alt
         .iter()
-        .map(|z| LAYERS.iter().position(|l| (l - z).abs() < 1e-9).expect("a layer"))
+        .map(|z| {
+            LAYERS
+                .iter()
+                .position(|l| (l - z).abs() < 1e-9)
+                .expect("a layer")
+        })
         .collect();
     for k in 1..alt.len() {
         assert!(idx[k].abs_diff(idx[k - 1]) <= 1, "{idx:?}");
-        assert!((alt[k] - alt[k - 1]).abs() / s.time.dt_s <= 60.0 + 1e-9, "{alt:?}");
+        assert!(
+            (alt[k] - alt[k - 1]).abs() / s.time.dt_s <= 60.0 + 1e-9,
+            "{alt:?}"
+        );
     }
     // Behind the ridge, where the low layer clears, the plan flies low.
     let low_behind = tr
@@ -139,9 +157,16 @@ fn a_layers_plan_goes_low_behind_the_ridge_and_beats_the_fixed_high_plan() {
     }
     // The exact exposure, each step at its own altitude, as the verifier and the report say.
     let exact = exposure_at_own_altitudes(&s, &r);
-    assert!((exact - v.exposure_true).abs() <= 1e-12 * exact.max(1e-300), "{exact} vs {}", v.exposure_true);
+    assert!(
+        (exact - v.exposure_true).abs() <= 1e-12 * exact.max(1e-300),
+        "{exact} vs {}",
+        v.exposure_true
+    );
     let reported = r.exposure.unwrap().exposure_true;
-    assert!((exact - reported).abs() <= 1e-12 * exact.max(1e-300), "{exact} vs {reported}");
+    assert!(
+        (exact - reported).abs() <= 1e-12 * exact.max(1e-300),
+        "{exact} vs {reported}"
+    );
 
     // The fixed plan at the high layer (1200 m) flown over the same terrain is more exposed.
     let fixed = read(&dir, &text("fixed", [6.0, 0.5], [9.5, 3.5], &LAYERS)).expect("valid");
@@ -166,7 +191,10 @@ fn a_layers_plan_goes_low_behind_the_ridge_and_beats_the_fixed_high_plan() {
     let rc = solve_as(&s, Formulation::Canonical);
     assert_eq!(rc.status, PlanStatus::Optimal, "{:?}", rc.message);
     let (a, b) = (r.objective.unwrap(), rc.objective.unwrap());
-    assert!((a - b).abs() <= 1e-3 * a.abs(), "decomposed {a} vs canonical {b}");
+    assert!(
+        (a - b).abs() <= 1e-3 * a.abs(),
+        "decomposed {a} vs canonical {b}"
+    );
     let vc = verify::verify(&s, rc.trajectory.as_ref().unwrap());
     assert!(vc.passed, "{:?}", vc.violations);
 
@@ -206,7 +234,8 @@ fn a_layers_plan_goes_low_behind_the_ridge_and_beats_the_fixed_high_plan() {
     assert!(
         vo.violations
             .iter()
-            .any(|x| x.kind == ViolationKind::Altitude && x.message.contains("999 m, which is none of")),
+            .any(|x| x.kind == ViolationKind::Altitude
+                && x.message.contains("999 m, which is none of")),
         "{:?}",
         vo.violations
     );
@@ -247,7 +276,11 @@ fn a_ridge_no_layer_clears_walls_the_target_off() {
     let dir = scratch("layers-walled");
     ridge_dem(&dir);
     // Layers below the ridge's 400 m + 60 m: from the west side to the east side no route.
-    let s = read(&dir, &text("layers", [0.5, 2.0], [9.5, 2.0], &[150.0, 300.0])).expect("valid");
+    let s = read(
+        &dir,
+        &text("layers", [0.5, 2.0], [9.5, 2.0], &[150.0, 300.0]),
+    )
+    .expect("valid");
     let r = solve_as(&s, Formulation::Decomposed);
     assert_eq!(r.status, PlanStatus::Infeasible);
     let m = r.message.unwrap_or_default();
@@ -257,11 +290,16 @@ fn a_ridge_no_layer_clears_walls_the_target_off() {
         "{m}"
     );
     // The start itself must clear at some layer.
-    let e = read(&dir, &text("layers", [5.0, 2.0], [9.5, 2.0], &[150.0, 300.0]))
-        .expect_err("no layer clears the start")
-        .to_string();
+    let e = read(
+        &dir,
+        &text("layers", [5.0, 2.0], [9.5, 2.0], &[150.0, 300.0]),
+    )
+    .expect_err("no layer clears the start")
+    .to_string();
     assert!(
-        e.contains("vehicle.altitude_layers_m = [150.0, 300.0]: expected a layer of at least 460.0 m"),
+        e.contains(
+            "vehicle.altitude_layers_m = [150.0, 300.0]: expected a layer of at least 460.0 m"
+        ),
         "{e}"
     );
 }
@@ -309,7 +347,9 @@ fn bad_layer_fields_are_refused_with_the_field_and_value() {
     let flat = base.replace("[terrain]\ndem = \"ridge.asc\"\nclearance_m = 60.0\n", "");
     let e = read(&dir, &flat).expect_err("no terrain").to_string();
     assert!(
-        e.contains("vehicle.altitude_mode = \"layers\": expected \"fixed\" without a [terrain] table"),
+        e.contains(
+            "vehicle.altitude_mode = \"layers\": expected \"fixed\" without a [terrain] table"
+        ),
         "{e}"
     );
 }
