@@ -152,6 +152,11 @@ fn main() -> Result<(), uavmilp::Error> {
                 )
             }
         );
+        // For the figure, drawn over the layers scenario: each plan at its own altitudes.
+        let mut report = report;
+        if let Some(tr) = report.trajectory.as_mut() {
+            tr.alt_m = Some(c.alt_m.clone());
+        }
         reports.push((label, report));
     }
     if let Some(out) = out {

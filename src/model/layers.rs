@@ -102,6 +102,7 @@ impl Builder<'_> {
             }
         }
 
+        #[allow(clippy::needless_range_loop)] // t indexes the builder's columns as well
         for t in 1..=h {
             let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
             let candidates: Vec<usize> = (0..table.cells.len())
@@ -293,8 +294,8 @@ impl Builder<'_> {
                 }
                 let mut terms: Vec<(Var, f64)> = now.iter().map(|&v| (v, 1.0)).collect();
                 let mut rhs = -now_c;
-                for j in k.saturating_sub(1)..=(k + 1).min(n_layers - 1) {
-                    let (before, c) = &at[t - 1][j];
+                let near = k.saturating_sub(1)..=(k + 1).min(n_layers - 1);
+                for (before, c) in &at[t - 1][near] {
                     terms.extend(before.iter().map(|&v| (v, -1.0)));
                     rhs += c;
                 }

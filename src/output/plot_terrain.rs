@@ -81,8 +81,8 @@ fn draw(
             crate::scenario::AltitudeMode::Agl =>
                 format!("terrain following, {} m clearance", t.clearance_m),
             crate::scenario::AltitudeMode::Layers => format!(
-                "tint at the lowest of the layers {:?} m; dots at each step's own layer",
-                t.layers_m()
+                "lowest layer {:.0} m; dots at each step's own altitude",
+                t.layers_m()[0]
             ),
         }
     );

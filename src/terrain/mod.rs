@@ -650,7 +650,8 @@ mod tests {
         // altitude must stand for all.
         assert!(agl.layer_floor_m(bx, by).is_none());
         assert!((layers.vehicle_msl_m(1.0, 1.0) - 300.0).abs() < 1e-12);
-        assert_eq!(layers.vehicle_msl_range_m(bx, by), [300.0, 400.0]);
+        let [lo, hi] = layers.vehicle_msl_range_m(bx, by);
+        assert!((lo - 300.0).abs() < 1e-12 && (hi - 400.0).abs() < 1e-12);
         assert_eq!(
             layers.at_altitude(400.0).flight,
             Flight::Fixed { msl_m: 400.0 }

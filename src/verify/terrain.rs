@@ -18,6 +18,9 @@ use crate::trajectory::Trajectory;
 /// Slack on the clearance, m.
 const CLEARANCE_TOL_M: f64 = 1e-3;
 
+/// A failed terrain check: its kind, its step and the message.
+pub type Shortfall = (ViolationKind, usize, String);
+
 /// How close an altitude must be to a layer to be that layer, m.
 const LAYER_TOL_M: f64 = 1e-6;
 
@@ -43,11 +46,8 @@ pub struct TerrainCheck {
 }
 
 /// The terrain checks; `None` without `[terrain]`. The violations are the legs whose
-/// clearance falls short, as (step, message).
-pub fn check(
-    s: &Scenario,
-    tr: &Trajectory,
-) -> Option<(TerrainCheck, Vec<(ViolationKind, usize, String)>)> {
+/// clearance falls short and, with altitude layers, the altitudes that break the layer rules.
+pub fn check(s: &Scenario, tr: &Trajectory) -> Option<(TerrainCheck, Vec<Shortfall>)> {
     let t = s.terrain.as_ref()?.loaded.as_ref()?;
     let mut short = Vec::new();
     let layered = s.layer_count().is_some();
@@ -158,7 +158,7 @@ fn layer_checks(
     layers: &[f64],
     alt_m: &[f64],
     states: usize,
-    short: &mut Vec<(ViolationKind, usize, String)>,
+    short: &mut Vec<Shortfall>,
 ) -> Vec<Option<usize>> {
     if alt_m.len() != states {
         short.push((
