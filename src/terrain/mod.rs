@@ -601,9 +601,10 @@ mod tests {
 
     #[test]
     fn a_layer_floor_is_the_highest_ground_within_reach_as_terrain_following_reads_it() {
-        // One rule, two readings: terrain following's altitude at a point is never below the
-        // layer floor of that point (its block covers the point's reach square and more), and
-        // the floor of a box is the floor of its worst point.
+        // One rule, two readings: terrain following's altitude at a point and the layer floor
+        // of that point both clear every node of the point's reach square (the floor, reading
+        // whole grid cells, may take one node row more where the square's edge falls on a
+        // node), and the floor of a box is at least the floor of each of its points.
         let grid = flat(101, 101, 0.1, |x, y| {
             200.0 + 90.0 * (1.3 * x).sin() * (0.7 * y).cos()
         });
@@ -630,13 +631,14 @@ mod tests {
         });
         for &(x, y) in &[(2.0, 3.0), (5.55, 1.23), (9.0, 9.0), (4.04, 7.77)] {
             let floor = layers.layer_floor_m([x, x], [y, y]).unwrap();
-            assert!(agl.vehicle_msl_m(x, y) >= floor - 1e-9, "({x}, {y})");
-            // Every node within the reach square is under the floor.
+            let following = agl.vehicle_msl_m(x, y);
             for j in 0..grid.ny {
                 for i in 0..grid.nx {
                     let (nx, ny) = (grid.x_km(i), grid.y_km(j));
                     if (nx - x).abs() <= 0.7 && (ny - y).abs() <= 0.7 {
-                        assert!(grid.z_m[i + grid.nx * j] + 50.0 <= floor + 1e-9);
+                        let z = grid.z_m[i + grid.nx * j] + 50.0;
+                        assert!(z <= floor + 1e-9, "({x}, {y}): node {z} above {floor}");
+                        assert!(z <= following + 1e-9, "({x}, {y}): node {z} above {following}");
                     }
                 }
             }
