@@ -9,7 +9,8 @@
 //! - lower bounds on the linearised exposure: per step from the boxes, and per arrival step
 //!   from the cheapest path over a grid of the free space (`path_bounds.rs`, on the hop
 //!   kernel of `hop_kernel.rs`);
-//! - the quick infeasibility checks built on them, in words (`diagnose.rs`);
+//! - the quick infeasibility checks built on them, in words (`diagnose.rs`), with altitude
+//!   layers also whether the ground walls the target off at every layer (`layer_reach.rs`);
 //! - for receding-horizon planning, exit points and their cost-to-go over the visibility
 //!   graph (`cost_to_go.rs`).
 //!

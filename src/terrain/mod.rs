@@ -638,7 +638,10 @@ mod tests {
                     if (nx - x).abs() <= 0.7 && (ny - y).abs() <= 0.7 {
                         let z = grid.z_m[i + grid.nx * j] + 50.0;
                         assert!(z <= floor + 1e-9, "({x}, {y}): node {z} above {floor}");
-                        assert!(z <= following + 1e-9, "({x}, {y}): node {z} above {following}");
+                        assert!(
+                            z <= following + 1e-9,
+                            "({x}, {y}): node {z} above {following}"
+                        );
                     }
                 }
             }
