@@ -272,6 +272,42 @@ fn a_layers_plan_goes_low_behind_the_ridge_and_beats_the_fixed_high_plan() {
 }
 
 #[test]
+fn a_layers_plan_climbs_over_the_ridge_it_must_cross() {
+    let dir = scratch("layers-cross");
+    ridge_dem(&dir);
+    // West to east across the ridge, two layers: only 700 m clears it (400 m + 60 m).
+    let text = text("layers", [0.5, 2.0], [9.5, 2.0], &[150.0, 700.0])
+        .replace("horizon_steps = 8", "horizon_steps = 12");
+    let s = read(&dir, &text).expect("valid");
+    let r = solve_as(&s, Formulation::Decomposed);
+    assert_eq!(r.status, PlanStatus::Optimal, "{:?}", r.message);
+    let tr = r.trajectory.as_ref().unwrap();
+    let v = verify::verify(&s, tr);
+    assert!(v.passed, "{:?}", v.violations);
+    assert!(v.terrain.as_ref().unwrap().least_clearance_m >= 60.0 - 1e-3);
+    let alt = tr.alt_m.as_ref().unwrap();
+    for (st, z) in tr.states.iter().zip(alt) {
+        // Within a step's reach (1.33 km) of the ridge only the high layer clears.
+        if (st.position_km[0] - 5.0).abs() <= 0.5 + 1.33 {
+            assert!((z - 700.0).abs() < 1e-9, "{z} m at {:?}", st.position_km);
+        }
+    }
+    assert!(alt.iter().any(|z| (z - 150.0).abs() < 1e-9), "{alt:?}");
+    // The summary says which layers the plan used (`read` wrote scenario.toml).
+    let file = dir.join("scenario.toml");
+    let out = crate::common::uavmilp(&["solve".as_ref(), file.as_os_str()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("layers "))
+        .unwrap_or_else(|| panic!("a layers line in:\n{stdout}"));
+    assert!(
+        line.contains("used 0 (150 m) × ") && line.contains(", 1 (700 m) × "),
+        "{line}"
+    );
+}
+
+#[test]
 fn a_ridge_no_layer_clears_walls_the_target_off() {
     let dir = scratch("layers-walled");
     ridge_dem(&dir);
