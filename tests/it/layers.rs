@@ -389,3 +389,37 @@ fn bad_layer_fields_are_refused_with_the_field_and_value() {
         "{e}"
     );
 }
+
+#[test]
+fn the_jacksboro_layers_scenarios_read_and_are_not_walled_off() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in [
+        "scenarios/terrain/jacksboro-layers.toml",
+        "benches/scenarios/terrain-jacksboro-layers.toml",
+    ] {
+        let s = Scenario::from_file(&root.join(file)).expect(file);
+        assert_eq!(s.layer_count(), Some(3), "{file}");
+        let t = s.terrain.as_ref().unwrap().loaded.clone().unwrap();
+        let layers = t.layers_m();
+        assert!(
+            layers.len() == 3
+                && layers
+                    .iter()
+                    .zip([550.0, 850.0, 1150.0])
+                    .all(|(a, b)| (a - b).abs() < 1e-12),
+            "{file}: {layers:?}"
+        );
+        // The highest layer clears the whole region, so no route is walled off: the table of
+        // the lowest layer is enough for the pre-checks' other bounds.
+        let highest = t.grid.node_range(s.region.x_km, s.region.y_km)[1];
+        assert!(1150.0 >= highest + t.clearance_m, "{file}: {highest}");
+        let flat = uavmilp::risk::RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), |_, _| {
+            uavmilp::risk::Plane::default()
+        });
+        assert_eq!(
+            uavmilp::analysis::Analysis::of(&s, &flat).obvious_infeasibility(),
+            None,
+            "{file}"
+        );
+    }
+}
