@@ -197,6 +197,14 @@ pub(crate) fn after_infeasible_solve(a: &Analysis) -> String {
          (a straight flight would need at least {steps})",
         s.time.horizon_steps
     ));
+    if s.layer_count().is_some() {
+        causes.push(
+            "the altitude layers clear too little of the ground on the way (a step needs a layer \
+             at least terrain.clearance_m over the highest ground within one step's reach, and one \
+             layer up or down per step)"
+                .to_string(),
+        );
+    }
     if s.model.interstep_avoidance {
         causes.push(
             "model.interstep_avoidance requires whole segments to clear the obstacles".to_string(),
