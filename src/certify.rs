@@ -222,8 +222,13 @@ impl Certificate {
 }
 
 /// A valid lower bound on the optimum of the MILP a report comes from (module docs).
+/// The objective less its gap counts only for a solve proven optimal: a trajectory found
+/// before a limit bounds nothing from below.
 pub fn lower_bound_of(report: &Report, mip_rel_gap: f64) -> Option<f64> {
-    let relaxed = report.objective.map(|j| j - mip_rel_gap * j.abs());
+    let relaxed = report
+        .objective
+        .filter(|_| report.status == PlanStatus::Optimal)
+        .map(|j| j - mip_rel_gap * j.abs());
     match (report.best_bound, relaxed) {
         (Some(b), Some(j)) => Some(b.min(j)),
         (b, j) => b.or(j),
@@ -403,10 +408,12 @@ pub fn certify(
     let mut lower: Option<f64> = None;
     let mut lower_table: Option<std::sync::Arc<RiskTable>> = None;
     let mut rounds = Vec::new();
-    let mut build_estimate_s = 1.0;
+    // What the round's polish took last time (the first: the own fit's, or a guess).
+    let mut polish_estimate_s: f64 = 1.0;
     let (stop, words) = loop {
-        // The limit is the solver's: keep back what fitting and building took last time.
-        let solve_s = remaining() - 1.5 * build_estimate_s - 1.0;
+        // The round's plan (fit, build and MILP) may run until what its polish needs is left.
+        let polish_reserve_s = (1.5 * polish_estimate_s + 0.5).min(options.polish.time_limit_s);
+        let solve_s = remaining() - polish_reserve_s;
         if solve_s < 1.0 {
             break (
                 Stop::Time,
@@ -420,14 +427,13 @@ pub fn certify(
             &s,
             &PlanOptions {
                 time_limit_s: Some(solve_s),
+                finish_by: Some(Instant::now() + std::time::Duration::from_secs_f64(solve_s)),
                 // The previous lower-bound round's proven planes serve its unsplit cells.
                 earlier_table: lower_table.clone(),
                 ..plan_options.starting_from(start)
             },
         )?;
         lower_table = report.table.clone();
-        // The next, finer grid takes longer to fit and build.
-        build_estimate_s = 2.0 * report.build_time_s;
         let lb = lower_bound_of(&report, mip_gap);
         if let Some(l) = lb {
             lower = Some(lower.map_or(l, |x: f64| x.max(l)));
@@ -451,6 +457,7 @@ pub fn certify(
             build_time_s: report.build_time_s,
             polish_time_s: polish_start.elapsed().as_secs_f64(),
         };
+        polish_estimate_s = round.polish_time_s;
         on_round(&round);
         rounds.push(round);
         let status = report.status;
@@ -476,6 +483,12 @@ pub fn certify(
         if status == PlanStatus::Interrupted {
             break (Stop::Interrupted, "interrupted".into());
         }
+        if remaining() <= 0.0 || status == PlanStatus::TimeLimit {
+            break (
+                Stop::Time,
+                format!("time limit of {} s", options.time_limit_s),
+            );
+        }
         if !had_trajectory {
             break (
                 Stop::NoTrajectory,
@@ -484,12 +497,6 @@ pub fn certify(
                     rounds.len() - 1,
                     status.word()
                 ),
-            );
-        }
-        if remaining() <= 0.0 || status == PlanStatus::TimeLimit {
-            break (
-                Stop::Time,
-                format!("time limit of {} s", options.time_limit_s),
             );
         }
         if rounds.len() >= options.max_rounds {
@@ -575,4 +582,25 @@ pub fn certify(
         polished,
         time_s: clock.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Formulation;
+
+    #[test]
+    fn a_trajectory_found_before_a_limit_is_no_lower_bound() {
+        let s = Scenario::paper_fig6();
+        let mut report = Report::unsolved(&s, Formulation::Canonical);
+        report.objective = Some(700.0);
+        report.status = PlanStatus::TimeLimit;
+        assert_eq!(lower_bound_of(&report, 1e-3), None);
+        report.best_bound = Some(650.0);
+        assert_eq!(lower_bound_of(&report, 1e-3), Some(650.0));
+        report.status = PlanStatus::Optimal;
+        report.best_bound = None;
+        let lb = lower_bound_of(&report, 1e-3).expect("an optimum bounds itself");
+        assert!((lb - 699.3).abs() < 1e-9, "{lb}");
+    }
 }

@@ -26,7 +26,9 @@ pub struct PlanOptions {
     pub time_limit_s: Option<f64>,
     /// Relative MIP gap.
     pub mip_rel_gap: Option<f64>,
-    /// Solver threads (0 or 1: one thread, the deterministic default).
+    /// Solver threads (0 or 1: one thread, the deterministic default). With 2 or more the
+    /// decomposed search solves two arrival steps at once, one thread each
+    /// ([`MilpSolver::fork`]); the optimum is the same.
     pub threads: usize,
     /// Print the solver's log on stderr.
     pub log: bool,
@@ -51,6 +53,10 @@ pub struct PlanOptions {
     /// certificate round's): cells with the same box keep its proven planes instead of being
     /// fitted again ([`RiskTable::from_scenario_reusing`]).
     pub earlier_table: Option<Arc<RiskTable>>,
+    /// A moment the whole run (fit, analysis and search) must end by: the search's limit is
+    /// then the lesser of `time_limit_s` and what is left after fitting (a caller with one
+    /// budget for many runs, e.g. the certificate's rounds, need not guess the fitting time).
+    pub finish_by: Option<Instant>,
 }
 
 impl PlanOptions {
@@ -75,6 +81,7 @@ impl PlanOptions {
             interrupt: self.interrupt.clone(),
             random_seed: 0,
             objective_cutoff: None,
+            shared_cutoff: None,
         }
     }
 }
@@ -152,7 +159,11 @@ pub fn plan_with(
     }
 
     // Search.
-    let base = options.solve_options(scenario);
+    let mut base = options.solve_options(scenario);
+    if let Some(end) = options.finish_by {
+        let left_s = end.saturating_duration_since(Instant::now()).as_secs_f64();
+        base.time_limit_s = base.time_limit_s.min(left_s);
+    }
     let start = options.start.as_ref();
     let found = match formulation {
         Formulation::Decomposed => {

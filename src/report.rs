@@ -106,7 +106,8 @@ pub struct Report {
     pub nodes: u64,
     /// Time to fit the risk and build the model(s), seconds.
     pub build_time_s: f64,
-    /// Time in the solver, seconds.
+    /// Time in the solver, seconds (wall-clock: where two arrival steps were solved at once,
+    /// the time the search's solves took from the first to the last, not their sum).
     pub solve_time_s: f64,
     /// Size of the model that gave the trajectory (or of the last one solved).
     pub model: ModelSize,

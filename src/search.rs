@@ -10,7 +10,7 @@ use crate::analysis::{Analysis, diagnose};
 use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
 use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
-use crate::solver::{MilpSolver, Outcome, SolveOptions};
+use crate::solver::{MilpSolver, Outcome, SharedCutoff, SolveOptions, SolveResult};
 use crate::trajectory::Trajectory;
 
 /// The best point found so far, in the model it belongs to.
@@ -33,8 +33,8 @@ pub(crate) struct Search {
     pub(crate) solve_time_s: f64,
     pub(crate) build_time_s: f64,
     pub(crate) subproblems: Vec<Subproblem>,
-    /// Whether the last solve that stopped the search reported a bound.
-    subproblem_bound_given: bool,
+    /// Whether a solve (or the clock) has stopped the search; its status is then final.
+    stopped: bool,
 }
 
 impl Search {
@@ -48,7 +48,7 @@ impl Search {
             solve_time_s: 0.0,
             build_time_s: 0.0,
             subproblems: Vec::new(),
-            subproblem_bound_given: false,
+            stopped: false,
         }
     }
 
@@ -62,43 +62,49 @@ impl Search {
         solver: &dyn MilpSolver,
         start: Option<&Trajectory>,
     ) -> Result<bool, crate::Error> {
-        let remaining = deadline
-            .saturating_duration_since(Instant::now())
-            .as_secs_f64();
-        let size = ModelSize::of(&built);
-        if remaining <= 0.0 {
-            self.status = PlanStatus::TimeLimit;
-            // Nothing bounds this model: its step keeps only its floor.
-            self.subproblem_bound_given = false;
-            return Ok(false);
-        }
         let initial_solution = match start {
             Some(trajectory) => {
-                let (values, time_s) = start_values(&built, trajectory, base, remaining, solver)?;
+                let (values, time_s) =
+                    start_values(&built, trajectory, base, remaining_s(deadline), solver)?;
                 self.solve_time_s += time_s;
                 values
             }
             None => None,
         };
-        let remaining = deadline
-            .saturating_duration_since(Instant::now())
-            .as_secs_f64();
-        let options = SolveOptions {
-            time_limit_s: remaining,
-            objective_cutoff: self
-                .best
-                .as_ref()
-                .map(|b| b.objective - built.objective_offset),
-            initial_solution,
-            ..base.clone()
+        let cutoff = self.best.as_ref().map(|b| b.objective);
+        let Some(options) = step_options(&built, base, deadline, cutoff, initial_solution, None)
+        else {
+            self.out_of_time();
+            return Ok(false);
         };
         let result = solver.solve(&built.milp, &options)?;
+        Ok(self.record(built, arrival_step, result).0)
+    }
+
+    /// The search ran out of time before a model could start.
+    fn out_of_time(&mut self) {
+        if !self.stopped {
+            self.status = PlanStatus::TimeLimit;
+            self.stopped = true;
+        }
+    }
+
+    /// Takes one solve's result into the search: its figures, its point if it is the best
+    /// so far, and, where it stopped the search (limit, interrupt, error), the search's
+    /// status (the first stop's) and its bound. Returns whether the search goes on, and
+    /// whether the solve bounded its model (so that its step needs no floor).
+    fn record(
+        &mut self,
+        built: model::Built,
+        arrival_step: Option<usize>,
+        result: SolveResult,
+    ) -> (bool, bool) {
         self.nodes += result.stats.nodes;
         self.solve_time_s += result.stats.time_s;
         self.subproblems.push(Subproblem {
             arrival_step,
             status: SubproblemStatus::from(&result.outcome),
-            model: size,
+            model: ModelSize::of(&built),
             solve_time_s: result.stats.time_s,
             nodes: result.stats.nodes,
             root_bound: result.stats.root_bound.map(|b| b + built.objective_offset),
@@ -120,22 +126,56 @@ impl Search {
             Outcome::Interrupted(_) => (Some(PlanStatus::Interrupted), false),
             Outcome::Unbounded => (Some(PlanStatus::Unbounded), false),
             Outcome::Failed(why) => {
-                self.message = Some(why.clone());
+                if !self.stopped {
+                    self.message = Some(why.clone());
+                }
                 (Some(PlanStatus::Error), false)
             }
         };
+        let mut bound_given = go_on;
         if let Some(st) = status {
-            self.status = st;
+            if !self.stopped {
+                self.status = st;
+                self.stopped = true;
+            }
             // What this model could still have found below its bound.
             let bound = result.stats.best_bound.map(|b| b + offset);
-            self.subproblem_bound_given = bound.is_some();
+            bound_given = bound.is_some();
             self.best_bound = match (self.best_bound, bound) {
                 (Some(a), Some(b)) => Some(a.min(b)),
                 (a, b) => a.or(b),
             };
         }
-        Ok(go_on)
+        (go_on, bound_given)
     }
+}
+
+/// Seconds left until `deadline`.
+fn remaining_s(deadline: Instant) -> f64 {
+    deadline
+        .saturating_duration_since(Instant::now())
+        .as_secs_f64()
+}
+
+/// The options of one model's solve: the time left, the cutoff from the best objective so
+/// far (J, the model's objective plus its offset), a MIP start and a shared cutoff; `None`
+/// when no time is left.
+fn step_options(
+    built: &model::Built,
+    base: &SolveOptions,
+    deadline: Instant,
+    best_objective: Option<f64>,
+    initial_solution: Option<Vec<f64>>,
+    shared: Option<&SharedCutoff>,
+) -> Option<SolveOptions> {
+    let remaining = remaining_s(deadline);
+    (remaining > 0.0).then(|| SolveOptions {
+        time_limit_s: remaining,
+        objective_cutoff: best_objective.map(|b| b - built.objective_offset),
+        initial_solution,
+        shared_cutoff: shared.map(|c| c.for_model(built.objective_offset)),
+        ..base.clone()
+    })
 }
 
 /// How far a start's states may lie from the trajectory it comes from, km (and km per step
@@ -195,6 +235,7 @@ pub(crate) fn start_values(
         time_limit_s: START_TIME_LIMIT_S.min(0.25 * remaining_s),
         initial_solution: None,
         objective_cutoff: None,
+        shared_cutoff: None,
         log: false,
         ..base.clone()
     };
@@ -206,7 +247,7 @@ pub(crate) fn start_values(
 }
 
 /// The decomposition by arrival step: for t* = earliest..T (a `start`'s own step first, with
-/// the start as its MIP start), solve the model with the
+/// the start as its MIP start and first incumbent), solve the model with the
 /// arrival fixed at t* (no λ, no relaxations, pruned), with the incumbent as cutoff. Exact:
 /// every feasible trajectory arrives at some t*. Bounds spare solves: a t* whose own bound
 /// μ1·t*·Δt + μ2·(a lower bound on its exposure) is no better than the incumbent is skipped,
@@ -215,6 +256,12 @@ pub(crate) fn start_values(
 /// ([`Analysis::least_exposure`], [`Analysis::exposure_rate_bounds`]), and, with
 /// `use_path_bounds`, the cheapest path over a grid of the free space
 /// ([`Analysis::path_bounds`]), which also gives each model its path inequalities.
+///
+/// With `base.threads` ≥ 2 and a solver that can [`fork`](MilpSolver::fork), two arrival
+/// steps are solved at a time (each solve on one thread), sharing their incumbent as it
+/// improves: a solve stops as soon as its bound reaches the other's best
+/// ([`SharedCutoff`]). The optimum is the same; which of two equally good trajectories is
+/// reported, and the figures, may then vary from run to run.
 pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
@@ -222,121 +269,357 @@ pub(crate) fn decomposed(
     use_path_bounds: bool,
     start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
-    let s = analysis.scenario();
-    let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
-    let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
-    let mut search = Search::new();
-    let horizon = s.time.horizon_steps as usize;
-    let earliest = analysis.earliest_arrival().max(1);
-    let rates = analysis.exposure_rate_bounds(analysis.reach());
-    let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
-    let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
-    // Per arrival step, a lower bound on its exposure from the forward boxes and from the
-    // cheapest grid path (None: no arrival then); and from those, per step, the least
-    // objective any arrival at that step or later can have.
-    let mut forward = 0.0;
-    let exposure_floor: Vec<Option<f64>> = (0..=horizon)
-        .map(|t| {
-            forward += rates.get(t).copied().unwrap_or(0.0);
-            paths[t].map(|p| p.max(forward))
-        })
-        .collect();
-    let objective_floor =
-        |t: usize| exposure_floor[t].map(|e| mu_time * dt * t as f64 + mu_risk * e);
-    let mut from_here_on = vec![f64::INFINITY; horizon + 2];
-    for t in (0..=horizon).rev() {
-        from_here_on[t] = from_here_on[t + 1].min(objective_floor(t).unwrap_or(f64::INFINITY));
-    }
-    let no_better = |lower: f64, best: &Option<Best>| {
-        // Within the gap of the incumbent is as good as it.
-        best.as_ref()
-            .is_some_and(|b| lower >= b.objective - base.mip_rel_gap * b.objective.abs())
+    let fork = (base.threads >= 2).then(|| solver.fork()).flatten();
+    // With two solves at once, each has one solver thread: the two solves are the parallelism.
+    let one_thread = SolveOptions {
+        threads: 1,
+        ..base.clone()
     };
-    // A start's own arrival step goes first, so that its point is the cutoff of every other
-    // step; then the steps in order, as without one.
-    let start_step = start
-        .map(Trajectory::arrival_step)
-        .filter(|a| (earliest..=horizon).contains(a));
-    let order: Vec<usize> = start_step
-        .into_iter()
-        .chain((earliest..=horizon).filter(|&t| Some(t) != start_step))
-        .collect();
-    let mut solved = vec![false; horizon + 1];
-    for (k, &t) in order.iter().enumerate() {
-        let first_of_start = k == 0 && start_step.is_some();
-        if !first_of_start
-            && (!from_here_on[t].is_finite() || no_better(from_here_on[t], &search.best))
-        {
-            break;
-        }
-        let own_bound = exposure_floor[t].and_then(|floor| {
-            analysis.least_exposure(t).map(|e| {
-                let e = e.max(floor);
-                (mu_time * dt * t as f64 + mu_risk * e, e)
-            })
-        });
-        let skip = match own_bound {
-            None => true,
-            Some((lower, _)) => {
-                // The budget row sums the cap's planes (the guaranteed ones by default): its
-                // pre-check bounds those, not the objective's.
-                no_better(lower, &search.best)
-                    || s.objective.exposure_budget.is_some_and(|b| {
-                        analysis
-                            .least_cap_exposure(t, use_path_bounds)
-                            .is_none_or(|e| e > b)
-                    })
-            }
-        };
-        if skip {
-            search.subproblems.push(Subproblem::pruned(t));
-            solved[t] = true;
-            continue;
-        }
+    let base = if fork.is_some() { &one_thread } else { base };
+    let steps = StepSearch::new(analysis, base, use_path_bounds, start);
+    let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
+    let mut shared = Shared {
+        search: Search::new(),
+        next: 0,
+        settled: vec![false; steps.horizon + 1],
+        seeded: None,
+    };
+    // A start gives the search its first incumbent before any step is solved: its own step's
+    // model with the start as a point of it (the MIP start of that step's solve).
+    if let (Some(trajectory), Some(&t)) = (start, steps.order.first()) {
         let build_start = Instant::now();
-        let built =
-            model::build_from(analysis, BuildOptions::strengthened(Some(t))).map(|mut built| {
-                if let Some(paths) = path_bounds {
-                    // Only points better than the incumbent (by more than the gap) matter.
-                    let cutoff = search.best.as_ref().filter(|_| mu_risk > 0.0).map(|b| {
-                        let wanted = b.objective - base.mip_rel_gap * b.objective.abs();
-                        (wanted - mu_time * dt * t as f64) / mu_risk
-                    });
-                    path_cuts::add_path_cuts(&mut built, paths, t, cutoff);
-                }
-                built
-            });
-        search.build_time_s += build_start.elapsed().as_secs_f64();
-        match built {
-            Err(ProvenInfeasible(_)) => {
-                search.subproblems.push(Subproblem::pruned(t));
-                solved[t] = true;
+        let built = steps.build(t, None);
+        shared.search.build_time_s += build_start.elapsed().as_secs_f64();
+        if let Ok(built) = built {
+            let (values, time_s) =
+                start_values(&built, trajectory, base, remaining_s(deadline), solver)?;
+            shared.search.solve_time_s += time_s;
+            if let Some(values) = &values {
+                shared.search.best = Some(Best {
+                    objective: built.milp.objective(values) + built.objective_offset,
+                    built: built.clone(),
+                    values: values.clone(),
+                });
             }
-            Ok(built) => {
-                let own_start = start.filter(|_| first_of_start);
-                if !search.solve(built, Some(t), base, deadline, solver, own_start)? {
-                    // The steps not solved yet are bounded by their floors; t itself by the
-                    // solver's bound, or by its floor when the solver gave none.
-                    solved[t] = search.subproblem_bound_given;
-                    let unexplored = (earliest..=horizon)
-                        .filter(|&u| !solved[u])
-                        .filter_map(objective_floor)
-                        .fold(f64::INFINITY, f64::min);
-                    if unexplored.is_finite() {
-                        search.best_bound =
-                            Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
-                    }
-                    return Ok(search);
+            shared.seeded = Some((t, built, values));
+        }
+    }
+    let search = match fork {
+        None => {
+            let mut shared = shared;
+            steps.work(&mut Locked::Alone(&mut shared), solver, deadline, None)?;
+            shared
+        }
+        Some(other) => {
+            let cutoff = SharedCutoff::new(base.mip_rel_gap);
+            if let Some(best) = &shared.search.best {
+                cutoff.offer(best.objective);
+            }
+            // Solve time is wall-clock here: the two workers' solves overlap.
+            let solve_time_before_s = shared.search.solve_time_s;
+            let phase = Instant::now();
+            let lock = std::sync::Mutex::new(shared);
+            let work = &|solver: &dyn MilpSolver| {
+                let result =
+                    steps.work(&mut Locked::Shared(&lock), solver, deadline, Some(&cutoff));
+                // Whatever ended this worker ends the other's solve too.
+                if lock.lock().expect("no worker panicked").search.stopped || result.is_err() {
+                    cutoff.halt();
                 }
-                solved[t] = true;
+                result
+            };
+            let (a, b) = std::thread::scope(|scope| {
+                let other = scope.spawn(move || work(&*other));
+                let here = work(solver);
+                (
+                    here,
+                    other.join().expect("the second worker does not panic"),
+                )
+            });
+            a?;
+            b?;
+            let mut shared = lock.into_inner().expect("no worker panicked");
+            shared.search.solve_time_s = solve_time_before_s + phase.elapsed().as_secs_f64();
+            shared
+                .search
+                .subproblems
+                .sort_by_key(|p| p.arrival_step.unwrap_or(0));
+            shared
+        }
+    };
+    Ok(steps.finish(search))
+}
+
+/// The arrival-step search's fixed parts: its floors, its order and how to build a step's
+/// model.
+struct StepSearch<'a> {
+    analysis: &'a Analysis<'a>,
+    base: &'a SolveOptions,
+    path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
+    horizon: usize,
+    earliest: usize,
+    /// The steps in the order they are taken: a start's own step first.
+    order: Vec<usize>,
+    /// Whether `order` begins with a start's step.
+    start_first: bool,
+    /// Per step, a lower bound on the exposure of an arrival then (`None`: no arrival).
+    exposure_floor: Vec<Option<f64>>,
+    /// Per step, the least objective floor of an arrival at that step or later.
+    from_here_on: Vec<f64>,
+}
+
+/// What the workers of one search share: the search so far, the next step to take, which
+/// steps are settled (solved, pruned, or bounded by a stopped solve), and a start's step
+/// with its model and point, for the worker that takes it.
+struct Shared {
+    search: Search,
+    next: usize,
+    settled: Vec<bool>,
+    seeded: Option<(usize, model::Built, Option<Vec<f64>>)>,
+}
+
+/// The shared state, held by the one worker or behind the workers' lock.
+enum Locked<'s> {
+    Alone(&'s mut Shared),
+    Shared(&'s std::sync::Mutex<Shared>),
+}
+
+impl Locked<'_> {
+    fn with<R>(&mut self, f: impl FnOnce(&mut Shared) -> R) -> R {
+        match self {
+            Locked::Alone(shared) => f(shared),
+            Locked::Shared(lock) => f(&mut lock.lock().expect("no worker panicked")),
+        }
+    }
+}
+
+/// What a worker does next.
+enum Next {
+    /// Build and solve this step's model, with the best objective so far as its cutoff.
+    Solve(usize, Option<f64>),
+    /// Solve the start's step on the model and MIP start (if the start is a point of it)
+    /// already at hand.
+    SolveSeeded(usize, Box<model::Built>, Option<Vec<f64>>),
+    /// Nothing left: every remaining step is bounded, or the search stopped.
+    Done,
+}
+
+impl<'a> StepSearch<'a> {
+    fn new(
+        analysis: &'a Analysis<'a>,
+        base: &'a SolveOptions,
+        use_path_bounds: bool,
+        start: Option<&Trajectory>,
+    ) -> StepSearch<'a> {
+        let s = analysis.scenario();
+        let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
+        let horizon = s.time.horizon_steps as usize;
+        let earliest = analysis.earliest_arrival().max(1);
+        let rates = analysis.exposure_rate_bounds(analysis.reach());
+        let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
+        // Per arrival step, a lower bound on its exposure from the forward boxes and from
+        // the cheapest grid path (None: no arrival then); and from those, per step, the least
+        // objective any arrival at that step or later can have.
+        let mut forward = 0.0;
+        let exposure_floor: Vec<Option<f64>> = (0..=horizon)
+            .map(|t| {
+                forward += rates.get(t).copied().unwrap_or(0.0);
+                paths[t].map(|p| p.max(forward))
+            })
+            .collect();
+        let mut steps = StepSearch {
+            analysis,
+            base,
+            path_bounds,
+            horizon,
+            earliest,
+            order: Vec::new(),
+            start_first: false,
+            exposure_floor,
+            from_here_on: vec![f64::INFINITY; horizon + 2],
+        };
+        // A start's own arrival step goes first, its point being the first incumbent; then
+        // the steps in order, the small early models giving the later, larger ones their
+        // cutoffs.
+        let start_step = start
+            .map(Trajectory::arrival_step)
+            .filter(|a| (earliest..=horizon).contains(a));
+        steps.order = start_step
+            .into_iter()
+            .chain((earliest..=horizon).filter(|&t| Some(t) != start_step))
+            .collect();
+        for t in (0..=horizon).rev() {
+            steps.from_here_on[t] =
+                steps.from_here_on[t + 1].min(steps.objective_floor(t).unwrap_or(f64::INFINITY));
+        }
+        steps.start_first = start_step.is_some();
+        steps
+    }
+
+    fn objective_floor(&self, t: usize) -> Option<f64> {
+        let o = &self.analysis.scenario().objective;
+        let dt = self.analysis.scenario().time.dt_s;
+        self.exposure_floor[t].map(|e| o.mu_time * dt * t as f64 + o.mu_risk * e)
+    }
+
+    /// Within the gap of the incumbent is as good as it.
+    fn no_better(&self, lower: f64, best: &Option<Best>) -> bool {
+        best.as_ref()
+            .is_some_and(|b| lower >= b.objective - self.base.mip_rel_gap * b.objective.abs())
+    }
+
+    /// The model of arrival step t with its path inequalities; `best_objective` (J) spares
+    /// the cells whose every route is worse.
+    fn build(
+        &self,
+        t: usize,
+        best_objective: Option<f64>,
+    ) -> Result<model::Built, ProvenInfeasible> {
+        let o = &self.analysis.scenario().objective;
+        let dt = self.analysis.scenario().time.dt_s;
+        model::build_from(self.analysis, BuildOptions::strengthened(Some(t))).map(|mut built| {
+            if let Some(paths) = self.path_bounds {
+                // Only points better than the incumbent (by more than the gap) matter.
+                let cutoff = best_objective.filter(|_| o.mu_risk > 0.0).map(|b| {
+                    let wanted = b - self.base.mip_rel_gap * b.abs();
+                    (wanted - o.mu_time * dt * t as f64) / o.mu_risk
+                });
+                path_cuts::add_path_cuts(&mut built, paths, t, cutoff);
+            }
+            built
+        })
+    }
+
+    /// The next step to solve, settling on the way the steps the bounds prune.
+    fn next(&self, shared: &mut Shared) -> Next {
+        let s = self.analysis.scenario();
+        let (mu_time, mu_risk, dt) = (s.objective.mu_time, s.objective.mu_risk, s.time.dt_s);
+        while !shared.search.stopped && shared.next < self.order.len() {
+            let k = shared.next;
+            let t = self.order[k];
+            let first_of_start = k == 0 && self.start_first;
+            if !first_of_start
+                && (!self.from_here_on[t].is_finite()
+                    || self.no_better(self.from_here_on[t], &shared.search.best))
+            {
+                // Every later step is bounded too.
+                shared.next = self.order.len();
+                break;
+            }
+            shared.next += 1;
+            if let Some((seeded_t, built, values)) = shared.seeded.take() {
+                debug_assert_eq!(seeded_t, t, "the start's step goes first");
+                return Next::SolveSeeded(t, Box::new(built), values);
+            }
+            let own_bound = self.exposure_floor[t].and_then(|floor| {
+                self.analysis
+                    .least_exposure(t)
+                    .map(|e| mu_time * dt * t as f64 + mu_risk * e.max(floor))
+            });
+            let skip = match own_bound {
+                None => true,
+                Some(lower) => {
+                    // The budget row sums the cap's planes (the guaranteed ones by default):
+                    // its pre-check bounds those, not the objective's.
+                    self.no_better(lower, &shared.search.best)
+                        || s.objective.exposure_budget.is_some_and(|b| {
+                            self.analysis
+                                .least_cap_exposure(t, self.path_bounds.is_some())
+                                .is_none_or(|e| e > b)
+                        })
+                }
+            };
+            if skip {
+                shared.search.subproblems.push(Subproblem::pruned(t));
+                shared.settled[t] = true;
+                continue;
+            }
+            return Next::Solve(t, shared.search.best.as_ref().map(|b| b.objective));
+        }
+        Next::Done
+    }
+
+    /// One worker: takes steps until none is left, solving each with `solver`.
+    fn work(
+        &self,
+        locked: &mut Locked<'_>,
+        solver: &dyn MilpSolver,
+        deadline: Instant,
+        shared_cutoff: Option<&SharedCutoff>,
+    ) -> Result<(), crate::Error> {
+        loop {
+            let (t, built, cutoff, initial) = match locked.with(|shared| self.next(shared)) {
+                Next::Done => return Ok(()),
+                // Not cut off by its own start: the start is a point of this very model.
+                Next::SolveSeeded(t, built, values) => (t, *built, None, values),
+                Next::Solve(t, best) => {
+                    let build_start = Instant::now();
+                    let built = self.build(t, best);
+                    let build_time_s = build_start.elapsed().as_secs_f64();
+                    locked.with(|shared| shared.search.build_time_s += build_time_s);
+                    match built {
+                        Ok(built) => (t, built, Some(best), None),
+                        Err(ProvenInfeasible(_)) => {
+                            locked.with(|shared| {
+                                shared.search.subproblems.push(Subproblem::pruned(t));
+                                shared.settled[t] = true;
+                            });
+                            continue;
+                        }
+                    }
+                }
+            };
+            // `cutoff`: None for the start's step, else the best objective when it was taken.
+            let own_cutoff = shared_cutoff.filter(|_| cutoff.is_some());
+            let Some(options) = step_options(
+                &built,
+                self.base,
+                deadline,
+                cutoff.flatten(),
+                initial,
+                own_cutoff,
+            ) else {
+                locked.with(|shared| shared.search.out_of_time());
+                return Ok(());
+            };
+            let result = solver.solve(&built.milp, &options)?;
+            let go_on = locked.with(|shared| {
+                let (go_on, bounded) = shared.search.record(built, Some(t), result);
+                shared.settled[t] = bounded;
+                if let (Some(c), Some(best)) = (shared_cutoff, &shared.search.best) {
+                    c.offer(best.objective);
+                }
+                go_on
+            });
+            if !go_on {
+                return Ok(());
             }
         }
     }
-    if let Some(best) = &search.best {
-        search.status = PlanStatus::Optimal;
-        search.best_bound = Some(best.objective);
+
+    /// The search's end: optimal when nothing stopped it; else its bound is the least of the
+    /// stopped solves' bounds and the floors of the steps left unsettled.
+    fn finish(&self, shared: Shared) -> Search {
+        let Shared {
+            mut search,
+            settled,
+            ..
+        } = shared;
+        if search.stopped {
+            let unexplored = (self.earliest..=self.horizon)
+                .filter(|&u| !settled[u])
+                .filter_map(|u| self.objective_floor(u))
+                .fold(f64::INFINITY, f64::min);
+            if unexplored.is_finite() {
+                search.best_bound =
+                    Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
+            }
+        } else if let Some(best) = &search.best {
+            search.status = PlanStatus::Optimal;
+            search.best_bound = Some(best.objective);
+        }
+        search
     }
-    Ok(search)
 }
 
 /// One MILP over the whole horizon: the canonical model, or its paper encoding.

@@ -56,6 +56,9 @@ pub(crate) struct BenchArgs {
     /// Wall-clock limit of each solve in seconds.
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub(crate) time_limit: f64,
+    /// Solver threads of each run (2: the decomposed search solves two arrival steps at once).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) threads: usize,
     /// Write the Markdown table here.
     #[arg(long, value_name = "PATH")]
     pub(crate) out: Option<PathBuf>,
@@ -207,7 +210,8 @@ pub(crate) struct SolveArgs {
     /// 0.01) or a limit; --time-limit is the whole certificate's.
     #[arg(long, value_name = "TOL", conflicts_with_all = ["refine", "receding"])]
     pub(crate) certify: Option<f64>,
-    /// Solver threads; 1 (the default) is deterministic.
+    /// Solver threads; 1 (the default) is deterministic. With 2 or more the decomposed
+    /// search solves two arrival steps at once, one thread each.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub(crate) threads: usize,
     /// Write the JSON report here (`-`: standard output; the summary then goes to stderr).

@@ -49,6 +49,10 @@ struct Guard {
     log: bool,
     stopped_for_time: AtomicBool,
     stopped_for_interrupt: AtomicBool,
+    /// The bound another solve's incumbent sets, and the group's halt ([`super::SharedCutoff`]).
+    shared_cutoff: Option<super::SharedCutoff>,
+    /// The MIP's bound reached the shared cutoff: nothing better than it exists here.
+    stopped_for_cutoff: AtomicBool,
     /// The MIP's dual bound while no node had been searched (f64 bits; NaN until seen): at
     /// the last such callback, the root's bound after HiGHS's cuts.
     root_bound_bits: AtomicU64,
@@ -71,6 +75,7 @@ unsafe extern "C" fn on_callback(
         }
         return;
     }
+    let mut cut_off = false;
     if kind == CALLBACK_MIP_INTERRUPT && !out.is_null() {
         // SAFETY: HiGHS fills the output struct before a MIP interrupt callback.
         let (nodes, bound) = unsafe { ((*out).mip_node_count, (*out).mip_dual_bound) };
@@ -79,14 +84,26 @@ unsafe extern "C" fn on_callback(
                 .root_bound_bits
                 .store(bound.to_bits(), Ordering::Relaxed);
         }
+        cut_off = bound.is_finite()
+            && guard
+                .shared_cutoff
+                .as_ref()
+                .is_some_and(|c| c.is_reached_by(bound));
     }
     if data_in.is_null() {
+        return;
+    }
+    if cut_off {
+        guard.stopped_for_cutoff.store(true, Ordering::Relaxed);
+        // SAFETY: HiGHS hands a valid, writable input struct to interrupt callbacks.
+        unsafe { (*data_in).user_interrupt = 1 };
         return;
     }
     let interrupted = guard
         .interrupt
         .as_ref()
-        .is_some_and(|f| f.load(Ordering::Relaxed));
+        .is_some_and(|f| f.load(Ordering::Relaxed))
+        || guard.shared_cutoff.as_ref().is_some_and(|c| c.halted());
     let late = guard.start.elapsed().as_secs_f64() > guard.limit_s + GUARD_MARGIN_S;
     if interrupted {
         guard.stopped_for_interrupt.store(true, Ordering::Relaxed);
@@ -287,6 +304,8 @@ impl Highs {
             log: options.log,
             stopped_for_time: AtomicBool::new(false),
             stopped_for_interrupt: AtomicBool::new(false),
+            shared_cutoff: options.shared_cutoff.clone(),
+            stopped_for_cutoff: AtomicBool::new(false),
             root_bound_bits: AtomicU64::new(f64::NAN.to_bits()),
         });
         let ptr = model.as_mut_ptr();
@@ -347,7 +366,10 @@ impl Highs {
             }
             ffi::MODEL_STATUS_REACHED_TIME_LIMIT => Outcome::TimeLimit(incumbent),
             ffi::MODEL_STATUS_REACHED_INTERRUPT | ffi::MODEL_STATUS_HIGHS_INTERRUPT => {
-                if guard.stopped_for_interrupt.load(Ordering::Relaxed) {
+                if guard.stopped_for_cutoff.load(Ordering::Relaxed) {
+                    // As with a static cutoff: no point better than the group's best.
+                    Outcome::Infeasible
+                } else if guard.stopped_for_interrupt.load(Ordering::Relaxed) {
                     Outcome::Interrupted(incumbent)
                 } else {
                     Outcome::TimeLimit(incumbent)
@@ -368,6 +390,12 @@ impl Highs {
 impl MilpSolver for Highs {
     fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
         self.run(milp, options, false)
+    }
+
+    /// HiGHS instances are independent: two solve at once on two threads (each with its own
+    /// `threads` option; the arrival-step search gives each one thread).
+    fn fork(&self) -> Option<Box<dyn MilpSolver + Send>> {
+        Some(Box::new(Highs))
     }
 
     /// HiGHS's `Highs_getIis` on the LP relaxation: the model is loaded with every column
@@ -561,6 +589,68 @@ mod tests {
             ..SolveOptions::default()
         };
         let r = Highs.solve(&m, &opts).unwrap();
+        assert!(
+            matches!(r.outcome, Outcome::Interrupted(_)),
+            "{:?}",
+            r.outcome
+        );
+    }
+
+    /// The knapsack of the interrupt test: max Σ w_i b_i over 60 binaries under one cap.
+    fn knapsack() -> Milp {
+        let mut m = Milp::default();
+        let vars: Vec<_> = (0..60).map(|i| m.binary(format!("b{i}"))).collect();
+        for (i, v) in vars.iter().enumerate() {
+            m.add_cost(*v, -((i * 37 % 101) as f64 + 1.0));
+        }
+        let terms = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (*v, (i * 53 % 97) as f64 + 3.0))
+            .collect();
+        m.row("cap".into(), f64::NEG_INFINITY, terms, 500.5);
+        m
+    }
+
+    #[test]
+    fn a_shared_cutoff_below_the_optimum_ends_the_solve_as_nothing_better() {
+        let m = knapsack();
+        let optimum = match Highs.solve(&m, &SolveOptions::default()).unwrap().outcome {
+            Outcome::Optimal(i) => i.objective,
+            other => panic!("{other:?}"),
+        };
+        // Another solve of the group (in its terms, offset 10 from this model's) already
+        // has a point better than anything here.
+        let group = super::super::SharedCutoff::new(1e-6);
+        group.offer(optimum + 10.0 - 1.0);
+        let opts = SolveOptions {
+            shared_cutoff: Some(group.for_model(10.0)),
+            ..SolveOptions::default()
+        };
+        let r = Highs.solve(&m, &opts).unwrap();
+        assert_eq!(r.outcome, Outcome::Infeasible);
+        // Above the optimum the cutoff leaves the solve alone.
+        let group = super::super::SharedCutoff::new(1e-6);
+        group.offer(optimum + 10.0 + 1.0);
+        let opts = SolveOptions {
+            shared_cutoff: Some(group.for_model(10.0)),
+            ..SolveOptions::default()
+        };
+        match Highs.solve(&m, &opts).unwrap().outcome {
+            Outcome::Optimal(i) => assert!((i.objective - optimum).abs() < 1e-6),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_halted_group_interrupts_its_solves() {
+        let group = super::super::SharedCutoff::new(1e-6);
+        group.halt();
+        let opts = SolveOptions {
+            shared_cutoff: Some(group),
+            ..SolveOptions::default()
+        };
+        let r = Highs.solve(&knapsack(), &opts).unwrap();
         assert!(
             matches!(r.outcome, Outcome::Interrupted(_)),
             "{:?}",

@@ -8,7 +8,7 @@
 pub mod highs;
 
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::model::Milp;
 
@@ -33,6 +33,78 @@ pub struct SolveOptions {
     /// Only points with an objective below this are of interest (a known incumbent's value);
     /// the solve reports infeasible when none exists.
     pub objective_cutoff: Option<f64>,
+    /// A cutoff that can fall while the solve runs: the best objective of the solves running
+    /// beside it (the decomposed search's arrival steps solved two at a time). The solve
+    /// stops and reports infeasible (nothing better) as soon as its bound shows it cannot
+    /// beat that value, and stops at once (interrupted) when the search halts.
+    pub shared_cutoff: Option<SharedCutoff>,
+}
+
+/// The best objective of a group of solves, shared between threads: each solve compares its
+/// own bound with it as it runs ([`SolveOptions::shared_cutoff`]). Objectives are in the
+/// group's terms (a model's objective plus its `offset`, e.g. the constant time term of a
+/// fixed arrival step), so that models with different offsets share one value.
+#[derive(Debug, Clone)]
+pub struct SharedCutoff {
+    /// f64 bits of the best objective offered so far (+∞ before any).
+    best: Arc<AtomicU64>,
+    /// Set when the group's search stops (a limit, an error elsewhere): every solve ends.
+    halt: Arc<AtomicBool>,
+    /// The solve's model objective plus this is its objective in the group's terms.
+    pub offset: f64,
+    /// A bound within this relative gap of the best counts as reaching it.
+    pub rel_gap: f64,
+}
+
+impl SharedCutoff {
+    /// A group with nothing offered yet.
+    pub fn new(rel_gap: f64) -> SharedCutoff {
+        SharedCutoff {
+            best: Arc::new(AtomicU64::new(f64::INFINITY.to_bits())),
+            halt: Arc::new(AtomicBool::new(false)),
+            offset: 0.0,
+            rel_gap,
+        }
+    }
+
+    /// The same group, for a model whose objective plus `offset` is the group's.
+    pub fn for_model(&self, offset: f64) -> SharedCutoff {
+        SharedCutoff {
+            offset,
+            ..self.clone()
+        }
+    }
+
+    /// Lowers the best to `objective` (group terms) if it is lower.
+    pub fn offer(&self, objective: f64) {
+        let _ = self
+            .best
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |bits| {
+                (objective < f64::from_bits(bits)).then_some(objective.to_bits())
+            });
+    }
+
+    /// The best objective offered so far (group terms; +∞ before any).
+    pub fn best(&self) -> f64 {
+        f64::from_bits(self.best.load(Ordering::Relaxed))
+    }
+
+    /// Whether a model bound (model terms) shows the solve cannot beat the best by more
+    /// than the gap.
+    pub fn is_reached_by(&self, model_bound: f64) -> bool {
+        let best = self.best();
+        best.is_finite() && model_bound + self.offset >= best - self.rel_gap * best.abs()
+    }
+
+    /// Ends every solve of the group.
+    pub fn halt(&self) {
+        self.halt.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the group's search has stopped.
+    pub fn halted(&self) -> bool {
+        self.halt.load(Ordering::Relaxed)
+    }
 }
 
 impl Default for SolveOptions {
@@ -46,6 +118,7 @@ impl Default for SolveOptions {
             interrupt: None,
             random_seed: 0,
             objective_cutoff: None,
+            shared_cutoff: None,
         }
     }
 }
@@ -144,6 +217,13 @@ pub trait MilpSolver {
     /// Solves a minimisation MILP.
     fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError>;
 
+    /// Another instance of this backend for solves on another thread at the same time as
+    /// this one's (the decomposed search's arrival steps two at a time), where the backend
+    /// allows that; `None` (the default): one solve at a time.
+    fn fork(&self) -> Option<Box<dyn MilpSolver + Send>> {
+        None
+    }
+
     /// An irreducible infeasible subset of the model's LP relaxation (integrality dropped),
     /// where the backend can find one within `options.time_limit_s`. `None` when the backend
     /// has no such facility, when the relaxation is feasible (the conflict then lies in the
@@ -154,5 +234,30 @@ pub trait MilpSolver {
         _options: &SolveOptions,
     ) -> Result<Option<InfeasibleSubset>, SolverError> {
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SharedCutoff;
+
+    #[test]
+    fn a_shared_cutoff_keeps_the_least_offer_and_reads_bounds_in_the_groups_terms() {
+        let group = SharedCutoff::new(0.01);
+        assert!(group.best().is_infinite());
+        assert!(
+            !group.is_reached_by(1e300),
+            "nothing offered: nothing is cut off"
+        );
+        group.offer(100.0);
+        group.offer(120.0);
+        assert_eq!(group.best().to_bits(), 100.0f64.to_bits());
+        let model = group.for_model(40.0);
+        // 59 + 40 = 99 is within 1 % of 100; 58 + 40 = 98 is not.
+        assert!(model.is_reached_by(59.0));
+        assert!(!model.is_reached_by(58.0));
+        assert!(!model.halted());
+        group.halt();
+        assert!(model.halted(), "a halt reaches every model of the group");
     }
 }

@@ -16,6 +16,7 @@ mod limits;
 mod observe;
 mod outputs;
 mod paper;
+mod parallel;
 mod plots;
 mod polygons;
 mod properties;

@@ -2,12 +2,12 @@
 //! one process, and the figures that compare them.
 //!
 //! [`run`] plans each scenario with each formulation, interleaved (repeat r: formulation A, B,
-//! C, then repeat r + 1), one solver thread each, so that machine noise hits the formulations
-//! alike. [`check_agreement`] is the correctness half: the exact formulations must agree on the
+//! C, then repeat r + 1), one solver thread each unless `threads` says otherwise, so that
+//! machine noise hits the formulations alike. [`check_agreement`] is the correctness half: the exact formulations must agree on the
 //! optimum. [`markdown`] and [`json`] are the reports.
 //!
 //! Times: the *solve time* is the time in HiGHS (summed over the MILPs the decomposition
-//! solves), the *build time* is fitting the risk planes and building the model(s); they are
+//! solves one after the other; wall-clock where it solves two at once), the *build time* is fitting the risk planes and building the model(s); they are
 //! kept apart. A run stopped by the time limit counts at the limit.
 //!
 //! It is part of the `uavmilp` command rather than of the library (it reads `/proc/cpuinfo`
@@ -48,6 +48,9 @@ pub struct BenchOptions {
     pub repeats: usize,
     /// Wall-clock limit of each run's solve, seconds.
     pub time_limit_s: f64,
+    /// Solver threads of each run (with 2 the decomposed search solves two arrival steps
+    /// at once).
+    pub threads: usize,
 }
 
 impl Default for BenchOptions {
@@ -61,6 +64,7 @@ impl Default for BenchOptions {
             ],
             repeats: 1,
             time_limit_s: 60.0,
+            threads: 1,
         }
     }
 }
@@ -172,6 +176,12 @@ struct Recorder {
 }
 
 impl MilpSolver for Recorder {
+    /// The second worker's solves go unrecorded: a run whose answer came from it has no
+    /// presolved figures (they are kept only for the model the report describes).
+    fn fork(&self) -> Option<Box<dyn MilpSolver + Send>> {
+        Some(Box::new(Highs))
+    }
+
     fn solve(&self, milp: &Milp, options: &SolveOptions) -> Result<SolveResult, SolverError> {
         let result = Highs.solve(milp, options)?;
         let size = ModelSize {
@@ -202,14 +212,14 @@ struct Measured {
     presolved: Option<(usize, usize)>,
 }
 
-fn measure(scenario: &Scenario, formulation: Formulation, time_limit_s: f64) -> Measured {
+fn measure(scenario: &Scenario, formulation: Formulation, options: &BenchOptions) -> Measured {
     let recorder = Recorder {
         answer: RefCell::new(None),
         last: RefCell::new(None),
     };
     let options = PlanOptions {
-        time_limit_s: Some(time_limit_s),
-        threads: 1,
+        time_limit_s: Some(options.time_limit_s),
+        threads: options.threads,
         formulation: Some(formulation),
         ..PlanOptions::default()
     };
@@ -365,7 +375,7 @@ pub fn run(
         for r in 0..repeats {
             for (k, &formulation) in options.formulations.iter().enumerate() {
                 observer.started(index);
-                let m = measure(scenario, formulation, options.time_limit_s);
+                let m = measure(scenario, formulation, options);
                 let line = format!(
                     "[{}/{}] {} {} (repeat {}/{}): {}",
                     i + 1,
@@ -708,13 +718,22 @@ pub fn markdown(rows: &[BenchRow], options: &BenchOptions) -> String {
     );
     let _ = writeln!(
         out,
-        "{} scenarios; time limit {} s per run; {repeats} repeat(s), interleaved; one solver \
-         thread. Times are seconds in the solver (median over repeats); a run stopped at the \
+        "{} scenarios; time limit {} s per run; {repeats} repeat(s), interleaved; {}. Times \
+         are seconds in the solver, wall-clock (median over repeats); a run stopped at the \
          limit counts at the limit and is marked ≥. Model building is listed apart below. \
          Binaries are those of the model that gave the answer; for the decomposed formulation \
          the number of MILPs it solved follows in brackets.\n",
         names.len(),
-        options.time_limit_s
+        options.time_limit_s,
+        if options.threads >= 2 {
+            format!(
+                "{} solver threads (the decomposed search solves two arrival steps at once, \
+                 one thread each)",
+                options.threads
+            )
+        } else {
+            "one solver thread".to_string()
+        }
     );
     // Main table.
     let mut header = String::from("| scenario |");

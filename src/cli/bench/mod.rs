@@ -55,6 +55,7 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .collect(),
         repeats: args.repeats,
         time_limit_s: args.time_limit,
+        threads: args.threads,
     };
     let rows = harness::run(&scenarios, &options, &progress::Lines);
     let table = harness::markdown(&rows, &options);
