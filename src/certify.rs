@@ -408,13 +408,19 @@ pub fn certify(
     let mut lower: Option<f64> = None;
     let mut lower_table: Option<std::sync::Arc<RiskTable>> = None;
     let mut rounds = Vec::new();
-    // What the round's polish took last time (the first: the own fit's, or a guess).
+    // What the round's polish took last time (the first: a guess), and what its fit and
+    // build will take: the last round's per cell, times this round's cells.
     let mut polish_estimate_s: f64 = 1.0;
+    let mut build_per_cell_s = 0.0;
     let (stop, words) = loop {
-        // The round's plan (fit, build and MILP) may run until what its polish needs is left.
+        // The round's plan (fit, build and MILP) may run until what its polish needs is left;
+        // it starts only if its fit leaves the MILP at least a second (a fit is not stopped
+        // halfway: one that cannot end in time would overrun the limit).
         let polish_reserve_s = (1.5 * polish_estimate_s + 0.5).min(options.polish.time_limit_s);
         let solve_s = remaining() - polish_reserve_s;
-        if solve_s < 1.0 {
+        let cells = (s.x_breaks_km().len() - 1) * (s.y_breaks_km().len() - 1);
+        let build_estimate_s = 1.5 * build_per_cell_s * cells as f64;
+        if solve_s - build_estimate_s < 1.0 {
             break (
                 Stop::Time,
                 format!("time limit of {} s", options.time_limit_s),
@@ -458,6 +464,7 @@ pub fn certify(
             polish_time_s: polish_start.elapsed().as_secs_f64(),
         };
         polish_estimate_s = round.polish_time_s;
+        build_per_cell_s = round.build_time_s / (round.cells[0] * round.cells[1]).max(1) as f64;
         on_round(&round);
         rounds.push(round);
         let status = report.status;

@@ -154,6 +154,14 @@ impl RiskTable {
             .five_point_speed_kmh
             .map_or(v_max, |kmh| kmh / 3600.0);
         let points = s.risk.five_points.unwrap_or(fit::FIVE_POINTS);
+        let (xs, ys) = (s.x_breaks_km(), s.y_breaks_km());
+        // The proofs' tolerance floor, from the whole risk box (the same for every grid).
+        let floor_tol = if s.risk.fit == FitKind::Optimistic {
+            let (bx, by) = ([xs[0], xs[xs.len() - 1]], [ys[0], ys[ys.len() - 1]]);
+            optimistic::REGION_REL_TOL * optimistic::region_scale(model, bx, by)
+        } else {
+            0.0
+        };
         let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
             FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
             FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed, &points),
@@ -162,10 +170,20 @@ impl RiskTable {
             }
             FitKind::Optimistic => match earlier_cell(x, y) {
                 Some((t, i)) => t.cells[i].plane,
-                None => optimistic::optimistic(model, x, y).expect(NOT_PROVABLE),
+                None => optimistic::optimistic(model, x, y, floor_tol).expect(NOT_PROVABLE),
             },
         };
-        let mut table = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), fit);
+        // Cells are fitted on both cores (the optimistic proofs are the costly fit), in the
+        // order RiskTable::build takes them: row by row from the south.
+        let boxes: Vec<([f64; 2], [f64; 2])> = ys
+            .windows(2)
+            .flat_map(|y| xs.windows(2).map(move |x| ([x[0], x[1]], [y[0], y[1]])))
+            .collect();
+        let planes: Vec<Plane> = boxes.par_iter().map(|&(x, y)| fit(x, y)).collect();
+        let mut fitted = planes.into_iter();
+        let mut table = RiskTable::build(xs, ys, |_, _| {
+            fitted.next().expect("one plane per cell, in build's order")
+        });
         if needs_guaranteed_planes(s) {
             table.guaranteed = Some(
                 table
@@ -192,7 +210,7 @@ impl RiskTable {
                         let reused = earlier_cell(c.x_km, c.y_km)
                             .and_then(|(t, i)| Some(t.lower_planes.as_ref()?[i].clone()));
                         reused.unwrap_or_else(|| {
-                            optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane)
+                            optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane, floor_tol)
                                 .expect(NOT_PROVABLE)
                         })
                     })
@@ -201,7 +219,7 @@ impl RiskTable {
         }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(if s.risk.fit == FitKind::Optimistic {
-                optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max)
+                optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max, floor_tol)
                     .expect(NOT_PROVABLE)
             } else {
                 heading::HeadingOffsets::fit(model, &mut table.cells, k as usize, v_max)

@@ -97,6 +97,15 @@ pub const CONE_SLACK_RAD: f64 = 1e-4;
 /// fraction of f's scale on the cell from the best value found.
 const REL_TOL: f64 = 2e-3;
 
+/// The branch and bound's tolerance is never below this share of f's scale over the whole
+/// region ([`region_scale`]). Far from the radars f is small and flat, a plane follows it
+/// closely, and proving the last 0.2 % of that cell's own scale took up to the box limit:
+/// 130 of the 640 proofs of the 1.5 km paper geometry's 8 × 8 cells examined over 20 000
+/// boxes each, 7.2 of the 9.5 million boxes in all, nearly all in the outer cells. A plane
+/// left this much lower changes the exposure of a step by at most this share of the largest
+/// risk in the region.
+pub const REGION_REL_TOL: f64 = 2e-4;
+
 /// Most boxes one branch and bound examines; past it the bound found so far (still valid,
 /// only looser) is used.
 const MAX_BOXES: usize = 200_000;
@@ -281,8 +290,13 @@ impl Ord for Piece {
 }
 
 /// A proven lower bound on min (f − plane) over the closed box x_km × y_km and the given
-/// velocities (module docs); `None` when the model has no proven lower bound. `scale` sets
-/// the stopping tolerance (f's typical value on the cell).
+/// velocities (module docs); `None` when the model has no proven lower bound. The search
+/// stops within max(`REL_TOL`·`scale`, `floor_tol`) of the minimum (`scale`: f's typical
+/// value on the cell); the bound is proven whatever the tolerance. `seen`: a value of
+/// f − plane already known on the cell (e.g. its least value on the sample the plane was
+/// fitted on; ∞ if none), the search's first best value — it need not come from these very
+/// velocities, since the result, at most the best value, only gets lower and stays a bound.
+#[allow(clippy::too_many_arguments)]
 pub fn min_excess<M: RiskModel + ?Sized>(
     model: &M,
     plane: &Plane,
@@ -290,6 +304,8 @@ pub fn min_excess<M: RiskModel + ?Sized>(
     y_km: [f64; 2],
     headings: Headings,
     scale: f64,
+    floor_tol: f64,
+    seen: f64,
 ) -> Option<f64> {
     let bound_of = |x: [f64; 2], y: [f64; 2], h: Headings| -> Option<Piece> {
         let f = model.lower_bound(x, y, h)?;
@@ -320,7 +336,9 @@ pub fn min_excess<M: RiskModel + ?Sized>(
             .map(|(x, y)| model.value(x, y, vx, vy) - plane.eval(x, y, 0.0, 0.0))
             .fold(f64::INFINITY, f64::min)
     };
-    let tol = REL_TOL * scale.abs().max(f64::MIN_POSITIVE);
+    let tol = (REL_TOL * scale.abs())
+        .max(floor_tol)
+        .max(f64::MIN_POSITIVE);
     let mut heap = std::collections::BinaryHeap::new();
     // Start from 4 × 4 positions × heading pieces of at most π/8.
     let split = |r: [f64; 2], n: usize| -> Vec<[f64; 2]> {
@@ -343,7 +361,7 @@ pub fn min_excess<M: RiskModel + ?Sized>(
             split(th, n).into_iter().map(Headings::Within).collect()
         }
     };
-    let mut best = f64::INFINITY;
+    let mut best = seen;
     for x in split(x_km, 4) {
         for y in split(y_km, 4) {
             for &h in &heading_pieces {
@@ -488,27 +506,52 @@ fn best_lower_plane_at(sample: &CellSample, envelope: &[f64], anchor: (f64, f64)
 }
 
 /// The optimistic plane of one cell (module docs); `None` when the model has no proven
-/// lower bound (tabulated RCS or P_D).
+/// lower bound (tabulated RCS or P_D). `floor_tol`: the least tolerance of its proof
+/// ([`REGION_REL_TOL`] times [`region_scale`]; 0 for the cell's own 0.2 % alone).
 pub fn optimistic<M: RiskModel + ?Sized>(
     model: &M,
     x_km: [f64; 2],
     y_km: [f64; 2],
+    floor_tol: f64,
 ) -> Option<Plane> {
     let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
     let envelope = sample.envelope(f64::min, f64::INFINITY);
     let plane = best_lower_plane(&sample, &envelope);
-    proven_below(model, plane, x_km, y_km, scale_of(&envelope))
+    proven_below(model, plane, (x_km, y_km), (&sample, &envelope), floor_tol)
+}
+
+/// f's scale over a whole region: the largest best-heading value (f at rest included) on a
+/// 33 × 33 grid of it. It sets the tolerance floor of the proofs ([`REGION_REL_TOL`]); it
+/// depends on the region only, not on its cells, so that every grid of a certificate proves
+/// its cells alike.
+pub fn region_scale<M: RiskModel + ?Sized>(model: &M, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
+    let sampling = Sampling {
+        per_axis: 33,
+        headings: 72,
+        safety: 0.0,
+    };
+    scale_of(&CellSample::new(model, x_km, y_km, &sampling).envelope(f64::min, f64::INFINITY))
 }
 
 /// `plane` lowered by the proven least excess of f over it on the cell, every heading and at
-/// rest ([`min_excess`]): on or below f everywhere on the cell.
+/// rest ([`min_excess`]): on or below f everywhere on the cell. The sample and envelope it was
+/// fitted on give the proofs their first best value.
 fn proven_below<M: RiskModel + ?Sized>(
     model: &M,
     mut plane: Plane,
-    x_km: [f64; 2],
-    y_km: [f64; 2],
-    scale: f64,
+    (x_km, y_km): ([f64; 2], [f64; 2]),
+    (sample, envelope): (&CellSample, &[f64]),
+    floor_tol: f64,
 ) -> Option<Plane> {
+    let scale = scale_of(envelope);
+    let n = sample.n;
+    let seen = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let (x, y) = sample.pos(i, j);
+            envelope[i * n + j] - plane.eval(x, y, 0.0, 0.0)
+        })
+        .fold(f64::INFINITY, f64::min);
     let moving = min_excess(
         model,
         &plane,
@@ -516,8 +559,19 @@ fn proven_below<M: RiskModel + ?Sized>(
         y_km,
         Headings::Within([0.0, TAU]),
         scale,
+        floor_tol,
+        seen,
     )?;
-    let rest = min_excess(model, &plane, x_km, y_km, Headings::Rest, scale)?;
+    let rest = min_excess(
+        model,
+        &plane,
+        x_km,
+        y_km,
+        Headings::Rest,
+        scale,
+        floor_tol,
+        seen,
+    )?;
     plane.e += moving.min(rest);
     Some(plane)
 }
@@ -537,6 +591,7 @@ pub fn extra_planes<M: RiskModel + ?Sized>(
     x_km: [f64; 2],
     y_km: [f64; 2],
     main: &Plane,
+    floor_tol: f64,
 ) -> Option<Vec<Plane>> {
     let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
     let envelope = sample.envelope(f64::min, f64::INFINITY);
@@ -560,7 +615,13 @@ pub fn extra_planes<M: RiskModel + ?Sized>(
     for (qx, qy) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
         let anchor = (x_km[0] + qx * w, y_km[0] + qy * l);
         let plane = best_lower_plane_at(&sample, &envelope, anchor);
-        planes.push(proven_below(model, plane, x_km, y_km, scale)?);
+        planes.push(proven_below(
+            model,
+            plane,
+            (x_km, y_km),
+            (&sample, &envelope),
+            floor_tol,
+        )?);
     }
     Some(planes)
 }
@@ -576,6 +637,7 @@ pub fn sector_offsets<M: RiskModel + ?Sized>(
     cells: &mut [Cell],
     sectors: usize,
     v_max_kms: f64,
+    floor_tol: f64,
 ) -> Option<HeadingOffsets> {
     let with_rest = sectors >= 3;
     let mut offsets = Vec::with_capacity(cells.len());
@@ -583,7 +645,19 @@ pub fn sector_offsets<M: RiskModel + ?Sized>(
     for cell in cells.iter_mut() {
         let sample = CellSample::new(model, cell.x_km, cell.y_km, &slope_sampling());
         let scale = scale_of(&sample.envelope(f64::min, f64::INFINITY));
-        let excess = |h: Headings| min_excess(model, &cell.plane, cell.x_km, cell.y_km, h, scale);
+        let excess = |h: Headings| {
+            min_excess(
+                model,
+                &cell.plane,
+                cell.x_km,
+                cell.y_km,
+                h,
+                scale,
+                floor_tol,
+                // Only the sector's own values: another heading's would lower its offset.
+                f64::INFINITY,
+            )
+        };
         let at_rest = excess(Headings::Rest)?;
         let mut raw = Vec::with_capacity(sectors);
         for k in 0..sectors {
@@ -691,7 +765,7 @@ mod tests {
             for ratio in [0.5, 1.0, 1.6] {
                 let m = radar(h, ratio);
                 for (c, &cell) in CELLS.iter().enumerate() {
-                    let p = optimistic(&m, cell.0, cell.1).expect("D has a proven bound");
+                    let p = optimistic(&m, cell.0, cell.1, 0.0).expect("D has a proven bound");
                     assert!(p.c.abs() < f64::MIN_POSITIVE && p.d.abs() < f64::MIN_POSITIVE);
                     let (worst, tightest) =
                         worst_excess(&m, &p, cell, 0x9e37_79b9_7f4a_7c15 + c as u64);
@@ -715,9 +789,9 @@ mod tests {
             for ratio in [0.5, 1.6] {
                 let m = radar(h, ratio);
                 for (c, &cell) in CELLS.iter().enumerate() {
-                    let main = optimistic(&m, cell.0, cell.1).unwrap();
+                    let main = optimistic(&m, cell.0, cell.1, 0.0).unwrap();
                     let extra =
-                        extra_planes(&m, cell.0, cell.1, &main).expect("D has a proven bound");
+                        extra_planes(&m, cell.0, cell.1, &main, 0.0).expect("D has a proven bound");
                     assert_eq!(extra.len(), EXTRA_PLANES);
                     for (k, p) in extra.iter().enumerate() {
                         let (worst, _) =
@@ -757,7 +831,7 @@ mod tests {
         for h in [10.0, 1.5] {
             let m = radar(h, 0.5);
             let cell = CELLS[1];
-            let mut p = optimistic(&m, cell.0, cell.1).unwrap();
+            let mut p = optimistic(&m, cell.0, cell.1, 0.0).unwrap();
             let (worst, _) = worst_excess(&m, &p, cell, 7);
             assert!(worst <= 0.0);
             let sample = CellSample::new(&m, cell.0, cell.1, &slope_sampling());
@@ -822,7 +896,7 @@ mod tests {
         });
         assert!(provable(&m));
         for (c, &cell) in CELLS.iter().enumerate() {
-            let p = optimistic(&m, cell.0, cell.1).unwrap();
+            let p = optimistic(&m, cell.0, cell.1, 0.0).unwrap();
             let (worst, _) = worst_excess(&m, &p, cell, 99 + c as u64);
             assert!(worst <= 0.0, "cell {cell:?}: {worst:e}");
         }
@@ -837,10 +911,10 @@ mod tests {
                 .map(|&(x, y)| Cell {
                     x_km: x,
                     y_km: y,
-                    plane: optimistic(&m, x, y).unwrap(),
+                    plane: optimistic(&m, x, y, 0.0).unwrap(),
                 })
                 .collect();
-            let h = sector_offsets(&m, &mut cells, k_total, 0.04).unwrap();
+            let h = sector_offsets(&m, &mut cells, k_total, 0.04, 0.0).unwrap();
             let mut state = 42;
             for (i, cell) in cells.iter().enumerate() {
                 assert!(h.offsets[i].iter().all(|&o| o >= 0.0));
@@ -884,11 +958,35 @@ mod tests {
         let rcs = super::super::table::RcsTable::parse(&text).unwrap();
         let m = probability(Signature::Table(std::sync::Arc::new(rcs)));
         assert!(!provable(&m));
-        assert!(optimistic(&m, [0.0, 1.0], [0.0, 1.0]).is_none());
+        assert!(optimistic(&m, [0.0, 1.0], [0.0, 1.0], 0.0).is_none());
         let m = probability(Signature::Ellipsoid {
             broadside_m2: 1.0,
             axis_ratio: 0.5,
         });
         assert!(provable(&m));
+    }
+
+    #[test]
+    fn the_region_floor_keeps_every_plane_below_d_and_costs_at_most_its_tolerance() {
+        let m = radar(1.5, 0.5);
+        let floor = REGION_REL_TOL * region_scale(&m, [-6.0, 6.0], [-6.0, 6.0]);
+        assert!(floor > 0.0);
+        for (c, &cell) in CELLS.iter().enumerate() {
+            let tight = optimistic(&m, cell.0, cell.1, 0.0).unwrap();
+            let loose = optimistic(&m, cell.0, cell.1, floor).unwrap();
+            let (worst, _) = worst_excess(&m, &loose, cell, 0xf100 + c as u64);
+            assert!(worst <= 0.0, "cell {cell:?}: plane above D by {worst:e}");
+            // The same slopes; each proof stops within its tolerance of the true least
+            // excess, from below, so the constants differ by at most the larger tolerance.
+            assert_eq!(tight.a.to_bits(), loose.a.to_bits());
+            assert_eq!(tight.b.to_bits(), loose.b.to_bits());
+            let tol = (REL_TOL * region_scale(&m, cell.0, cell.1)).max(floor);
+            assert!(
+                (tight.e - loose.e).abs() <= tol,
+                "cell {cell:?}: constants {} and {} differ by more than {tol:e}",
+                tight.e,
+                loose.e
+            );
+        }
     }
 }
