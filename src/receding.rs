@@ -86,6 +86,8 @@ use crate::analysis::cost_to_go::CostToGo;
 
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
+/// How far past a polygon piece's side a snapped start is put, km (0.1 µm).
+const SNAP_PAST_KM: f64 = 1e-10;
 
 /// Receding-horizon settings (the `[receding]` table or `--receding H:E`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -320,13 +322,32 @@ pub(crate) fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario 
     // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
     // read it as a hair inside. Edges within 0.1 mm are snapped onto (the verifier allows 1 mm).
     let mut p = state.position_km;
-    for o in &s.obstacles {
+    for o in &s.avoided_obstacles() {
         for (axis, range) in [(0, o.x_km), (1, o.y_km)] {
             for edge in range {
                 if (p[axis] - edge).abs() <= SNAP_KM {
                     p[axis] = edge;
                 }
             }
+        }
+    }
+    // A hair inside a convex piece (a zone's, grown by the margin, or a non-convex region's
+    // outside): moved out across its nearest side, just past the line (a point exactly on
+    // a slanted line may round to either side of it).
+    for piece in s.avoided_pieces() {
+        if !piece.contains_strictly(p, 0.0) {
+            continue;
+        }
+        let nearest = piece
+            .edges
+            .iter()
+            .map(|h| (h.offset_km - h.normal[0] * p[0] - h.normal[1] * p[1], h.normal))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((depth, n)) = nearest
+            && depth <= SNAP_KM
+        {
+            let out = depth + SNAP_PAST_KM;
+            p = [p[0] + out * n[0], p[1] + out * n[1]];
         }
     }
     sub.mission.start_km = p;
@@ -373,39 +394,6 @@ pub fn plan_receding_with(
             expected: issue.expected,
         }
     })?;
-    if !s.polygons.is_empty() {
-        // The exit points and the visibility graph know only the rectangles' corners.
-        return Err(crate::scenario::ScenarioError::Invalid {
-            source_name: s.display_name().to_string(),
-            field: "obstacles".into(),
-            value: format!("{} polygon zone(s)", s.polygons.len()),
-            expected: "rectangles only with receding-horizon planning: its exit points and \
-                       visibility graph do not handle polygon zones yet (plan the whole \
-                       horizon in one model instead)"
-                .into(),
-        }
-        .into());
-    }
-    if s.region.polygon_km.is_some() || s.model.obstacle_margin_m > 0.0 {
-        // The visibility graph, its exit points and the sub-plans' snapping know only the
-        // box region and the rectangles as written.
-        let (field, value) = if s.region.polygon_km.is_some() {
-            ("region.polygon_km", "a region polygon".to_string())
-        } else {
-            (
-                "model.obstacle_margin_m",
-                format!("{}", s.model.obstacle_margin_m),
-            )
-        };
-        return Err(crate::scenario::ScenarioError::Invalid {
-            source_name: s.display_name().to_string(),
-            field: field.into(),
-            value,
-            expected: "a box region and no obstacle margin with receding-horizon planning:                        its visibility graph and exit points know neither (plan the whole                        horizon in one model instead)"
-                .into(),
-        }
-        .into());
-    }
     if crate::risk::probability::effective_exposure_budget(s).is_some() {
         // Each H-step model would get the whole mission's budget: not the same problem.
         return Err(crate::scenario::ScenarioError::Invalid {

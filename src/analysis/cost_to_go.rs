@@ -1,10 +1,11 @@
 //! The cost-to-go of receding-horizon planning (Bellingham, Richards & How 2002; see
-//! [`crate::receding`]): exit points at the obstacles' corners and their cost to the target
+//! [`crate::receding`]): exit points at the corners of the obstacles and of the polygon
+//! zones' convex pieces (grown by the margin) and their cost to the target
 //! over the visibility graph, and the cost rate of the last leg towards one. Facts about the
 //! scenario, computed once per run; the MILP rows that use them are `model/terminal.rs`.
 
 use crate::risk::{RiskFunction, RiskModel};
-use crate::scenario::Scenario;
+use crate::scenario::{ConvexPiece, HalfPlane, Obstacle, Scenario};
 
 /// An exit point and its cost-to-go.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +21,8 @@ pub struct ExitPoint {
 pub struct CostToGo {
     /// Exit points connected to the target; the target itself (cost 0) is the last one.
     pub points: Vec<ExitPoint>,
+    /// The shapes the graph avoids (the terminal rows avoid the same).
+    pub avoided: Avoided,
 }
 
 /// The cost per second of the last leg r_H → P_j: μ1 + μ2·D_floor, with D_floor a lower bound
@@ -58,41 +61,122 @@ pub fn segment_crosses(a: [f64; 2], b: [f64; 2], o: &crate::scenario::Obstacle) 
     crate::verify::segment_crosses(o, a, b, 1e-9)
 }
 
+/// What the vehicle must keep out of, as the model has it: the rectangles grown by the
+/// margin ([`Scenario::avoided_obstacles`]), every convex piece of the zones grown by the
+/// margin and of a non-convex region's outside ([`Scenario::avoided_pieces`]), and a convex
+/// region polygon's sides. Computed once per run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Avoided {
+    /// The rectangles grown by the margin.
+    pub obstacles: Vec<Obstacle>,
+    /// The convex pieces (zones grown by the margin, the outside of a non-convex region).
+    pub pieces: Vec<ConvexPiece>,
+    /// A convex region polygon's sides (empty for a box or a non-convex region).
+    pub region_sides: Vec<HalfPlane>,
+    /// The region's box.
+    pub region_box: ([f64; 2], [f64; 2]),
+}
+
+/// How deep a segment must run into a shape to count as crossing it, km (a hair, so that a
+/// segment along an edge or through a corner does not count).
+const HAIR_KM: f64 = 1e-9;
+
+impl Avoided {
+    /// The shapes of a validated scenario.
+    pub fn of(s: &Scenario) -> Avoided {
+        Avoided {
+            obstacles: s.avoided_obstacles(),
+            pieces: s.avoided_pieces(),
+            region_sides: s.region.polygon_sides(),
+            region_box: (s.region.x_km, s.region.y_km),
+        }
+    }
+
+    /// True when p lies in the closed region and outside every shape's open interior.
+    pub fn free(&self, p: [f64; 2]) -> bool {
+        let ([x0, x1], [y0, y1]) = self.region_box;
+        p[0] >= x0
+            && p[0] <= x1
+            && p[1] >= y0
+            && p[1] <= y1
+            && self
+                .region_sides
+                .iter()
+                .all(|h| h.normal[0] * p[0] + h.normal[1] * p[1] <= h.offset_km)
+            && self
+                .obstacles
+                .iter()
+                .all(|o| !o.contains_strictly(p[0], p[1], 0.0))
+            && self.pieces.iter().all(|k| !k.contains_strictly(p, 0.0))
+    }
+
+    /// True when the segment a → b misses every shape's open interior. Between two free
+    /// points it then stays in the region too: the box and a convex region polygon are
+    /// convex, and a non-convex region's outside is among the pieces.
+    pub fn clear(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.obstacles.iter().all(|o| !segment_crosses(a, b, o))
+            && self
+                .pieces
+                .iter()
+                .all(|k| !k.segment_crosses(a, b, HAIR_KM))
+    }
+}
+
 impl CostToGo {
     /// The exit points of a validated scenario and their cost-to-go by Dijkstra from the
     /// target over the visibility graph.
+    ///
+    /// The nodes are the corners of every avoided shape ([`Avoided`]: the rectangles and the
+    /// convex pieces, grown by the margin), pushed out by a small `push` (each edge moved
+    /// out by it, the corners where the moved edges meet), kept where they are free (in
+    /// the region, outside every shape). An edge of the graph is a segment that misses every
+    /// shape's open interior ([`Avoided::clear`]).
+    ///
+    /// What the cost-to-go must satisfy, and why it still does with polygons, margins and a
+    /// polygon region: (1) every graph path is one the vehicle may fly (its edges miss every
+    /// shape the model avoids and stay in the region), so c_j never prices a route through
+    /// a zone, which the terminal cost would otherwise steer into; (2) c_j is, up to the
+    /// push, the least cost of such a route at v_max: a shortest path among polygonal
+    /// obstacles bends only at their convex corners (Lozano-Pérez & Wesley 1979), and the
+    /// convex corners of the union of the pieces are corners of single pieces (where two
+    /// pieces' edges cross, the union's corner is reflex), all of them nodes; (3) the terms
+    /// the terminal cost adds are lower bounds: the last leg at the floor rate
+    /// ([`leg_rate`], whose R_max over the region's bounding box is at least that over a
+    /// polygon region inside it) and the distance by an inscribed 16-gon; so the bound the
+    /// MILP ranks exit points by, c_j + rate·dist(end box, P_j)/v_max, stays below the
+    /// terminal cost of every end point of the box choosing P_j.
     pub fn of(s: &Scenario) -> CostToGo {
         let v = s.vehicle.v_max_kms();
         let step_km = v * s.time.dt_s;
-        let margin = (0.02 * step_km).max(0.01);
-        let inside_region = |p: [f64; 2]| {
-            p[0] >= s.region.x_km[0]
-                && p[0] <= s.region.x_km[1]
-                && p[1] >= s.region.y_km[0]
-                && p[1] <= s.region.y_km[1]
-        };
+        let push = (0.02 * step_km).max(0.01);
+        let avoided = Avoided::of(s);
         let mut nodes: Vec<[f64; 2]> = Vec::new();
-        for o in &s.obstacles {
-            for (x, dx) in [(o.x_km[0], -margin), (o.x_km[1], margin)] {
-                for (y, dy) in [(o.y_km[0], -margin), (o.y_km[1], margin)] {
-                    let p = [x + dx, y + dy];
-                    let free = s.obstacles.iter().all(|k| {
-                        !(p[0] >= k.x_km[0]
-                            && p[0] <= k.x_km[1]
-                            && p[1] >= k.y_km[0]
-                            && p[1] <= k.y_km[1])
-                    });
-                    if inside_region(p) && free {
-                        nodes.push(p);
-                    }
+        for o in &avoided.obstacles {
+            for (x, dx) in [(o.x_km[0], -push), (o.x_km[1], push)] {
+                for (y, dy) in [(o.y_km[0], -push), (o.y_km[1], push)] {
+                    nodes.push([x + dx, y + dy]);
                 }
             }
         }
+        for piece in &avoided.pieces {
+            nodes.extend(piece.grown(push).corners());
+        }
+        // A node on another rectangle's edge is dropped too (closed rectangles, as before
+        // the polygons came).
+        nodes.retain(|&p| {
+            avoided.free(p)
+                && avoided.obstacles.iter().all(|k| {
+                    !(p[0] >= k.x_km[0]
+                        && p[0] <= k.x_km[1]
+                        && p[1] >= k.y_km[0]
+                        && p[1] <= k.y_km[1])
+                })
+        });
         nodes.push(s.mission.target_km);
         let detection = RiskFunction::from_scenario(s);
         let (mu_time, mu_risk) = (s.objective.mu_time, s.objective.mu_risk);
         let edge = |a: [f64; 2], b: [f64; 2]| -> Option<f64> {
-            if s.obstacles.iter().any(|o| segment_crosses(a, b, o)) {
+            if !avoided.clear(a, b) {
                 return None;
             }
             let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
@@ -146,7 +230,7 @@ impl CostToGo {
             position_km: s.mission.target_km,
             cost: 0.0,
         });
-        CostToGo { points }
+        CostToGo { points, avoided }
     }
 }
 

@@ -12,8 +12,8 @@
 //! target in. The bound ignores the acceleration limit and the start velocity (those are
 //! in [`Reach`](super::reach::Reach)); it only ever under-estimates, so the proof is exact.
 //! The obstacles are the model's: rectangles grown by `model.obstacle_margin_m`, polygon
-//! zones (and their grown convex pieces); a cell wholly outside one side of a region
-//! polygon is blocked too.
+//! zones (and their grown convex pieces); a cell wholly outside one side of a convex region
+//! polygon, or wholly inside the outside of a non-convex one, is blocked too.
 
 use std::collections::VecDeque;
 
@@ -84,7 +84,8 @@ impl FreeSpace {
         let y_breaks = breaks(y0, y1, ny);
         let mut blocked = vec![false; nx * ny];
         // What the model keeps the vehicle out of: the obstacles grown by the margin, the
-        // zones' grown pieces, and the outside of a region polygon.
+        // zones' grown pieces, and the outside of a region polygon (convex: past one side;
+        // not: inside its outside zone).
         let obstacles = s.avoided_obstacles();
         let margin = s.obstacle_margin_km();
         let pieces: Vec<_> = if margin > 0.0 {
@@ -96,6 +97,8 @@ impl FreeSpace {
             Vec::new()
         };
         let region_sides = s.region.polygon_sides();
+        // A non-convex region: a cell wholly inside its (open) outside is blocked.
+        let outside = s.region.outside_zone();
         for j in 0..ny {
             for i in 0..nx {
                 let (cx, cy) = (
@@ -111,6 +114,7 @@ impl FreeSpace {
                 blocked[j * nx + i] = obstacles.iter().any(|o| {
                     o.x_km[0] < cx[0] && cx[1] < o.x_km[1] && o.y_km[0] < cy[0] && cy[1] < o.y_km[1]
                 }) || s.polygons.iter().any(|z| z.contains_box(cx, cy))
+                    || outside.as_ref().is_some_and(|z| z.contains_box(cx, cy))
                     || pieces
                         .iter()
                         .any(|p| corners.iter().all(|&c| p.contains_strictly(c, 0.0)))

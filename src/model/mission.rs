@@ -111,7 +111,8 @@ impl Builder<'_> {
 
     /// A region polygon's sides at every step: n_e·r_t ≤ c_e + M_e·A_t, M_e the most n_e·r
     /// exceeds c_e over the reachable box (no row where it cannot). The region is convex, so
-    /// the segment between two steps inside it is inside too.
+    /// the segment between two steps inside it is inside too. (A non-convex region has no
+    /// sides here: its outside is avoided piece by piece, `polygons.rs`.)
     pub(super) fn region_polygon(&mut self) {
         let sides = self.s.region.polygon_sides();
         for t in 1..=self.horizon {

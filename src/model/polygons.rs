@@ -12,6 +12,8 @@
 //! convex), so the segment misses the piece, and missing every piece it misses the zone.
 //! With `model.obstacle_margin_m` every piece's edges move out by the margin
 //! (`ConvexPiece::grown`): the grown pieces hold every point within the margin of the zone.
+//! A non-convex region's outside (`Region::outside_pieces`: its bounding box widened, less
+//! the region) is avoided the same way, piece by piece, without the margin.
 
 use super::builder::{Builder, ProvenInfeasible};
 use super::milp::Var;
@@ -30,21 +32,35 @@ impl Builder<'_> {
         let interstep = self.s.model.interstep_avoidance;
         let zones = self.s.polygons.clone();
         let margin = self.s.obstacle_margin_km();
+        let mut avoided: Vec<(String, String, ConvexPiece)> = Vec::new();
         for (k, zone) in zones.iter().enumerate() {
-            for (p, piece) in zone.avoided_pieces(margin).iter().enumerate() {
-                for t in 1..=self.horizon {
-                    let steps: Vec<usize> = if interstep { vec![t - 1, t] } else { vec![t] };
-                    self.avoid_piece(k, p, piece, t, &steps)?;
-                }
+            for (p, piece) in zone.avoided_pieces(margin).into_iter().enumerate() {
+                avoided.push((format!("polygon={k}][piece={p}"), format!("polygons[{k}]"), piece));
+            }
+        }
+        // A non-convex region: its outside, cut into convex pieces, is avoided as a zone is
+        // (without the margin); with inter-step avoidance the legs stay inside the region.
+        for (p, piece) in self.s.region.outside_pieces().into_iter().enumerate() {
+            avoided.push((
+                format!("region_outside][piece={p}"),
+                "the outside of the region polygon".into(),
+                piece,
+            ));
+        }
+        for (tag, who, piece) in &avoided {
+            for t in 1..=self.horizon {
+                let steps: Vec<usize> = if interstep { vec![t - 1, t] } else { vec![t] };
+                self.avoid_piece(tag, who, piece, t, &steps)?;
             }
         }
         Ok(())
     }
 
+    /// `tag` names the rows (`polygon=k][piece=p`), `who` the zone in messages.
     fn avoid_piece(
         &mut self,
-        k: usize,
-        p: usize,
+        tag: &str,
+        who: &str,
         piece: &ConvexPiece,
         t: usize,
         steps: &[usize],
@@ -68,7 +84,7 @@ impl Builder<'_> {
             if !possible.iter().any(|&c| c) {
                 if self.fixed() {
                     return Err(ProvenInfeasible(format!(
-                        "at step {t} every reachable position is inside polygons[{k}]"
+                        "at step {t} every reachable position is inside {who}"
                     )));
                 }
                 // Only arrival before t could void it: keep the full disjunction.
@@ -81,7 +97,7 @@ impl Builder<'_> {
             .map(|e| {
                 (candidates[e] && count > 1).then(|| {
                     self.milp
-                        .binary(format!("edge[polygon={k}][piece={p}][t={t}][edge={e}]"))
+                        .binary(format!("edge[{tag}][t={t}][edge={e}]"))
                 })
             })
             .collect();
@@ -108,7 +124,7 @@ impl Builder<'_> {
                 terms.extend(self.arrived_before(t, m_after));
                 let name = if at == t { "avoid" } else { "avoid_prev" };
                 self.milp.row(
-                    format!("{name}[polygon={k}][piece={p}][t={t}][edge={e}]"),
+                    format!("{name}[{tag}][t={t}][edge={e}]"),
                     h.offset_km,
                     terms,
                     POS,
@@ -119,7 +135,7 @@ impl Builder<'_> {
             let mut terms: Vec<(Var, f64)> = deltas.iter().flatten().map(|&d| (d, 1.0)).collect();
             terms.extend(self.arrived_before(t, -1.0));
             self.milp.row(
-                format!("avoid_one_edge[polygon={k}][piece={p}][t={t}]"),
+                format!("avoid_one_edge[{tag}][t={t}]"),
                 f64::NEG_INFINITY,
                 terms,
                 count as f64 - 1.0,

@@ -1,11 +1,13 @@
 //! The terminal cost of a free-end model (receding-horizon planning, [`crate::receding`]):
 //! the distance d ≥ |r_H − P|, bounded below by a 16-sided polygon, the exit-point choice β_j
 //! with its cost-to-go c_j, the visibility rows that make the segment r_H → P_j miss every
-//! obstacle when β_j = 1, and the fallback choice; v_H = 0 (the plan ends at rest).
+//! obstacle (rectangles and the convex pieces of the polygon zones and of a non-convex
+//! region's outside, grown by the margin as the model has them) when β_j = 1, and the
+//! fallback choice; v_H = 0 (the plan ends at rest).
 
 use super::Built;
 use super::milp::{Milp, Var};
-use crate::analysis::cost_to_go::{CostToGo, leg_rate, segment_crosses};
+use crate::analysis::cost_to_go::{CostToGo, leg_rate};
 use crate::analysis::reach::Interval;
 use crate::scenario::Scenario;
 
@@ -107,17 +109,9 @@ pub(crate) fn add_terminal(
                 sy.lo + f(k) * (sy.hi - sy.lo),
             ]
         })
-        .filter(|q| {
-            sub.obstacles
-                .iter()
-                .all(|o| !o.contains_strictly(q[0], q[1], 0.0))
-        })
+        .filter(|&q| ctg.avoided.free(q))
         .collect();
-    let seen = |p: [f64; 2]| {
-        samples
-            .iter()
-            .any(|&q| sub.obstacles.iter().all(|o| !segment_crosses(q, p, o)))
-    };
+    let seen = |p: [f64; 2]| samples.iter().any(|&q| ctg.avoided.clear(q, p));
     let mut order: Vec<(f64, usize)> = ctg
         .points
         .iter()
@@ -161,8 +155,19 @@ pub(crate) fn add_terminal(
             p.position_km,
             (bx, by),
             (xh, yh),
-            &sub.obstacles,
+            &ctg.avoided.obstacles,
         );
+        for (k, piece) in ctg.avoided.pieces.iter().enumerate() {
+            piece_visibility_rows(
+                milp,
+                &format!("visible[point={j}][piece={k}]"),
+                beta,
+                p.position_km,
+                (bx, by),
+                (xh, yh),
+                piece,
+            );
+        }
     }
     // The fallback keeps the model feasible when no offered exit point is visible.
     let fallback = milp.binary("exit[none]".into());
@@ -305,9 +310,118 @@ fn visibility_rows(
     }
 }
 
+/// When β = 1, the segment r_H → P misses the open convex piece {r : n_e·r < c_e for every
+/// half-plane e}. By the separating axis theorem (the candidate axes of a segment and a
+/// convex polygon are the polygon's edge normals and the segment's normal) they are disjoint
+/// exactly when both ends lie outside one half-plane (n_e·r_H ≥ c_e, possible only when
+/// n_e·P ≥ c_e), or every corner c of the piece lies on one side of the line through r_H
+/// and P (f_c(r) ≥ 0 for every c, or ≤ 0; f_c is linear in r, see [`visibility_rows`]). The
+/// rectangles' rows are the case of four axis-aligned half-planes. The piece's own corners
+/// ([`crate::scenario::ConvexPiece::corners`]) are used, so the overlap across diagonals and
+/// the clipping sides are counted. One binary γ per condition, Σ γ ≥ β, big-M from the box
+/// of r_H; a piece outside the bounding box of (box ∪ {P}), or certainly separated over the
+/// box, needs no rows.
+fn piece_visibility_rows(
+    milp: &mut Milp,
+    name: &str,
+    beta: Var,
+    p: [f64; 2],
+    (bx, by): (Interval, Interval),
+    (xh, yh): (Var, Var),
+    piece: &crate::scenario::ConvexPiece,
+) {
+    let pos = f64::INFINITY;
+    let corners = piece.corners();
+    if corners.is_empty() {
+        return;
+    }
+    let (hull_x, hull_y) = (
+        [bx.lo.min(p[0]), bx.hi.max(p[0])],
+        [by.lo.min(p[1]), by.hi.max(p[1])],
+    );
+    let fold = |axis: usize| {
+        corners.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, c| {
+            [r[0].min(c[axis]), r[1].max(c[axis])]
+        })
+    };
+    let (cx, cy) = (fold(0), fold(1));
+    if cx[1] <= hull_x[0] || cx[0] >= hull_x[1] || cy[1] <= hull_y[0] || cy[0] >= hull_y[1] {
+        return;
+    }
+    let ends = |i: Interval, w: f64| {
+        let (u, v) = (w * i.lo, w * i.hi);
+        (u.min(v), u.max(v))
+    };
+    // Half-planes P is outside of: (index, least of n·r − c over the box).
+    let mut sides = Vec::new();
+    for (e, h) in piece.edges.iter().enumerate() {
+        if h.normal[0] * p[0] + h.normal[1] * p[1] < h.offset_km {
+            continue;
+        }
+        let least = ends(bx, h.normal[0]).0 + ends(by, h.normal[1]).0 - h.offset_km;
+        if least >= 0.0 {
+            return; // Certain over the box.
+        }
+        sides.push((e, least));
+    }
+    // f_c(r) = a·r_x + b·r_y + k0, and its range over the box.
+    let planes: Vec<(f64, f64, f64, f64, f64)> = corners
+        .iter()
+        .map(|c| {
+            let (a, b, k0) = (p[1] - c[1], c[0] - p[0], p[0] * c[1] - p[1] * c[0]);
+            let (ax0, ax1) = ends(bx, a);
+            let (by0, by1) = ends(by, b);
+            (a, b, k0, ax0 + by0 + k0, ax1 + by1 + k0)
+        })
+        .collect();
+    if planes.iter().all(|f| f.3 >= 0.0) || planes.iter().all(|f| f.4 <= 0.0) {
+        return;
+    }
+    let mut any = vec![(beta, -1.0)];
+    for (e, least) in sides {
+        // n·r ≥ c − M(1 − γ), M = c − least of n·r over the box.
+        let h = piece.edges[e];
+        let gamma = milp.binary(format!("{name}[edge={e}]"));
+        any.push((gamma, 1.0));
+        let m = -least;
+        let mut terms: Vec<(Var, f64)> = [(xh, h.normal[0]), (yh, h.normal[1])]
+            .into_iter()
+            .filter(|t| t.1 != 0.0)
+            .collect();
+        terms.push((gamma, -m));
+        milp.row(format!("{name}[edge={e}]"), h.offset_km - m, terms, pos);
+    }
+    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+        let possible = planes
+            .iter()
+            .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
+        if !possible {
+            continue;
+        }
+        let gamma = milp.binary(format!("{name}[line={side}]"));
+        any.push((gamma, 1.0));
+        for (c, f) in planes.iter().enumerate() {
+            let least = if sign > 0.0 { f.3 } else { -f.4 };
+            let m = (-least).max(0.0);
+            milp.row(
+                format!("{name}[line={side}][corner={c}]"),
+                -sign * f.2 - m,
+                vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
+                pos,
+            );
+        }
+    }
+    if any.len() == 1 {
+        milp.columns[beta.0].upper = 0.0;
+    } else {
+        milp.row(format!("{name}[some_side]"), 0.0, any, pos);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::cost_to_go::segment_crosses;
     use crate::scenario::Obstacle;
 
     /// The visibility rows admit r exactly when the segment r → P misses the obstacles: a

@@ -30,6 +30,11 @@ pub const PIECE_OVERLAP_KM: f64 = 2.0e-6;
 /// Smallest area of a zone, km² (1 m²).
 const MIN_AREA_KM2: f64 = 1.0e-6;
 
+/// How far the box around a non-convex region reaches past its bounding box, km (the
+/// outside of the region is this box with the region as a hole; any width above 0 would do,
+/// the positions stay in the bounding box by rows of their own).
+pub const REGION_OUTSIDE_PAD_KM: f64 = 1.0;
+
 /// A polygonal no-fly zone in km of the local frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -118,6 +123,87 @@ impl ConvexPiece {
             ax.min(bx) + ay.min(by) - h.offset_km,
             ax.max(bx) + ay.max(by) - h.offset_km,
         )
+    }
+}
+
+impl ConvexPiece {
+    /// The corners of the piece as it is, the intersection of all its half-planes (the
+    /// overlap shift and the clipping sides included), counter-clockwise: the polygon
+    /// `vertices` widened by a kilometre, clipped by every half-plane (Sutherland–Hodgman).
+    pub fn corners(&self) -> Vec<[f64; 2]> {
+        let mut x = [f64::INFINITY, f64::NEG_INFINITY];
+        let mut y = x;
+        for v in &self.vertices {
+            x = [x[0].min(v[0]), x[1].max(v[0])];
+            y = [y[0].min(v[1]), y[1].max(v[1])];
+        }
+        // Every half-plane moves its own edge by at most the margin and the overlap; a box a
+        // kilometre wider than those holds the piece.
+        let pad = 1.0
+            + self
+                .edges
+                .iter()
+                .map(|h| {
+                    let on_line = self
+                        .vertices
+                        .iter()
+                        .map(|v| h.offset_km - h.normal[0] * v[0] - h.normal[1] * v[1])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    on_line.abs()
+                })
+                .fold(0.0, f64::max);
+        let mut poly = vec![
+            [x[0] - pad, y[0] - pad],
+            [x[1] + pad, y[0] - pad],
+            [x[1] + pad, y[1] + pad],
+            [x[0] - pad, y[1] + pad],
+        ];
+        for h in &self.edges {
+            let side = |p: [f64; 2]| h.normal[0] * p[0] + h.normal[1] * p[1] - h.offset_km;
+            let n = poly.len();
+            let mut out = Vec::with_capacity(n + 1);
+            for i in 0..n {
+                let (a, b) = (poly[i], poly[(i + 1) % n]);
+                let (fa, fb) = (side(a), side(b));
+                if fa <= 0.0 {
+                    out.push(a);
+                }
+                if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+                    let s = fa / (fa - fb);
+                    out.push([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+                }
+            }
+            poly = out;
+            if poly.is_empty() {
+                break;
+            }
+        }
+        poly
+    }
+
+    /// True when the segment a–b runs through the piece deeper than `hair_km` inside every
+    /// half-plane (so that a segment along an edge or through a corner does not count).
+    pub fn segment_crosses(&self, a: [f64; 2], b: [f64; 2], hair_km: f64) -> bool {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let (mut s0, mut s1) = (0.0f64, 1.0f64);
+        for h in &self.edges {
+            let c = h.offset_km - hair_km;
+            let na = h.normal[0] * a[0] + h.normal[1] * a[1];
+            let nd = h.normal[0] * d[0] + h.normal[1] * d[1];
+            if nd == 0.0 {
+                if na >= c {
+                    return false;
+                }
+            } else if nd > 0.0 {
+                s1 = s1.min((c - na) / nd);
+            } else {
+                s0 = s0.max((c - na) / nd);
+            }
+            if s0 >= s1 {
+                return false;
+            }
+        }
+        s0 < s1
     }
 }
 
@@ -623,6 +709,22 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// Every convex piece the model keeps the vehicle out of besides the rectangles: each
+    /// zone's pieces grown by the margin ([`PolygonZone::avoided_pieces`]), then the
+    /// outside of a non-convex region ([`Region::outside_pieces`], not grown).
+    pub fn avoided_pieces(&self) -> Vec<ConvexPiece> {
+        let margin = self.obstacle_margin_km();
+        let mut pieces: Vec<ConvexPiece> = self
+            .polygons
+            .iter()
+            .flat_map(|z| z.avoided_pieces(margin))
+            .collect();
+        pieces.extend(self.region.outside_pieces());
+        pieces
+    }
+}
+
 impl Obstacle {
     /// The rectangle as a polygon zone (for distances).
     pub fn as_zone(&self) -> PolygonZone {
@@ -632,13 +734,16 @@ impl Obstacle {
 }
 
 impl Region {
-    /// The region polygon's sides, where the region is a polygon: a point is inside when
-    /// `normal · r ≤ offset_km` for every one (the region is convex). Empty for a box
-    /// region (its sides are `x_km` / `y_km`).
+    /// The region polygon's sides, where the region is a convex polygon: a point is inside
+    /// when `normal · r ≤ offset_km` for every one. Empty for a box region (its sides are
+    /// `x_km` / `y_km`) and for a non-convex polygon (see [`Self::outside_pieces`]).
     pub fn polygon_sides(&self) -> Vec<HalfPlane> {
         let Some(ring) = self.polygon_ring() else {
             return Vec::new();
         };
+        if !self.polygon_is_convex() {
+            return Vec::new();
+        }
         let n = ring.len();
         (0..n)
             .map(|i| {
@@ -654,10 +759,14 @@ impl Region {
         self.polygon_km.as_ref().map(|r| clean_ring(r, true))
     }
 
-    /// How far p lies outside the region polygon, km (the largest `normal · p − offset`
-    /// over its sides; ≤ 0 inside); `None` for a box region.
+    /// How far p lies outside the region polygon, km (≤ 0 inside): for a convex polygon the
+    /// largest `normal · p − offset` over its sides, for a non-convex one the distance to
+    /// its boundary (negative inside); `None` for a box region.
     pub fn polygon_excess_km(&self, p: [f64; 2]) -> Option<f64> {
-        self.polygon_km.as_ref()?;
+        let ring = self.polygon_ring()?;
+        if !self.polygon_is_convex() {
+            return Some(-PolygonZone::new(ring).depth_km(p));
+        }
         Some(
             self.polygon_sides()
                 .iter()
@@ -666,21 +775,53 @@ impl Region {
         )
     }
 
-    /// Checks a region polygon: a simple convex ring of at least 3 vertices and 1 m² (as a
-    /// zone's) whose bounding box is `x_km` × `y_km`; the error is what was expected.
+    /// True for a convex region polygon (and a box region).
+    pub fn polygon_is_convex(&self) -> bool {
+        self.polygon_ring()
+            .is_none_or(|ring| PolygonZone::new(ring).is_convex())
+    }
+
+    /// For a non-convex region polygon, what lies outside it: the bounding box widened by
+    /// [`REGION_OUTSIDE_PAD_KM`] with the region as a hole (a zone the model and the
+    /// verifier keep the vehicle out of, as any other, but never grown by the margin).
+    /// `None` for a box region or a convex polygon (whose sides are rows of their own).
+    pub fn outside_zone(&self) -> Option<PolygonZone> {
+        let ring = self.polygon_ring()?;
+        if self.polygon_is_convex() {
+            return None;
+        }
+        let ([x0, x1], [y0, y1]) = (self.x_km, self.y_km);
+        let d = REGION_OUTSIDE_PAD_KM;
+        Some(PolygonZone {
+            polygon_km: vec![
+                [x0 - d, y0 - d],
+                [x1 + d, y0 - d],
+                [x1 + d, y1 + d],
+                [x0 - d, y1 + d],
+            ],
+            holes_km: vec![ring],
+            name: Some("outside the region".into()),
+        })
+    }
+
+    /// The convex pieces of [`Self::outside_zone`] (empty for a box or convex region): the
+    /// earcut and Hertel–Mehlhorn machinery of the zones, with the region's edges as hole
+    /// edges, so the pieces' union is the widened box less the closed region.
+    pub fn outside_pieces(&self) -> Vec<ConvexPiece> {
+        self.outside_zone()
+            .map(|z| z.convex_pieces())
+            .unwrap_or_default()
+    }
+
+    /// Checks a region polygon: a simple ring, convex or not, of at least 3 vertices and
+    /// 1 m² (as a zone's) whose bounding box is `x_km` × `y_km`; the error is what was
+    /// expected.
     pub(super) fn check_polygon(&self) -> Result<(), String> {
         let Some(given) = &self.polygon_km else {
             return Ok(());
         };
         let zone = PolygonZone::new(given.clone());
         zone.check()?;
-        if !zone.is_convex() {
-            return Err(
-                "a convex polygon (every interior angle below 180°): a non-convex region is not \
-                 supported; draw its convex hull and add the parts outside as obstacles"
-                    .into(),
-            );
-        }
         let (x, y) = zone.bounding_box();
         let close = |a: [f64; 2], b: [f64; 2]| {
             (a[0] - b[0]).abs() <= 1e-9 * a[0].abs().max(1.0)
@@ -711,7 +852,7 @@ impl PolygonZone {
 const MAX_MARGIN_M: f64 = 1.0e5;
 
 /// The polygon checks on a scenario built in code (a file's zones were checked when read
-/// already): each zone simple, the region polygon convex with its bounding box as `x_km` /
+/// already): each zone simple, the region polygon simple with its bounding box as `x_km` /
 /// `y_km`, the margin a finite number ≥ 0, and no start, target or waypoint outside the
 /// region polygon or inside an avoided obstacle (a zone or rectangle grown by the margin).
 pub(super) fn checks(s: &Scenario) -> Result<(), super::validate::Issue> {

@@ -15,7 +15,9 @@
 //!   r_{t+1} = r_t + v_t Δt + ½ u_t Δt², per component.
 //! - **Speed and acceleration limits** — the N-gon of Eqn 2, vx cos φ_n + vy sin φ_n ≤ v_max for
 //!   t = 1..=arrival and the same for every control with u_max; the worst side is reported.
-//! - **Region** — the closed planning box, t = 1..=arrival.
+//! - **Region** — the closed planning box, t = 1..=arrival, and a region polygon; a leg
+//!   leaving a non-convex region polygon between samples is treated as a leg through an
+//!   obstacle (listed as a crossing, a violation with inter-step avoidance).
 //! - **Obstacles** — open rectangles (touching is allowed), at the samples t = 1..=arrival.
 //!   The straight segments between consecutive samples t−1 → t are checked too; a segment
 //!   through an obstacle's interior is always listed in [`Verification::segment_crossings`],
@@ -159,7 +161,8 @@ pub struct Verification {
     /// here (a warning) with `cap_on = "fit"`, which accepts that risk.
     pub cap_excess: Option<Violation>,
     /// Segments between consecutive samples that pass through an obstacle's interior, whether
-    /// or not the scenario forbids them (kind [`ViolationKind::ObstacleSegment`]).
+    /// or not the scenario forbids them (kind [`ViolationKind::ObstacleSegment`]), or that
+    /// leave a non-convex region polygon (kind [`ViolationKind::Region`]).
     pub segment_crossings: Vec<Violation>,
     /// Σ_{t=1..arrival} D(r_t, v_t) Δt with the exact D (D × seconds); with P_D models,
     /// Σ g_t = −ln(1 − P_detect).
@@ -596,6 +599,40 @@ impl Checker<'_> {
                     ),
                 );
             }
+        }
+        // A non-convex region: a leg between two samples inside it may still leave it.
+        let Some(outside) = self.s.region.outside_zone() else {
+            return;
+        };
+        let forbidden = self.s.model.interstep_avoidance;
+        for t in 1..self.tr.states.len() {
+            let (a, b) = (
+                self.tr.states[t - 1].position_km,
+                self.tr.states[t].position_km,
+            );
+            let Some((s0, s1)) = outside.segment_inside(a, b, self.tol.position_km) else {
+                continue;
+            };
+            let at = |s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+            let (p, q) = (at(s0), at(s1));
+            let v = Violation {
+                kind: ViolationKind::Region,
+                step: Some(t),
+                message: format!(
+                    "step {t}: the segment from step {} at {} km to step {t} at {} km leaves the \
+                     region polygon for {} km, from {} to {} km",
+                    t - 1,
+                    pt(a),
+                    pt(b),
+                    num(norm([q[0] - p[0], q[1] - p[1]])),
+                    pt(p),
+                    pt(q)
+                ),
+            };
+            if forbidden {
+                self.violations.push(v.clone());
+            }
+            self.crossings.push(v);
         }
     }
 
