@@ -341,6 +341,27 @@ mod tests {
         s.time.dt_s * s.vehicle.v_component_bound_kms()
     }
 
+    /// A U-shaped region: the cells wholly in its notch are blocked, the bound sees the way
+    /// round the notch (more steps than across the box), and stays below the optimum's 17.
+    #[test]
+    fn the_notch_of_a_u_shaped_region_is_blocked() {
+        let s = Scenario::from_file(std::path::Path::new("benches/scenarios/region-u.toml"))
+            .unwrap();
+        let space = FreeSpace::of(&s);
+        let notch = space.cells_meeting([3.0, 3.25], 0.0);
+        assert!(!notch.is_empty());
+        assert!(notch.iter().all(|&c| space.blocked[c]));
+        let arm = space.cells_meeting([1.0, 3.0], 0.0);
+        assert!(arm.iter().all(|&c| !space.blocked[c]));
+        let mut boxed = s.clone();
+        boxed.region.polygon_km = None;
+        let (u, across) = (
+            least_steps_around_obstacles(&s).unwrap(),
+            least_steps_around_obstacles(&boxed).unwrap(),
+        );
+        assert!(u > across && u <= 17, "{u} vs {across}");
+    }
+
     fn open_field() -> Scenario {
         let mut s = Scenario::paper_fig6();
         s.obstacles.clear();

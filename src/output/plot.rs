@@ -27,7 +27,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::Report;
 use crate::risk::{RiskFunction, RiskModel, RiskQuantity, RiskTable};
-use crate::scenario::Scenario;
+use crate::scenario::{HalfPlane, Scenario};
 
 /// One trajectory to draw with its legend label.
 #[derive(Debug, Clone)]
@@ -1311,6 +1311,25 @@ fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, s: &Scenario) -
             elements
         }))?;
     }
+    // A non-convex region: its outside within the frame washed out, piece by piece.
+    let ([x0, x1], [y0, y1]) = (s.region.x_km, s.region.y_km);
+    let frame = [
+        ([-1.0, 0.0], -x0),
+        ([1.0, 0.0], x1),
+        ([0.0, -1.0], -y0),
+        ([0.0, 1.0], y1),
+    ];
+    chart.draw_series(s.region.outside_pieces().into_iter().map(|mut piece| {
+        piece
+            .edges
+            .extend(frame.iter().map(|&(normal, offset_km)| HalfPlane {
+                normal,
+                offset_km,
+                diagonal: false,
+            }));
+        let corners: Vec<(f64, f64)> = piece.corners().iter().map(|p| (p[0], p[1])).collect();
+        Polygon::new(corners, WHITE.mix(0.75).filled())
+    }))?;
     if let Some(ring) = s.region.polygon_ring() {
         let mut line: Vec<(f64, f64)> = ring.iter().map(|p| (p[0], p[1])).collect();
         line.push(line[0]);

@@ -557,18 +557,28 @@ fn a_polygon_region_keeps_every_sample_inside() {
         assert_eq!(back, s);
     }
     let text = wall(20, false);
+    // A non-convex region is read (see the U-shaped region below); a crossed one is not.
     let concave = Scenario::from_toml_str(
         &text.replace(
             BOX,
-            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [2.0, 0.5], [-0.5, 3.0]]\n",
+            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [2.0, 2.5], [-0.5, 3.0]]\n",
+        ),
+        "r.toml",
+    )
+    .expect("a non-convex region");
+    assert!(!concave.region.polygon_is_convex());
+    let crossed = Scenario::from_toml_str(
+        &text.replace(
+            BOX,
+            "[region]\npolygon_km = [[-0.5, -3.0], [4.5, 3.0], [4.5, -3.0], [-0.5, 3.0]]\n",
         ),
         "r.toml",
     )
     .unwrap_err()
     .to_string();
     assert!(
-        concave.contains("region.polygon_km") && concave.contains("convex"),
-        "{concave}"
+        crossed.contains("region.polygon_km") && crossed.contains("simple polygon"),
+        "{crossed}"
     );
     let both = Scenario::from_toml_str(
         &text.replace(
@@ -858,34 +868,169 @@ fn the_airspace_example_reads_its_geojson_file_and_exports_the_zones() {
     assert_eq!(inclusions, 1, "the region polygon");
 }
 
-/// Receding horizon refuses what its visibility graph and exit points do not know, naming
-/// the field (docs/polygons.md, "Not done").
+fn region_u() -> Scenario {
+    Scenario::from_file(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenarios/region-u.toml"),
+    )
+    .expect("the U-shaped region scenario reads")
+}
+
+/// True when p lies in the closed region polygon (1 mm slack), by the ring's own signed
+/// distance rather than the model's pieces.
+fn in_region(s: &Scenario, p: [f64; 2]) -> bool {
+    let ring = s.region.polygon_ring().expect("a region polygon");
+    PolygonZone::new(ring).depth_km(p) >= -1e-6
+}
+
+/// A U-shaped (non-convex) region whose notch the straight line from the start to the
+/// target crosses: the plan stays in the region at every sample and, with inter-step
+/// avoidance, along every leg (densely sampled); the verifier rejects a sample injected in
+/// the notch and a leg across the notch's bottom corners; the outputs draw the U.
 #[test]
-fn receding_horizon_refuses_a_margin_and_a_region_polygon() {
-    use uavmilp::receding::{RecedingOptions, plan_receding};
+fn a_u_shaped_region_keeps_the_plan_inside_and_the_verifier_rejects_the_notch() {
+    let s = region_u();
+    assert!(!s.region.polygon_is_convex());
+    let (a, b) = (s.mission.start_km, s.mission.target_km);
+    assert!(
+        (0..=100).any(|i| {
+            let f = f64::from(i) / 100.0;
+            !in_region(&s, [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])])
+        }),
+        "the straight line leaves the region"
+    );
+    let r = solve(&s);
+    assert_eq!(r.status, PlanStatus::Optimal, "{:?}", r.message);
+    assert!(r.has_verified_trajectory(), "{:?}", r.verification);
+    let tr = r.trajectory.clone().expect("a trajectory");
+    for w in tr.states.windows(2) {
+        let (p, q) = (w[0].position_km, w[1].position_km);
+        for i in 0..=1000 {
+            let f = f64::from(i) / 1000.0;
+            let x = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])];
+            assert!(in_region(&s, x), "leg {p:?} → {q:?} leaves the region at {x:?}");
+        }
+    }
+    // Round the notch's bottom (y = 1.5): some sample below it.
+    assert!(tr.states.iter().any(|st| st.position_km[1] < 1.5));
+    assert!(verify(&s, &tr).segment_crossings.is_empty());
+    // A sample in the notch: a region violation.
+    let mut bad = tr.clone();
+    bad.states[5].position_km = [3.0, 3.0];
+    let v = verify(&s, &bad);
+    assert!(
+        v.violations.iter().any(|v| v.kind == ViolationKind::Region
+            && v.step == Some(5)
+            && v.message.contains("outside the region polygon")),
+        "{:?}",
+        v.violations
+    );
+    // A leg across the notch between two samples inside: a violation with inter-step
+    // avoidance, a listed crossing without.
+    let mut cut = tr.clone();
+    cut.states[5].position_km = [2.4, 1.6];
+    cut.states[6].position_km = [3.6, 1.6];
+    for interstep in [true, false] {
+        let mut t = s.clone();
+        t.model.interstep_avoidance = interstep;
+        let v = verify(&t, &cut);
+        let leaves = |x: &uavmilp::verify::Violation| {
+            x.kind == ViolationKind::Region
+                && x.step == Some(6)
+                && x.message.contains("leaves the region polygon")
+        };
+        assert!(v.segment_crossings.iter().any(leaves), "{v:?}");
+        assert_eq!(v.violations.iter().any(leaves), interstep, "{v:?}");
+    }
+    let geojson: serde_json::Value = serde_json::from_str(
+        &uavmilp::output::geojson::to_geojson(&with_geo(&s), &r).expect("GeoJSON"),
+    )
+    .expect("JSON");
+    let region = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["kind"] == "region")
+        .expect("a region feature");
+    assert_eq!(region["geometry"]["type"], "Polygon");
+    let plan: serde_json::Value = serde_json::from_str(
+        &uavmilp::output::qgc_plan::to_qgc_plan(&with_geo(&s), &r).expect("a .plan"),
+    )
+    .expect("JSON");
+    let fences = plan["geoFence"]["polygons"].as_array().unwrap();
+    let inclusion: Vec<&serde_json::Value> =
+        fences.iter().filter(|f| f["inclusion"] == true).collect();
+    assert_eq!(inclusion.len(), 1);
+    // The U's eight corners are among the fence's vertices (its sides cut into pieces).
+    let frame = uavmilp::geo::LocalFrame::new(&with_geo(&s).geo.expect("geo"));
+    let fence: Vec<[f64; 2]> = inclusion[0]["polygon"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| frame.to_local_km(v[0].as_f64().unwrap(), v[1].as_f64().unwrap()))
+        .collect();
+    for c in s.region.polygon_ring().unwrap() {
+        assert!(
+            fence
+                .iter()
+                .any(|f| (f[0] - c[0]).abs() < 5e-5 && (f[1] - c[1]).abs() < 5e-5),
+            "corner {c:?} in the fence"
+        );
+    }
+}
+
+fn with_geo(s: &Scenario) -> Scenario {
+    let text = format!("{}\n{GEO}", std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenarios/region-u.toml"),
+    )
+    .unwrap());
+    let t = scenario(&text);
+    assert_eq!(t.region, s.region);
+    t
+}
+
+/// Receding horizon with a margin and with a region polygon (convex and not): every run
+/// arrives and passes the verifier (the missions through polygon zones are in
+/// tests/it/receding.rs).
+#[test]
+fn receding_horizon_plans_with_a_margin_and_a_region_polygon() {
+    use uavmilp::receding::{RecedingOptions, RecedingStatus, plan_receding};
     let options = RecedingOptions {
-        horizon_steps: 8,
+        horizon_steps: 6,
         execute_steps: 2,
         cost_to_go: true,
     };
-    let run = |text: &str| {
-        plan_receding(
-            &scenario(text),
+    let run = |s: &Scenario| {
+        let r = plan_receding(
+            s,
             &options,
             &uavmilp::PlanOptions::default(),
             &uavmilp::observe::Quiet,
         )
-        .expect_err("refused")
-        .to_string()
+        .expect("planned");
+        assert_eq!(r.status, RecedingStatus::Arrived, "{:?}", r.message);
+        assert!(r.report.has_verified_trajectory(), "{:?}", r.report.verification);
+        r
     };
-    let margin = run(&wall(20, false).replace(
-        "interstep_avoidance = false",
-        "interstep_avoidance = false\nobstacle_margin_m = 10.0",
+    let margin = scenario(&wall(20, true).replace(
+        "interstep_avoidance = true",
+        "interstep_avoidance = true\nobstacle_margin_m = 100.0",
     ));
-    assert!(margin.contains("model.obstacle_margin_m"), "{margin}");
-    let region = run(&wall(20, false).replace(
+    let tr = run(&margin).report.trajectory.expect("a trajectory");
+    let zone = margin.obstacles[0].as_zone();
+    for w in tr.states.windows(2) {
+        assert!(zone.clearance_km(w[0].position_km, w[1].position_km) >= 0.1 - 1e-6);
+    }
+    run(&scenario(&wall(20, true).replace(
         "[region]\nx_km = [-0.5, 4.5]\ny_km = [-3.0, 3.0]\n",
-        "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 3.0]]\n",
-    ));
-    assert!(region.contains("region.polygon_km"), "{region}");
+        "[region]\npolygon_km = [[-0.5, -3.0], [4.5, -3.0], [4.5, 3.0], [-0.5, 1.0]]\n",
+    )));
+    let u = region_u();
+    let tr = run(&u).report.trajectory.expect("a trajectory");
+    for w in tr.states.windows(2) {
+        let (p, q) = (w[0].position_km, w[1].position_km);
+        for i in 0..=200 {
+            let f = f64::from(i) / 200.0;
+            assert!(in_region(&u, [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]));
+        }
+    }
 }

@@ -286,3 +286,69 @@ fn a_receding_run_that_did_not_arrive_reports_no_arrival() {
     assert!(text.contains("did not arrive"), "the plot's title says so");
     assert!(!text.contains("arrival "), "no arrival time in the plot");
 }
+
+fn receding_polygons() -> Scenario {
+    Scenario::from_file(std::path::Path::new(
+        "benches/scenarios/receding-polygons.toml",
+    ))
+    .unwrap()
+}
+
+/// Receding horizon through an L-shaped (non-convex) zone whose pocket the direct route
+/// runs into and a square rotated by 30°, with a 50 m margin and inter-step avoidance: it
+/// arrives, the verifier passes (every sample and every leg), every sample and leg keeps the
+/// margin by the zones' exact distance, the chosen exit points are zone corners, and the
+/// result is no better than the whole-horizon optimum of the same mission (measured: equal,
+/// 135 s). Without the cost-to-go the same run stalls in the L's pocket.
+#[test]
+fn receding_through_polygon_zones_with_a_margin_arrives_and_is_no_better_than_the_optimum() {
+    let s = receding_polygons();
+    assert_eq!(s.polygons.len(), 2);
+    assert!(!s.polygons[0].is_convex());
+    let mut whole = s.clone();
+    whole.receding = None;
+    let full = plan(&whole, &PlanOptions::default()).unwrap();
+    assert_eq!(full.status, PlanStatus::Optimal, "{:?}", full.message);
+    assert!(full.has_verified_trajectory());
+    let optimum = full.objective.unwrap();
+    let run =
+        receding::plan_receding(&s, &options(8, 2, true), &PlanOptions::default(), &Quiet).unwrap();
+    assert_eq!(run.status, RecedingStatus::Arrived, "{:?}", run.message);
+    let tr = run.report.trajectory.as_ref().unwrap();
+    let v = verify::verify(&s, tr);
+    assert!(v.passed, "{:?}", v.violations);
+    assert!(v.segment_crossings.is_empty(), "{:?}", v.segment_crossings);
+    for w in tr.states.windows(2) {
+        let (a, b) = (w[0].position_km, w[1].position_km);
+        for z in &s.polygons {
+            assert!(-z.depth_km(b) >= 0.05 - 1e-6, "{b:?} within the margin of {z:?}");
+            assert!(z.clearance_km(a, b) >= 0.05 - 1e-6, "leg {a:?} → {b:?}");
+        }
+    }
+    let cost = run.report.objective.unwrap();
+    assert!(cost >= optimum - 1e-6, "receding {cost} below the optimum {optimum}");
+    assert!(cost <= 1.1 * optimum, "receding {cost} vs optimum {optimum}");
+    // The first free-end plans steered by exit points at the zones' corners (pushed out);
+    // every exit point chosen is one or the target.
+    let target = s.mission.target_km;
+    let exits: Vec<[f64; 2]> = run
+        .iterations
+        .iter()
+        .filter(|i| i.kind == IterationKind::FreeEnd)
+        .filter_map(|i| i.exit_point_km)
+        .filter(|p| (p[0] - target[0]).hypot(p[1] - target[1]) > 1e-12)
+        .collect();
+    assert!(!exits.is_empty());
+    for p in &exits {
+        let near_corner = s.polygons.iter().any(|z| {
+            z.ring()
+                .iter()
+                .any(|c| (c[0] - p[0]).hypot(c[1] - p[1]) < 0.5)
+        });
+        assert!(near_corner, "exit point {p:?} is not at a zone corner");
+        assert!(s.polygons.iter().all(|z| -z.depth_km(*p) > 0.05));
+    }
+    let stalled = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
+        .unwrap();
+    assert_eq!(stalled.status, RecedingStatus::StepLimit);
+}
