@@ -341,7 +341,12 @@ pub(crate) fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario 
         let nearest = piece
             .edges
             .iter()
-            .map(|h| (h.offset_km - h.normal[0] * p[0] - h.normal[1] * p[1], h.normal))
+            .map(|h| {
+                (
+                    h.offset_km - h.normal[0] * p[0] - h.normal[1] * p[1],
+                    h.normal,
+                )
+            })
             .min_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((depth, n)) = nearest
             && depth <= SNAP_KM

@@ -281,4 +281,43 @@ mod tests {
             assert!(p.cost >= d - 1e-9);
         }
     }
+
+    /// The L-shaped zone and the rotated square of the receding bench, with a 50 m margin:
+    /// every exit point keeps the margin from both zones by their exact distance, costs at
+    /// least its straight-line time, and one in the L's pocket (left of the wall, above the
+    /// arm) goes round the zone.
+    #[test]
+    fn the_cost_to_go_goes_round_an_l_shaped_zone_grown_by_a_margin() {
+        let s = Scenario::from_file(std::path::Path::new(
+            "benches/scenarios/receding-polygons.toml",
+        ))
+        .unwrap();
+        let ctg = CostToGo::of(&s);
+        let v = s.vehicle.v_max_kms();
+        let t = s.mission.target_km;
+        let straight = |p: [f64; 2]| (p[0] - t[0]).hypot(p[1] - t[1]) / v;
+        assert!(ctg.points.len() > 8, "{}", ctg.points.len());
+        for p in &ctg.points {
+            for z in &s.polygons {
+                assert!(-z.depth_km(p.position_km) > 0.05, "{p:?}");
+            }
+            assert!(p.cost >= straight(p.position_km) - 1e-9);
+        }
+        let pocket = ctg
+            .points
+            .iter()
+            .find(|p| {
+                let [x, y] = p.position_km;
+                (1.5..4.0).contains(&x) && (-1.5..-1.0).contains(&y)
+            })
+            .expect("the arm's upper corner is an exit point");
+        // Round the wall's top (5, 3) or under the arm by (2, −2.5) and (5, −2.5): at least
+        // the shorter of those paths through the zone's corners.
+        let [x, y] = pocket.position_km;
+        let top = ((5.0 - x).hypot(3.0 - y) + (t[0] - 5.0).hypot(t[1] - 3.0)) / v;
+        let bottom = ((2.0 - x).hypot(-2.5 - y) + 3.0 + (t[0] - 5.0).hypot(t[1] + 2.5)) / v;
+        let round = top.min(bottom);
+        assert!(pocket.cost >= round - 1e-9, "{} vs {round}", pocket.cost);
+        assert!(pocket.cost > 1.05 * straight(pocket.position_km));
+    }
 }

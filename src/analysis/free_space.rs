@@ -345,8 +345,8 @@ mod tests {
     /// round the notch (more steps than across the box), and stays below the optimum's 17.
     #[test]
     fn the_notch_of_a_u_shaped_region_is_blocked() {
-        let s = Scenario::from_file(std::path::Path::new("benches/scenarios/region-u.toml"))
-            .unwrap();
+        let s =
+            Scenario::from_file(std::path::Path::new("benches/scenarios/region-u.toml")).unwrap();
         let space = FreeSpace::of(&s);
         let notch = space.cells_meeting([3.0, 3.25], 0.0);
         assert!(!notch.is_empty());

@@ -35,7 +35,11 @@ impl Builder<'_> {
         let mut avoided: Vec<(String, String, ConvexPiece)> = Vec::new();
         for (k, zone) in zones.iter().enumerate() {
             for (p, piece) in zone.avoided_pieces(margin).into_iter().enumerate() {
-                avoided.push((format!("polygon={k}][piece={p}"), format!("polygons[{k}]"), piece));
+                avoided.push((
+                    format!("polygon={k}][piece={p}"),
+                    format!("polygons[{k}]"),
+                    piece,
+                ));
             }
         }
         // A non-convex region: its outside, cut into convex pieces, is avoided as a zone is
@@ -95,10 +99,8 @@ impl Builder<'_> {
         let count = candidates.iter().filter(|&&c| c).count();
         let deltas: Vec<Option<Var>> = (0..n)
             .map(|e| {
-                (candidates[e] && count > 1).then(|| {
-                    self.milp
-                        .binary(format!("edge[{tag}][t={t}][edge={e}]"))
-                })
+                (candidates[e] && count > 1)
+                    .then(|| self.milp.binary(format!("edge[{tag}][t={t}][edge={e}]")))
             })
             .collect();
         for &at in steps {

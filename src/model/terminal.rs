@@ -340,9 +340,11 @@ fn piece_visibility_rows(
         [by.lo.min(p[1]), by.hi.max(p[1])],
     );
     let fold = |axis: usize| {
-        corners.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, c| {
-            [r[0].min(c[axis]), r[1].max(c[axis])]
-        })
+        corners
+            .iter()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |r, c| {
+                [r[0].min(c[axis]), r[1].max(c[axis])]
+            })
     };
     let (cx, cy) = (fold(0), fold(1));
     if cx[1] <= hull_x[0] || cx[0] >= hull_x[1] || cy[1] <= hull_y[0] || cy[0] >= hull_y[1] {
@@ -472,6 +474,84 @@ mod tests {
             let result = Highs.solve(&milp, &SolveOptions::default()).unwrap();
             let feasible = result.outcome.incumbent().is_some();
             let visible = obstacles.iter().all(|o| !segment_crosses(r, p, o));
+            assert_eq!(feasible, visible, "case {case}: r = {r:?}, P = {p:?}");
+            if visible {
+                seen += 1;
+            } else {
+                hidden += 1;
+            }
+        }
+        assert!(seen > 20 && hidden > 20, "{seen} visible, {hidden} hidden");
+    }
+
+    /// The piece rows admit r exactly when the segment r → P misses the open piece: the
+    /// pieces of an L-shaped zone (with their overlap and clipping sides) and of a rotated
+    /// square grown by a margin, fixed r and β = 1, against `ConvexPiece::segment_crosses`.
+    #[test]
+    fn piece_visibility_rows_are_exact_on_random_segments() {
+        use crate::scenario::PolygonZone;
+        use crate::solver::{MilpSolver, SolveOptions, highs::Highs};
+        let l = PolygonZone::new(vec![
+            [1.0, 0.0],
+            [3.0, 0.0],
+            [3.0, 3.0],
+            [2.0, 3.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+        ]);
+        let (c, h, a) = ([4.5, 2.0], 0.7f64, std::f64::consts::FRAC_PI_6);
+        let square = PolygonZone::new(
+            [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+                .iter()
+                .map(|[u, v]| {
+                    [
+                        c[0] + h * (u * a.cos() - v * a.sin()),
+                        c[1] + h * (u * a.sin() + v * a.cos()),
+                    ]
+                })
+                .collect(),
+        );
+        let mut pieces = l.avoided_pieces(0.0);
+        assert!(pieces.len() >= 2);
+        pieces.extend(square.avoided_pieces(0.05));
+        let mut seed = 987654321u64;
+        let mut next = |lo: f64, hi: f64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let (mut seen, mut hidden) = (0, 0);
+        let free = |q: [f64; 2]| pieces.iter().all(|k| !k.contains_strictly(q, 0.0));
+        for case in 0..150 {
+            let (r, p) = loop {
+                let r = [next(0.0, 6.0), next(-1.0, 4.0)];
+                let p = [next(0.0, 6.0), next(-1.0, 4.0)];
+                if free(r) && free(p) {
+                    break (r, p);
+                }
+            };
+            let mut milp = Milp::default();
+            let box_x = Interval { lo: 0.0, hi: 6.0 };
+            let box_y = Interval { lo: -1.0, hi: 4.0 };
+            let x = milp.continuous("x".into(), r[0], r[0]);
+            let y = milp.continuous("y".into(), r[1], r[1]);
+            let beta = milp.binary("beta".into());
+            milp.columns[beta.0].lower = 1.0;
+            for (k, piece) in pieces.iter().enumerate() {
+                piece_visibility_rows(
+                    &mut milp,
+                    &format!("visible[piece={k}]"),
+                    beta,
+                    p,
+                    (box_x, box_y),
+                    (x, y),
+                    piece,
+                );
+            }
+            let result = Highs.solve(&milp, &SolveOptions::default()).unwrap();
+            let feasible = result.outcome.incumbent().is_some();
+            let visible = pieces.iter().all(|k| !k.segment_crosses(r, p, 1e-9));
             assert_eq!(feasible, visible, "case {case}: r = {r:?}, P = {p:?}");
             if visible {
                 seen += 1;

@@ -995,4 +995,98 @@ mod tests {
         z.holes_km = vec![vec![[0.0, 0.0], [2.0, 1.0], [1.0, 2.0]]];
         assert!(z.check().is_err());
     }
+
+    #[test]
+    fn a_pieces_corners_are_its_half_planes_meeting() {
+        // A unit square grown by 0.25: corners at ±1.25.
+        let square = PolygonZone::new(vec![[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]);
+        let grown = square.avoided_pieces(0.25).remove(0);
+        let corners = grown.corners();
+        assert_eq!(corners.len(), 4, "{corners:?}");
+        for c in &corners {
+            assert!(close([c[0].abs(), c[1].abs()], [1.25, 1.25]), "{c:?}");
+        }
+        // A piece of an L: every corner on the boundary of every half-plane it meets, inside
+        // the others.
+        let l = PolygonZone::new(vec![
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 2.0],
+            [1.0, 2.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ]);
+        for piece in l.convex_pieces() {
+            let corners = piece.corners();
+            assert!(corners.len() >= 3);
+            for c in &corners {
+                let slack: Vec<f64> = piece
+                    .edges
+                    .iter()
+                    .map(|h| h.offset_km - h.normal[0] * c[0] - h.normal[1] * c[1])
+                    .collect();
+                assert!(slack.iter().all(|&d| d >= -1e-12), "{slack:?}");
+                assert!(slack.iter().filter(|&&d| d.abs() < 1e-12).count() >= 2);
+            }
+        }
+        // Segments: through the piece, along its edge, past its corner.
+        let unit = PolygonZone::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+            .convex_pieces()
+            .remove(0);
+        assert!(unit.segment_crosses([-1.0, 0.5], [2.0, 0.5], 1e-9));
+        assert!(!unit.segment_crosses([-1.0, 0.0], [2.0, 0.0], 1e-9));
+        assert!(!unit.segment_crosses([-1.0, 1.0], [1.0, -1.0], 1e-9));
+        assert!(!unit.segment_crosses([-1.0, 0.5], [-0.1, 0.5], 1e-9));
+    }
+
+    /// The outside of a U-shaped region: a point of the widened box is in an open piece
+    /// exactly when it is outside the closed U (sampled away from the boundary), and the
+    /// pieces reach no deeper into the U than their overlap.
+    #[test]
+    fn the_outside_pieces_of_a_non_convex_region_tile_its_outside() {
+        let ring = vec![
+            [0.0, 0.0],
+            [6.0, 0.0],
+            [6.0, 5.0],
+            [3.5, 5.0],
+            [3.5, 1.5],
+            [2.5, 1.5],
+            [2.5, 5.0],
+            [0.0, 5.0],
+        ];
+        let region = Region {
+            x_km: [0.0, 6.0],
+            y_km: [0.0, 5.0],
+            polygon_km: Some(ring.clone()),
+        };
+        assert!(region.check_polygon().is_ok());
+        assert!(!region.polygon_is_convex());
+        assert!(region.polygon_sides().is_empty());
+        let pieces = region.outside_pieces();
+        assert!(!pieces.is_empty());
+        let u = PolygonZone::new(ring);
+        for i in 0..=80 {
+            for k in 0..=70 {
+                let p = [
+                    -0.9 + 7.8 * f64::from(i) / 80.0,
+                    -0.9 + 6.8 * f64::from(k) / 70.0,
+                ];
+                let depth = u.depth_km(p);
+                let out = pieces.iter().any(|piece| piece.contains_strictly(p, 0.0));
+                if depth.abs() > 1e-3 {
+                    assert_eq!(out, depth < 0.0, "{p:?}: depth {depth}");
+                }
+                let excess = region.polygon_excess_km(p).unwrap();
+                assert!((excess + depth).abs() < 1e-12);
+            }
+        }
+        // A convex region has no outside pieces: its sides are rows.
+        let square = Region {
+            x_km: [0.0, 1.0],
+            y_km: [0.0, 1.0],
+            polygon_km: Some(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+        };
+        assert!(square.outside_pieces().is_empty());
+        assert_eq!(square.polygon_sides().len(), 4);
+    }
 }

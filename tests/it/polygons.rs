@@ -907,7 +907,10 @@ fn a_u_shaped_region_keeps_the_plan_inside_and_the_verifier_rejects_the_notch() 
         for i in 0..=1000 {
             let f = f64::from(i) / 1000.0;
             let x = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])];
-            assert!(in_region(&s, x), "leg {p:?} → {q:?} leaves the region at {x:?}");
+            assert!(
+                in_region(&s, x),
+                "leg {p:?} → {q:?} leaves the region at {x:?}"
+            );
         }
     }
     // Round the notch's bottom (y = 1.5): some sample below it.
@@ -979,10 +982,14 @@ fn a_u_shaped_region_keeps_the_plan_inside_and_the_verifier_rejects_the_notch() 
 }
 
 fn with_geo(s: &Scenario) -> Scenario {
-    let text = format!("{}\n{GEO}", std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenarios/region-u.toml"),
-    )
-    .unwrap());
+    let text = format!(
+        "{}\n{GEO}",
+        std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("benches/scenarios/region-u.toml"),
+        )
+        .unwrap()
+    );
     let t = scenario(&text);
     assert_eq!(t.region, s.region);
     t
@@ -1008,7 +1015,11 @@ fn receding_horizon_plans_with_a_margin_and_a_region_polygon() {
         )
         .expect("planned");
         assert_eq!(r.status, RecedingStatus::Arrived, "{:?}", r.message);
-        assert!(r.report.has_verified_trajectory(), "{:?}", r.report.verification);
+        assert!(
+            r.report.has_verified_trajectory(),
+            "{:?}",
+            r.report.verification
+        );
         r
     };
     let margin = scenario(&wall(20, true).replace(
@@ -1030,7 +1041,10 @@ fn receding_horizon_plans_with_a_margin_and_a_region_polygon() {
         let (p, q) = (w[0].position_km, w[1].position_km);
         for i in 0..=200 {
             let f = f64::from(i) / 200.0;
-            assert!(in_region(&u, [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]));
+            assert!(in_region(
+                &u,
+                [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]
+            ));
         }
     }
 }

@@ -321,13 +321,22 @@ fn receding_through_polygon_zones_with_a_margin_arrives_and_is_no_better_than_th
     for w in tr.states.windows(2) {
         let (a, b) = (w[0].position_km, w[1].position_km);
         for z in &s.polygons {
-            assert!(-z.depth_km(b) >= 0.05 - 1e-6, "{b:?} within the margin of {z:?}");
+            assert!(
+                -z.depth_km(b) >= 0.05 - 1e-6,
+                "{b:?} within the margin of {z:?}"
+            );
             assert!(z.clearance_km(a, b) >= 0.05 - 1e-6, "leg {a:?} → {b:?}");
         }
     }
     let cost = run.report.objective.unwrap();
-    assert!(cost >= optimum - 1e-6, "receding {cost} below the optimum {optimum}");
-    assert!(cost <= 1.1 * optimum, "receding {cost} vs optimum {optimum}");
+    assert!(
+        cost >= optimum - 1e-6,
+        "receding {cost} below the optimum {optimum}"
+    );
+    assert!(
+        cost <= 1.1 * optimum,
+        "receding {cost} vs optimum {optimum}"
+    );
     // The first free-end plans steered by exit points at the zones' corners (pushed out);
     // every exit point chosen is one or the target.
     let target = s.mission.target_km;
@@ -348,7 +357,8 @@ fn receding_through_polygon_zones_with_a_margin_arrives_and_is_no_better_than_th
         assert!(near_corner, "exit point {p:?} is not at a zone corner");
         assert!(s.polygons.iter().all(|z| -z.depth_km(*p) > 0.05));
     }
-    let stalled = receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
-        .unwrap();
+    let stalled =
+        receding::plan_receding(&s, &options(8, 2, false), &PlanOptions::default(), &Quiet)
+            .unwrap();
     assert_eq!(stalled.status, RecedingStatus::StepLimit);
 }
