@@ -16,12 +16,19 @@
 //!
 //! # Cost-to-go (`analysis/cost_to_go.rs`)
 //!
-//! Exit points P_j: every obstacle corner pushed out diagonally by a margin (kept when it
-//! lies in the region and outside every obstacle), and the target. Their cost-to-go c_j is a
-//! shortest path to the target over the visibility graph (segments that do not pass through
-//! any obstacle's open interior), each edge costing μ1·length/v_max + μ2·exposure, the
+//! Exit points P_j: every corner of what the model avoids (the rectangles, and the convex
+//! pieces of the polygon zones and of a non-convex region's outside, all grown by
+//! `model.obstacle_margin_m` as the model grows them) pushed out by a small distance (kept
+//! when it lies in the region and outside every shape), and the target. Their cost-to-go c_j
+//! is a shortest path to the target over the visibility graph (segments that do not pass
+//! through any shape's open interior), each edge costing μ1·length/v_max + μ2·exposure, the
 //! exposure sampled along the edge at the step length with the exact D flown at v_max along
-//! the edge. The terminal cost of a plan ending at r_H is
+//! the edge. What c_j must satisfy, and why it does with polygons too, is stated at
+//! `CostToGo::of` (`analysis/cost_to_go.rs`): the graph's paths are flyable, so the
+//! terminal cost never prices a route through a zone, and, up to the push-out, the time
+//! part of c_j is the least time of such a route (a lower bound on the rest of the
+//! mission), since the graph holds every convex corner of the avoided shapes. The terminal
+//! cost of a plan ending at r_H is
 //!
 //!   c_j + rate·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
 //!
@@ -36,7 +43,10 @@
 //! obstacle's open interior. This is enforced exactly, by the separating axis theorem (see
 //! `visibility_rows`): per exit point and obstacle near the segment, up to four binaries
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
-//! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
+//! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed); per
+//! convex piece of a polygon zone (or of a non-convex region's outside) near the segment,
+//! one binary per side P_j lies outside of (both ends outside that side) and two for the
+//! line (`piece_visibility_rows`). To keep
 //! the MILP small only the `MAX_EXIT_POINTS` (8) exit points with the smallest lower bound
 //! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
 //! of the end box are offered (the best visible one may be left out: a heuristic), plus a
@@ -62,8 +72,12 @@
 //! then fly the rest of the previous plan to rest). A real vehicle cannot hover if it is a
 //! fixed-wing aircraft: the model's hold-at-rest is the terminal set this model offers, a
 //! loiter circle is not modelled. A re-planning start within 0.1 mm of an obstacle edge is
-//! snapped onto it (solver round-off; the verifier allows 1 mm). Not supported yet:
-//! waypoints, and exposure budgets (each plan would get the whole mission's budget).
+//! snapped onto it, one within 0.1 mm inside a convex piece of a zone (or of a non-convex
+//! region's outside) moved just out across that side (solver round-off; the verifier allows
+//! 1 mm). Each H-step model avoids the polygon zones, the margin and the region polygon
+//! as the whole-horizon model does (the same builder; with inter-step avoidance the legs
+//! too). Not supported yet: waypoints, and exposure budgets (each plan would get the whole
+//! mission's budget).
 
 use std::time::Instant;
 

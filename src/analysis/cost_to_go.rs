@@ -135,11 +135,14 @@ impl CostToGo {
     /// What the cost-to-go must satisfy, and why it still does with polygons, margins and a
     /// polygon region: (1) every graph path is one the vehicle may fly (its edges miss every
     /// shape the model avoids and stay in the region), so c_j never prices a route through
-    /// a zone, which the terminal cost would otherwise steer into; (2) c_j is, up to the
-    /// push, the least cost of such a route at v_max: a shortest path among polygonal
-    /// obstacles bends only at their convex corners (Lozano-Pérez & Wesley 1979), and the
-    /// convex corners of the union of the pieces are corners of single pieces (where two
-    /// pieces' edges cross, the union's corner is reflex), all of them nodes; (3) the terms
+    /// a zone, which the terminal cost would otherwise steer into; (2) with μ2 = 0, c_j is,
+    /// up to the push, the least time of any flyable route from P_j at v_max, a lower bound
+    /// on the rest of the mission (with a circumscribed speed polygon, whose corners allow
+    /// v_max/cos(π/N), up to that factor too): a shortest path among polygonal obstacles bends only at their
+    /// convex corners (Lozano-Pérez & Wesley 1979), and the convex corners of the union of
+    /// the pieces are corners of single pieces (where two pieces' edges cross, the union's
+    /// corner is reflex), all of them nodes (with μ2 > 0 the exposure along the graph's
+    /// edges is an estimate, as it is with rectangles only); (3) the terms
     /// the terminal cost adds are lower bounds: the last leg at the floor rate
     /// ([`leg_rate`], whose R_max over the region's bounding box is at least that over a
     /// polygon region inside it) and the distance by an inscribed 16-gon; so the bound the

@@ -196,7 +196,7 @@ pub struct Waypoint {
     pub tolerance_km: f64,
 }
 
-/// Planning region: a box, or a convex polygon whose bounding box `x_km` × `y_km` is
+/// Planning region: a box, or a simple polygon (convex or not) whose bounding box `x_km` × `y_km` is
 /// (`polygon.rs`; a file gives `polygon_km` or `polygon_latlon_deg` instead of the box).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -207,7 +207,8 @@ pub struct Region {
     /// [y_min, y_max] in km.
     #[serde(deserialize_with = "pair")]
     pub y_km: [f64; 2],
-    /// A convex polygon (x, y) in km the positions stay in, either orientation.
+    /// A simple polygon (x, y) in km, convex or not, the positions stay in, either
+    /// orientation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub polygon_km: Option<Vec<[f64; 2]>>,
 }
