@@ -19,7 +19,7 @@ mod zone_input;
 pub use crate::geo::Geo;
 pub use detection::{Detection, LoadedTables, RadarModel, RadarModelKind};
 pub use parse::ScenarioError;
-pub use polygon::{ConvexPiece, HalfPlane, PIECE_OVERLAP_KM, PolygonZone};
+pub use polygon::{ConvexPiece, HalfPlane, PIECE_OVERLAP_KM, PolygonZone, REGION_OUTSIDE_PAD_KM};
 pub use terrain::{AltitudeMode, DEFAULT_MAST_M, TerrainSettings, step_reach_km};
 pub(crate) use validate::receding as validate_receding;
 pub use validate::{MAX_CELLS_PER_AXIS, MAX_HORIZON_STEPS};
