@@ -169,7 +169,7 @@ pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
                 String::new()
             } else {
                 format!(
-                    "; note: {} segment(s) between samples cut an obstacle (set model.interstep_avoidance = true to forbid)",
+                    "; note: {} segment(s) between samples cut an obstacle or leave the region (set model.interstep_avoidance = true to forbid)",
                     v.segment_crossings.len()
                 )
             };

@@ -131,9 +131,9 @@ fn refuse_cut_corners(format: Format, report: &Report) -> Result<(), crate::Erro
     Err(crate::Error::Export {
         format: format.name().to_string(),
         message: format!(
-            "the straight leg(s) between steps {} cut an obstacle, and a vehicle flying this \
-             mission would go through it: plan with model.interstep_avoidance = true, or pass \
-             --allow-cut-corners to write it anyway",
+            "the straight leg(s) between steps {} cut an obstacle (or leave the region), and a \
+             vehicle flying this mission would go through it: plan with \
+             model.interstep_avoidance = true, or pass --allow-cut-corners to write it anyway",
             legs.join(", ")
         ),
     })
