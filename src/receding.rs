@@ -737,6 +737,38 @@ mod tests {
         );
     }
 
+    /// A re-planning start a hair inside a slanted side of a zone's piece (grown by the
+    /// margin) is moved just outside it; one well inside is left for the model to refuse.
+    #[test]
+    fn a_start_a_hair_inside_a_slanted_piece_is_moved_out() {
+        let s = Scenario::from_file(std::path::Path::new(
+            "benches/scenarios/receding-polygons.toml",
+        ))
+        .unwrap();
+        let piece = s.polygons[1]
+            .avoided_pieces(s.obstacle_margin_km())
+            .remove(0);
+        let h = piece.edges[0];
+        assert!(
+            h.normal[0].abs() > 0.1 && h.normal[1].abs() > 0.1,
+            "slanted"
+        );
+        // The middle of that side, 1e-9 km inside.
+        let (a, b) = (piece.vertices[0], piece.vertices[1]);
+        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+        let at = |depth: f64| State {
+            position_km: [mid[0] - depth * h.normal[0], mid[1] - depth * h.normal[1]],
+            velocity_kms: [0.0, 0.0],
+        };
+        assert!(piece.contains_strictly(at(1e-9).position_km, 0.0));
+        let moved = from_state(&s, &at(1e-9), 4).mission.start_km;
+        assert!(!piece.contains_strictly(moved, 0.0));
+        let out = h.normal[0] * moved[0] + h.normal[1] * moved[1] - h.offset_km;
+        assert!(out > 0.0 && out < 1e-9, "{out}");
+        let deep = at(1e-3).position_km;
+        assert_eq!(from_state(&s, &at(1e-3), 4).mission.start_km, deep);
+    }
+
     #[test]
     fn receding_words_are_the_json_names() {
         use crate::report::tests::words_agree_with_serde;
