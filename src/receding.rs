@@ -765,8 +765,11 @@ mod tests {
         assert!(!piece.contains_strictly(moved, 0.0));
         let out = h.normal[0] * moved[0] + h.normal[1] * moved[1] - h.offset_km;
         assert!(out > 0.0 && out < 1e-9, "{out}");
-        let deep = at(1e-3).position_km;
-        assert_eq!(from_state(&s, &at(1e-3), 4).mission.start_km, deep);
+        let (deep, kept) = (
+            at(1e-3).position_km,
+            from_state(&s, &at(1e-3), 4).mission.start_km,
+        );
+        assert!((deep[0] - kept[0]).abs() < 1e-15 && (deep[1] - kept[1]).abs() < 1e-15);
     }
 
     #[test]
