@@ -16,12 +16,19 @@
 //!
 //! # Cost-to-go (`analysis/cost_to_go.rs`)
 //!
-//! Exit points P_j: every obstacle corner pushed out diagonally by a margin (kept when it
-//! lies in the region and outside every obstacle), and the target. Their cost-to-go c_j is a
-//! shortest path to the target over the visibility graph (segments that do not pass through
-//! any obstacle's open interior), each edge costing μ1·length/v_max + μ2·exposure, the
+//! Exit points P_j: every corner of what the model avoids (the rectangles, and the convex
+//! pieces of the polygon zones and of a non-convex region's outside, all grown by
+//! `model.obstacle_margin_m` as the model grows them) pushed out by a small distance (kept
+//! when it lies in the region and outside every shape), and the target. Their cost-to-go c_j
+//! is a shortest path to the target over the visibility graph (segments that do not pass
+//! through any shape's open interior), each edge costing μ1·length/v_max + μ2·exposure, the
 //! exposure sampled along the edge at the step length with the exact D flown at v_max along
-//! the edge. The terminal cost of a plan ending at r_H is
+//! the edge. What c_j must satisfy, and why it does with polygons too, is stated at
+//! `CostToGo::of` (`analysis/cost_to_go.rs`): the graph's paths are flyable, so the
+//! terminal cost never prices a route through a zone, and, up to the push-out, the time
+//! part of c_j is the least time of such a route (a lower bound on the rest of the
+//! mission), since the graph holds every convex corner of the avoided shapes. The terminal
+//! cost of a plan ending at r_H is
 //!
 //!   c_j + rate·|r_H − P_j| / v_max   for the exit point chosen by binaries β_j, Σ_j β_j = 1,
 //!
@@ -36,7 +43,10 @@
 //! obstacle's open interior. This is enforced exactly, by the separating axis theorem (see
 //! `visibility_rows`): per exit point and obstacle near the segment, up to four binaries
 //! (both ends on one side of the obstacle along x or y, or the obstacle's four corners on one
-//! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed). To keep
+//! side of the line through r_H and P_j, which is linear in r_H since P_j is fixed); per
+//! convex piece of a polygon zone (or of a non-convex region's outside) near the segment,
+//! one binary per side P_j lies outside of (both ends outside that side) and two for the
+//! line (`piece_visibility_rows`). To keep
 //! the MILP small only the `MAX_EXIT_POINTS` (8) exit points with the smallest lower bound
 //! c_j + rate·dist(box, P_j)/v_max among those seen from at least one of 7 × 7 sample points
 //! of the end box are offered (the best visible one may be left out: a heuristic), plus a
@@ -62,8 +72,12 @@
 //! then fly the rest of the previous plan to rest). A real vehicle cannot hover if it is a
 //! fixed-wing aircraft: the model's hold-at-rest is the terminal set this model offers, a
 //! loiter circle is not modelled. A re-planning start within 0.1 mm of an obstacle edge is
-//! snapped onto it (solver round-off; the verifier allows 1 mm). Not supported yet:
-//! waypoints, and exposure budgets (each plan would get the whole mission's budget).
+//! snapped onto it, one within 0.1 mm inside a convex piece of a zone (or of a non-convex
+//! region's outside) moved just out across that side (solver round-off; the verifier allows
+//! 1 mm). Each H-step model avoids the polygon zones, the margin and the region polygon
+//! as the whole-horizon model does (the same builder; with inter-step avoidance the legs
+//! too). Not supported yet: waypoints, and exposure budgets (each plan would get the whole
+//! mission's budget).
 
 use std::time::Instant;
 
@@ -86,6 +100,8 @@ use crate::analysis::cost_to_go::CostToGo;
 
 /// Distance within which a re-planning start is snapped onto an obstacle edge, km.
 const SNAP_KM: f64 = 1e-7;
+/// How far past a polygon piece's side a snapped start is put, km (0.1 µm).
+const SNAP_PAST_KM: f64 = 1e-10;
 
 /// Receding-horizon settings (the `[receding]` table or `--receding H:E`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -320,13 +336,37 @@ pub(crate) fn from_state(s: &Scenario, state: &State, steps: usize) -> Scenario 
     // (x = 6 − 2e-15 on the edge x = 6); the next model, whose start is fixed, would then
     // read it as a hair inside. Edges within 0.1 mm are snapped onto (the verifier allows 1 mm).
     let mut p = state.position_km;
-    for o in &s.obstacles {
+    for o in &s.avoided_obstacles() {
         for (axis, range) in [(0, o.x_km), (1, o.y_km)] {
             for edge in range {
                 if (p[axis] - edge).abs() <= SNAP_KM {
                     p[axis] = edge;
                 }
             }
+        }
+    }
+    // A hair inside a convex piece (a zone's, grown by the margin, or a non-convex region's
+    // outside): moved out across its nearest side, just past the line (a point exactly on
+    // a slanted line may round to either side of it).
+    for piece in s.avoided_pieces() {
+        if !piece.contains_strictly(p, 0.0) {
+            continue;
+        }
+        let nearest = piece
+            .edges
+            .iter()
+            .map(|h| {
+                (
+                    h.offset_km - h.normal[0] * p[0] - h.normal[1] * p[1],
+                    h.normal,
+                )
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((depth, n)) = nearest
+            && depth <= SNAP_KM
+        {
+            let out = depth + SNAP_PAST_KM;
+            p = [p[0] + out * n[0], p[1] + out * n[1]];
         }
     }
     sub.mission.start_km = p;
@@ -373,39 +413,6 @@ pub fn plan_receding_with(
             expected: issue.expected,
         }
     })?;
-    if !s.polygons.is_empty() {
-        // The exit points and the visibility graph know only the rectangles' corners.
-        return Err(crate::scenario::ScenarioError::Invalid {
-            source_name: s.display_name().to_string(),
-            field: "obstacles".into(),
-            value: format!("{} polygon zone(s)", s.polygons.len()),
-            expected: "rectangles only with receding-horizon planning: its exit points and \
-                       visibility graph do not handle polygon zones yet (plan the whole \
-                       horizon in one model instead)"
-                .into(),
-        }
-        .into());
-    }
-    if s.region.polygon_km.is_some() || s.model.obstacle_margin_m > 0.0 {
-        // The visibility graph, its exit points and the sub-plans' snapping know only the
-        // box region and the rectangles as written.
-        let (field, value) = if s.region.polygon_km.is_some() {
-            ("region.polygon_km", "a region polygon".to_string())
-        } else {
-            (
-                "model.obstacle_margin_m",
-                format!("{}", s.model.obstacle_margin_m),
-            )
-        };
-        return Err(crate::scenario::ScenarioError::Invalid {
-            source_name: s.display_name().to_string(),
-            field: field.into(),
-            value,
-            expected: "a box region and no obstacle margin with receding-horizon planning:                        its visibility graph and exit points know neither (plan the whole                        horizon in one model instead)"
-                .into(),
-        }
-        .into());
-    }
     if crate::risk::probability::effective_exposure_budget(s).is_some() {
         // Each H-step model would get the whole mission's budget: not the same problem.
         return Err(crate::scenario::ScenarioError::Invalid {
@@ -728,6 +735,41 @@ mod tests {
             "the chosen exit point {p:?} must be visible from {:?}",
             last.position_km
         );
+    }
+
+    /// A re-planning start a hair inside a slanted side of a zone's piece (grown by the
+    /// margin) is moved just outside it; one well inside is left for the model to refuse.
+    #[test]
+    fn a_start_a_hair_inside_a_slanted_piece_is_moved_out() {
+        let s = Scenario::from_file(std::path::Path::new(
+            "benches/scenarios/receding-polygons.toml",
+        ))
+        .unwrap();
+        let piece = s.polygons[1]
+            .avoided_pieces(s.obstacle_margin_km())
+            .remove(0);
+        let h = piece.edges[0];
+        assert!(
+            h.normal[0].abs() > 0.1 && h.normal[1].abs() > 0.1,
+            "slanted"
+        );
+        // The middle of that side, 1e-9 km inside.
+        let (a, b) = (piece.vertices[0], piece.vertices[1]);
+        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+        let at = |depth: f64| State {
+            position_km: [mid[0] - depth * h.normal[0], mid[1] - depth * h.normal[1]],
+            velocity_kms: [0.0, 0.0],
+        };
+        assert!(piece.contains_strictly(at(1e-9).position_km, 0.0));
+        let moved = from_state(&s, &at(1e-9), 4).mission.start_km;
+        assert!(!piece.contains_strictly(moved, 0.0));
+        let out = h.normal[0] * moved[0] + h.normal[1] * moved[1] - h.offset_km;
+        assert!(out > 0.0 && out < 1e-9, "{out}");
+        let (deep, kept) = (
+            at(1e-3).position_km,
+            from_state(&s, &at(1e-3), 4).mission.start_km,
+        );
+        assert!((deep[0] - kept[0]).abs() < 1e-15 && (deep[1] - kept[1]).abs() < 1e-15);
     }
 
     #[test]
