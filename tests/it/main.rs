@@ -17,6 +17,7 @@ mod limits;
 mod observe;
 mod outputs;
 mod paper;
+mod parallel;
 mod plots;
 mod polygons;
 mod properties;
