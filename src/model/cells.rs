@@ -31,45 +31,14 @@ impl Builder<'_> {
         // The cap's planes where they differ from the objective's (RiskTable::guaranteed).
         let cap_planes = table.guaranteed.as_deref();
         for t in 1..=h {
-            let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
-            // Candidate cells: all, or (pruned) those the pre-arrival box meets.
-            let candidates: Vec<usize> = (0..table.cells.len())
-                .filter(|&i| {
-                    if !self.opts.prune {
-                        return true;
-                    }
-                    let c = &table.cells[i];
-                    !bx.is_empty()
-                        && !by.is_empty()
-                        && c.x_km[0] <= bx.hi
-                        && c.x_km[1] >= bx.lo
-                        && c.y_km[0] <= by.hi
-                        && c.y_km[1] >= by.lo
-                })
-                .collect();
+            let candidates = self.candidate_cells(table, t);
             let with_velocity = !self.opts.drop_zero_velocity_terms
                 || candidates
                     .iter()
                     .any(|&i| table.cells[i].plane.c != 0.0 || table.cells[i].plane.d != 0.0);
             // Copies live in the cell cut by the pre-arrival box (the box only when pruning).
-            let cell_box = |i: usize| {
-                let c = &table.cells[i];
-                let (mut x, mut y) = (
-                    Interval {
-                        lo: c.x_km[0],
-                        hi: c.x_km[1],
-                    },
-                    Interval {
-                        lo: c.y_km[0],
-                        hi: c.y_km[1],
-                    },
-                );
-                if self.opts.prune {
-                    x = x.meet(bx);
-                    y = y.meet(by);
-                }
-                (x, y)
-            };
+            let pruned = self.pruning_box(t);
+            let cell_box = |i: usize| cell_box(table, i, pruned);
             let d_max = candidates
                 .iter()
                 .map(|&i| {
@@ -141,29 +110,9 @@ impl Builder<'_> {
                     if let Some(d) = delta {
                         once.push((d, 1.0));
                     }
-                    let copy = |m: &mut Milp, what: &str, r: Interval| match delta {
-                        Some(d) => {
-                            let v = m.continuous(
-                                format!("{what}[t={t}][cell={i}]"),
-                                r.lo.min(0.0),
-                                r.hi.max(0.0),
-                            );
-                            m.row(
-                                format!("{what}_lo[t={t}][cell={i}]"),
-                                0.0,
-                                vec![(v, 1.0), (d, -r.lo)],
-                                POS,
-                            );
-                            m.row(
-                                format!("{what}_hi[t={t}][cell={i}]"),
-                                NEG,
-                                vec![(v, 1.0), (d, -r.hi)],
-                                0.0,
-                            );
-                            v
-                        }
-                        None => m.continuous(format!("{what}[t={t}][cell={i}]"), r.lo, r.hi),
-                    };
+                    let name = format!("[t={t}][cell={i}]");
+                    let copy =
+                        |m: &mut Milp, what: &str, r: Interval| cell_copy(m, what, &name, r, delta);
                     let p = table.cells[i].plane;
                     let xc = copy(&mut self.milp, "cell_x", cx);
                     let yc = copy(&mut self.milp, "cell_y", cy);
@@ -209,34 +158,7 @@ impl Builder<'_> {
                 if !single {
                     self.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
                 }
-                for (axis, label, bxx) in [(0, "x", box_x), (1, "y", box_y)] {
-                    let reach = self.reach_pos(axis, t);
-                    // r_t − Σ copies ∈ [reach.lo − box.hi, reach.hi − box.lo] once arrived, 0 before.
-                    let m_up = (reach.hi - bxx[0]).max(0.0);
-                    let m_dn = (bxx[1] - reach.lo).max(0.0);
-                    let mut up = tie[axis].clone();
-                    up.extend(self.arrived_before(t, -m_up));
-                    self.milp.row(
-                        format!("cell_tie[t={t}][axis={label}][side=hi]"),
-                        NEG,
-                        up,
-                        0.0,
-                    );
-                    let mut dn = tie[axis].clone();
-                    dn.extend(self.arrived_before(t, m_dn));
-                    self.milp.row(
-                        format!("cell_tie[t={t}][axis={label}][side=lo]"),
-                        0.0,
-                        dn,
-                        POS,
-                    );
-                }
-                if with_velocity {
-                    for (terms, label) in tie_v.into_iter().zip(["vx", "vy"]) {
-                        self.milp
-                            .row(format!("cell_tie[t={t}][axis={label}]"), 0.0, terms, 0.0);
-                    }
-                }
+                self.cell_ties(t, tie, with_velocity.then_some(tie_v), (box_x, box_y));
             }
             let cells_t = layout.cell[t].clone();
             let sectors_m = heading::add_sectors(
@@ -288,5 +210,126 @@ impl Builder<'_> {
             }
         }
         self.finish_risk(layout);
+    }
+}
+
+/// One disaggregated copy of a state column for a cell: in [r.lo, r.hi]·δ when the cell has
+/// a binary δ, a plain column in r when it is the step's only candidate. `name` ends the
+/// column's and rows' names (e.g. `[t=3][cell=12]`).
+pub(super) fn cell_copy(
+    m: &mut Milp,
+    what: &str,
+    name: &str,
+    r: Interval,
+    delta: Option<Var>,
+) -> Var {
+    match delta {
+        Some(d) => {
+            let v = m.continuous(format!("{what}{name}"), r.lo.min(0.0), r.hi.max(0.0));
+            m.row(
+                format!("{what}_lo{name}"),
+                0.0,
+                vec![(v, 1.0), (d, -r.lo)],
+                POS,
+            );
+            m.row(
+                format!("{what}_hi{name}"),
+                NEG,
+                vec![(v, 1.0), (d, -r.hi)],
+                0.0,
+            );
+            v
+        }
+        None => m.continuous(format!("{what}{name}"), r.lo, r.hi),
+    }
+}
+
+/// Where cell i's copies live: the cell cut by the pre-arrival box when pruning (`pruned`).
+pub(super) fn cell_box(
+    table: &RiskTable,
+    i: usize,
+    pruned: Option<(Interval, Interval)>,
+) -> (Interval, Interval) {
+    let c = &table.cells[i];
+    let (x, y) = (
+        Interval {
+            lo: c.x_km[0],
+            hi: c.x_km[1],
+        },
+        Interval {
+            lo: c.y_km[0],
+            hi: c.y_km[1],
+        },
+    );
+    match pruned {
+        Some((bx, by)) => (x.meet(bx), y.meet(by)),
+        None => (x, y),
+    }
+}
+
+impl Builder<'_> {
+    /// The pre-arrival box of step t when pruning (`None` otherwise): what cell copies are
+    /// cut by ([`cell_box`]).
+    pub(super) fn pruning_box(&self, t: usize) -> Option<(Interval, Interval)> {
+        self.opts
+            .prune
+            .then(|| (self.pre_arrival(0, t), self.pre_arrival(1, t)))
+    }
+
+    /// Step t's candidate cells: all, or (pruned) those the pre-arrival box meets.
+    pub(super) fn candidate_cells(&self, table: &RiskTable, t: usize) -> Vec<usize> {
+        let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
+        (0..table.cells.len())
+            .filter(|&i| {
+                if !self.opts.prune {
+                    return true;
+                }
+                let c = &table.cells[i];
+                !bx.is_empty()
+                    && !by.is_empty()
+                    && c.x_km[0] <= bx.hi
+                    && c.x_km[1] >= bx.lo
+                    && c.y_km[0] <= by.hi
+                    && c.y_km[1] >= by.lo
+            })
+            .collect()
+    }
+
+    /// The rows tying step t's state to the sum of its cell copies: `tie[axis]` holds r_t
+    /// and −1 on each position copy, `tie_v` likewise for the velocity where the copies have
+    /// one; `bounds` is the risk box. Once arrived the position may leave the cells' boxes.
+    pub(super) fn cell_ties(
+        &mut self,
+        t: usize,
+        tie: [Vec<(Var, f64)>; 2],
+        tie_v: Option<[Vec<(Var, f64)>; 2]>,
+        (box_x, box_y): ([f64; 2], [f64; 2]),
+    ) {
+        for (axis, label, bxx) in [(0, "x", box_x), (1, "y", box_y)] {
+            let reach = self.reach_pos(axis, t);
+            // r_t − Σ copies ∈ [reach.lo − box.hi, reach.hi − box.lo] once arrived, 0 before.
+            let m_up = (reach.hi - bxx[0]).max(0.0);
+            let m_dn = (bxx[1] - reach.lo).max(0.0);
+            let mut up = tie[axis].clone();
+            up.extend(self.arrived_before(t, -m_up));
+            self.milp.row(
+                format!("cell_tie[t={t}][axis={label}][side=hi]"),
+                NEG,
+                up,
+                0.0,
+            );
+            let mut dn = tie[axis].clone();
+            dn.extend(self.arrived_before(t, m_dn));
+            self.milp.row(
+                format!("cell_tie[t={t}][axis={label}][side=lo]"),
+                0.0,
+                dn,
+                POS,
+            );
+        }
+        for (terms, label) in tie_v.into_iter().flatten().zip(["vx", "vy"]) {
+            self.milp
+                .row(format!("cell_tie[t={t}][axis={label}]"), 0.0, terms, 0.0);
+        }
     }
 }

@@ -104,39 +104,9 @@ impl Builder<'_> {
 
         #[allow(clippy::needless_range_loop)] // t indexes the builder's columns as well
         for t in 1..=h {
-            let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
-            let candidates: Vec<usize> = (0..table.cells.len())
-                .filter(|&i| {
-                    if !self.opts.prune {
-                        return true;
-                    }
-                    let c = &table.cells[i];
-                    !bx.is_empty()
-                        && !by.is_empty()
-                        && c.x_km[0] <= bx.hi
-                        && c.x_km[1] >= bx.lo
-                        && c.y_km[0] <= by.hi
-                        && c.y_km[1] >= by.lo
-                })
-                .collect();
-            let cell_box = |i: usize| {
-                let c = &table.cells[i];
-                let (mut x, mut y) = (
-                    Interval {
-                        lo: c.x_km[0],
-                        hi: c.x_km[1],
-                    },
-                    Interval {
-                        lo: c.y_km[0],
-                        hi: c.y_km[1],
-                    },
-                );
-                if self.opts.prune {
-                    x = x.meet(bx);
-                    y = y.meet(by);
-                }
-                (x, y)
-            };
+            let candidates = self.candidate_cells(table, t);
+            let pruned = self.pruning_box(t);
+            let cell_box = |i: usize| super::cells::cell_box(table, i, pruned);
             // The (cell, layer) pairs whose layer clears the cell's reach.
             let pairs: Vec<(usize, usize)> = candidates
                 .iter()
@@ -197,24 +167,8 @@ impl Builder<'_> {
                 if let Some(d) = delta {
                     once.push((d, 1.0));
                 }
-                let copy = |m: &mut Milp, what: &str, r: Interval| match delta {
-                    Some(d) => {
-                        let v = m.continuous(format!("{what}{name}"), r.lo.min(0.0), r.hi.max(0.0));
-                        m.row(
-                            format!("{what}_lo{name}"),
-                            0.0,
-                            vec![(v, 1.0), (d, -r.lo)],
-                            POS,
-                        );
-                        m.row(
-                            format!("{what}_hi{name}"),
-                            NEG,
-                            vec![(v, 1.0), (d, -r.hi)],
-                            0.0,
-                        );
-                        v
-                    }
-                    None => m.continuous(format!("{what}{name}"), r.lo, r.hi),
+                let copy = |m: &mut Milp, what: &str, r: Interval| {
+                    super::cells::cell_copy(m, what, &name, r, delta)
                 };
                 let p = tables[k].cells[i].plane;
                 let xc = copy(&mut self.milp, "cell_x", cx);
@@ -250,33 +204,7 @@ impl Builder<'_> {
             if !single {
                 self.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
             }
-            for (axis, label, bxx) in [(0, "x", box_x), (1, "y", box_y)] {
-                let reach = self.reach_pos(axis, t);
-                let m_up = (reach.hi - bxx[0]).max(0.0);
-                let m_dn = (bxx[1] - reach.lo).max(0.0);
-                let mut up = tie[axis].clone();
-                up.extend(self.arrived_before(t, -m_up));
-                self.milp.row(
-                    format!("cell_tie[t={t}][axis={label}][side=hi]"),
-                    NEG,
-                    up,
-                    0.0,
-                );
-                let mut dn = tie[axis].clone();
-                dn.extend(self.arrived_before(t, m_dn));
-                self.milp.row(
-                    format!("cell_tie[t={t}][axis={label}][side=lo]"),
-                    0.0,
-                    dn,
-                    POS,
-                );
-            }
-            if with_velocity {
-                for (terms, label) in tie_v.into_iter().zip(["vx", "vy"]) {
-                    self.milp
-                        .row(format!("cell_tie[t={t}][axis={label}]"), 0.0, terms, 0.0);
-                }
-            }
+            self.cell_ties(t, tie, with_velocity.then_some(tie_v), (box_x, box_y));
             exposure.extend(self.arrived_before(t, m_exposure));
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);

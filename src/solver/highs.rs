@@ -571,18 +571,7 @@ mod tests {
 
     #[test]
     fn an_interrupt_set_before_the_run_stops_it() {
-        let mut m = Milp::default();
-        // A knapsack big enough that presolve alone does not finish it.
-        let vars: Vec<_> = (0..60).map(|i| m.binary(format!("b{i}"))).collect();
-        for (i, v) in vars.iter().enumerate() {
-            m.add_cost(*v, -((i * 37 % 101) as f64 + 1.0));
-        }
-        let terms = vars
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (*v, (i * 53 % 97) as f64 + 3.0))
-            .collect();
-        m.row("cap".into(), f64::NEG_INFINITY, terms, 500.5);
+        let m = knapsack();
         let flag = Arc::new(AtomicBool::new(true));
         let opts = SolveOptions {
             interrupt: Some(flag),
@@ -596,7 +585,8 @@ mod tests {
         );
     }
 
-    /// The knapsack of the interrupt test: max Σ w_i b_i over 60 binaries under one cap.
+    /// A knapsack big enough that presolve alone does not finish it: max Σ w_i b_i over 60
+    /// binaries under one cap.
     fn knapsack() -> Milp {
         let mut m = Milp::default();
         let vars: Vec<_> = (0..60).map(|i| m.binary(format!("b{i}"))).collect();
