@@ -116,6 +116,28 @@ unsafe extern "C" fn on_callback(
     }
 }
 
+thread_local! {
+    /// The `threads` option this OS thread's HiGHS scheduler was started with, once a solve
+    /// has started it.
+    static SCHEDULER_THREADS: std::cell::Cell<Option<i32>> = const { std::cell::Cell::new(None) };
+}
+
+/// HiGHS keeps one task scheduler per OS thread, sized by the `threads` option of the
+/// thread's first run, and refuses a run asking for another size ("the scheduler has already
+/// been initialized", a bare `run: Error` to the caller) until it is reset. A process may ask
+/// for both (the decomposed search's solves take one thread each with `--threads 2`; the
+/// benchmark's canonical runs then take two): reset the scheduler when the size changes.
+/// Only this thread's scheduler is touched, and no run is in progress on this thread here.
+fn use_scheduler_of(threads: i32) {
+    SCHEDULER_THREADS.with(|size| {
+        if size.get().is_some_and(|n| n != threads) {
+            // SAFETY: called on the scheduler's own thread, between runs (see above).
+            unsafe { ffi::Highs_resetThreadScheduler(1) };
+        }
+        size.set(Some(threads));
+    });
+}
+
 fn check(status: ffi::HighsInt, what: &str) -> Result<(), SolverError> {
     if status == ffi::STATUS_ERROR {
         Err(SolverError::Rejected(format!("{what} failed")))
@@ -202,7 +224,9 @@ impl Highs {
         }
         set_option(&mut model, "time_limit", options.time_limit_s)?;
         set_option(&mut model, "mip_rel_gap", options.mip_rel_gap)?;
-        set_option(&mut model, "threads", options.threads.max(1) as i32)?;
+        let threads = options.threads.max(1) as i32;
+        use_scheduler_of(threads);
+        set_option(&mut model, "threads", threads)?;
         set_option(&mut model, "random_seed", options.random_seed)?;
         // Rows are scaled to O(1) (see model::formulation); 1e-7 on them is 0.1 mm and a
         // relative 1e-7 on the limits, ten times inside the verifier's tolerances.
@@ -646,5 +670,22 @@ mod tests {
             "{:?}",
             r.outcome
         );
+    }
+
+    #[test]
+    fn one_thread_may_solve_with_different_thread_counts_in_turn() {
+        let m = knapsack();
+        let mut objectives = Vec::new();
+        for threads in [1, 2, 1] {
+            let opts = SolveOptions {
+                threads,
+                ..SolveOptions::default()
+            };
+            match Highs.solve(&m, &opts).unwrap().outcome {
+                Outcome::Optimal(i) => objectives.push(i.objective),
+                other => panic!("threads = {threads}: {other:?}"),
+            }
+        }
+        assert!(objectives.iter().all(|o| (o - objectives[0]).abs() < 1e-6));
     }
 }
