@@ -279,28 +279,7 @@ fn visibility_rows(
                 );
             }
         }
-        // The two sides of the line: every f_c ≥ 0, or every f_c ≤ 0.
-        for (side, sign) in [("left", 1.0), ("right", -1.0)] {
-            let possible = planes
-                .iter()
-                .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
-            if !possible {
-                continue;
-            }
-            let gamma = milp.binary(format!("{name}[line={side}]"));
-            any.push((gamma, 1.0));
-            for (c, f) in planes.iter().enumerate() {
-                // sign·f_c(r) ≥ −M(1 − γ), M = max(0, −min over the box of sign·f_c).
-                let least = if sign > 0.0 { f.3 } else { -f.4 };
-                let m = (-least).max(0.0);
-                milp.row(
-                    format!("{name}[line={side}][corner={c}]"),
-                    -sign * f.2 - m,
-                    vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
-                    pos,
-                );
-            }
-        }
+        line_side_rows(milp, &name, &planes, (xh, yh), &mut any);
         if any.len() == 1 {
             // No condition can hold: P is never visible from the box past this obstacle.
             milp.columns[beta.0].upper = 0.0;
@@ -321,6 +300,39 @@ fn visibility_rows(
 /// the clipping sides are counted. One binary γ per condition, Σ γ ≥ β, big-M from the box
 /// of r_H; a piece outside the bounding box of (box ∪ {P}), or certainly separated over the
 /// box, needs no rows.
+/// The two sides of the line through the plan's end and its exit point: every corner's
+/// f_c ≥ 0, or every f_c ≤ 0 (`planes`: per corner f_c = (a, b, c, least, largest) over the
+/// end's box), each side a binary γ pushed on `any` where the box allows it, with
+/// sign·f_c(r) ≥ −M(1 − γ), M = max(0, −min over the box of sign·f_c).
+fn line_side_rows(
+    milp: &mut Milp,
+    name: &str,
+    planes: &[(f64, f64, f64, f64, f64)],
+    (xh, yh): (Var, Var),
+    any: &mut Vec<(Var, f64)>,
+) {
+    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+        let possible = planes
+            .iter()
+            .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
+        if !possible {
+            continue;
+        }
+        let gamma = milp.binary(format!("{name}[line={side}]"));
+        any.push((gamma, 1.0));
+        for (c, f) in planes.iter().enumerate() {
+            let least = if sign > 0.0 { f.3 } else { -f.4 };
+            let m = (-least).max(0.0);
+            milp.row(
+                format!("{name}[line={side}][corner={c}]"),
+                -sign * f.2 - m,
+                vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
+                f64::INFINITY,
+            );
+        }
+    }
+}
+
 fn piece_visibility_rows(
     milp: &mut Milp,
     name: &str,
@@ -393,26 +405,7 @@ fn piece_visibility_rows(
         terms.push((gamma, -m));
         milp.row(format!("{name}[edge={e}]"), h.offset_km - m, terms, pos);
     }
-    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
-        let possible = planes
-            .iter()
-            .all(|f| if sign > 0.0 { f.4 >= 0.0 } else { f.3 <= 0.0 });
-        if !possible {
-            continue;
-        }
-        let gamma = milp.binary(format!("{name}[line={side}]"));
-        any.push((gamma, 1.0));
-        for (c, f) in planes.iter().enumerate() {
-            let least = if sign > 0.0 { f.3 } else { -f.4 };
-            let m = (-least).max(0.0);
-            milp.row(
-                format!("{name}[line={side}][corner={c}]"),
-                -sign * f.2 - m,
-                vec![(xh, sign * f.0), (yh, sign * f.1), (gamma, -m)],
-                pos,
-            );
-        }
-    }
+    line_side_rows(milp, name, &planes, (xh, yh), &mut any);
     if any.len() == 1 {
         milp.columns[beta.0].upper = 0.0;
     } else {
