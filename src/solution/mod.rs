@@ -116,9 +116,7 @@ pub fn layered_exposure_figures(
         .map(|t| t.layers_m().to_vec())
         .unwrap_or_default();
     let models = StepRisk::of(s, trajectory);
-    let mut linear = 0.0;
-    let mut exact = 0.0;
-    let mut worst: Option<f64> = None;
+    let mut tally = Tally::default();
     let mut escape = Some(1.0);
     for (t, st) in trajectory.states.iter().enumerate().skip(1) {
         let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
@@ -134,24 +132,40 @@ pub fn layered_exposure_figures(
             .or_else(|| table_t.cell_at(x, y));
         let dl = cell.map_or(0.0, |i| table_t.value(i, x, y, vx, vy));
         let d = model.value(x, y, vx, vy);
-        linear += dl.max(0.0) * trajectory.dt_s;
-        exact += d * trajectory.dt_s;
-        if d > 0.0 {
-            let e = (dl - d).abs() / d;
-            worst = Some(worst.map_or(e, |w: f64| w.max(e)));
-        }
+        tally.add(dl, d, trajectory.dt_s);
         escape = match (escape, model.step_probability(x, y, vx, vy)) {
             (Some(e), Some(p)) => Some(e * (1.0 - p)),
             _ => None,
         };
     }
     ExposureFigures {
-        exposure_linear: linear,
-        exposure_true: exact,
-        max_rel_linearization_error: worst,
+        exposure_linear: tally.linear,
+        exposure_true: tally.exact,
+        max_rel_linearization_error: tally.worst,
         detection_probability: escape
             .filter(|_| s.detection.has_probability())
             .map(|e| 1.0 - e),
+    }
+}
+
+/// The running sums of [`exposure_figures`] and [`layered_exposure_figures`]: linearised and
+/// exact exposure, and the largest relative error of D_L, step by step.
+#[derive(Default)]
+struct Tally {
+    linear: f64,
+    exact: f64,
+    worst: Option<f64>,
+}
+
+impl Tally {
+    /// One step with linearised risk `dl` and exact risk `d` over `dt_s`.
+    fn add(&mut self, dl: f64, d: f64, dt_s: f64) {
+        self.linear += dl.max(0.0) * dt_s;
+        self.exact += d * dt_s;
+        if d > 0.0 {
+            let e = (dl - d).abs() / d;
+            self.worst = Some(self.worst.map_or(e, |w| w.max(e)));
+        }
     }
 }
 
@@ -177,9 +191,7 @@ pub fn exposure_figures<M: RiskModel + ?Sized>(
     table: &RiskTable,
     model: &M,
 ) -> ExposureFigures {
-    let mut linear = 0.0;
-    let mut exact = 0.0;
-    let mut worst: Option<f64> = None;
+    let mut tally = Tally::default();
     let detection_probability = model.has_probability().then(|| {
         mission_probability(trajectory.states.iter().skip(1).filter_map(|st| {
             let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
@@ -196,17 +208,12 @@ pub fn exposure_figures<M: RiskModel + ?Sized>(
             .or_else(|| table.cell_at(x, y));
         let dl = cell.map_or(0.0, |i| table.value(i, x, y, vx, vy));
         let d = model.value(x, y, vx, vy);
-        linear += dl.max(0.0) * trajectory.dt_s;
-        exact += d * trajectory.dt_s;
-        if d > 0.0 {
-            let e = (dl - d).abs() / d;
-            worst = Some(worst.map_or(e, |w: f64| w.max(e)));
-        }
+        tally.add(dl, d, trajectory.dt_s);
     }
     ExposureFigures {
-        exposure_linear: linear,
-        exposure_true: exact,
-        max_rel_linearization_error: worst,
+        exposure_linear: tally.linear,
+        exposure_true: tally.exact,
+        max_rel_linearization_error: tally.worst,
         detection_probability,
     }
 }

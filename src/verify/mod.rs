@@ -350,6 +350,15 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// A leg that leaves the region or cuts an obstacle between samples: always a crossing,
+    /// and a violation too where the scenario forbids it (inter-step avoidance).
+    fn crossing(&mut self, v: Violation, forbidden: bool) {
+        if forbidden {
+            self.violations.push(v.clone());
+        }
+        self.crossings.push(v);
+    }
+
     fn push(&mut self, kind: ViolationKind, step: Option<usize>, message: String) {
         self.violations.push(Violation {
             kind,
@@ -636,10 +645,7 @@ impl Checker<'_> {
                     pt(q)
                 ),
             };
-            if forbidden {
-                self.violations.push(v.clone());
-            }
-            self.crossings.push(v);
+            self.crossing(v, forbidden);
         }
     }
 
@@ -701,10 +707,7 @@ impl Checker<'_> {
                             num(margin_m)
                         ),
                     };
-                    if forbidden {
-                        self.violations.push(v.clone());
-                    }
-                    self.crossings.push(v);
+                    self.crossing(v, forbidden);
                 }
             }
         }
@@ -777,10 +780,7 @@ impl Checker<'_> {
                         pt(q)
                     ),
                 };
-                if forbidden {
-                    self.violations.push(v.clone());
-                }
-                self.crossings.push(v);
+                self.crossing(v, forbidden);
             }
         }
     }
@@ -814,10 +814,7 @@ impl Checker<'_> {
                         pt(q)
                     ),
                 };
-                if forbidden {
-                    self.violations.push(v.clone());
-                }
-                self.crossings.push(v);
+                self.crossing(v, forbidden);
             }
         }
     }
