@@ -12,6 +12,7 @@ use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
 use crate::solver::{MilpSolver, Outcome, SharedCutoff, SolveOptions, SolveResult};
 use crate::trajectory::Trajectory;
+use std::sync::OnceLock;
 
 /// The best point found so far, in the model it belongs to.
 pub(crate) struct Best {
@@ -355,17 +356,76 @@ pub(crate) fn decomposed(
 struct StepSearch<'a> {
     analysis: &'a Analysis<'a>,
     base: &'a SolveOptions,
-    path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
+    use_path_bounds: bool,
     horizon: usize,
     earliest: usize,
     /// The steps in the order they are taken: a start's own step first.
     order: Vec<usize>,
     /// Whether `order` begins with a start's step.
     start_first: bool,
+    /// The floors and path inequalities every search starts with.
+    quick: Floors<'a>,
+    /// Those of the finer grid, once the search has proven hard ([`FINE_BOUNDS_AFTER_NODES`]).
+    fine: OnceLock<Floors<'a>>,
+}
+
+/// After this many branch-and-bound nodes over the steps solved so far, the search moves to
+/// the grid-path bounds of the finer grid ([`Analysis::fine_path_bounds`]) for the steps
+/// left: their floors prune more steps, their inequalities lift each model's root bound and
+/// fix more cells to 0. Counting nodes, not seconds, keeps a one-thread search reproducible.
+/// The paper scenario takes about 120 nodes in all and never pays for the finer grid; on the
+/// paper's geometry at 1.5 km with μ2 = 100 the move comes after step 15 and the search
+/// takes a quarter of the time.
+const FINE_BOUNDS_AFTER_NODES: u64 = 200;
+
+/// Lower bounds on each arrival step and the path inequalities they come from.
+struct Floors<'a> {
+    path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
     /// Per step, a lower bound on the exposure of an arrival then (`None`: no arrival).
     exposure_floor: Vec<Option<f64>>,
     /// Per step, the least objective floor of an arrival at that step or later.
     from_here_on: Vec<f64>,
+}
+
+impl<'a> Floors<'a> {
+    /// The floors from the forward boxes and, where given, the cheapest grid paths; never
+    /// below `at_least` (another valid floor per step, from a coarser grid).
+    fn new(
+        analysis: &Analysis,
+        path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
+        at_least: Option<&[Option<f64>]>,
+    ) -> Floors<'a> {
+        let s = analysis.scenario();
+        let horizon = s.time.horizon_steps as usize;
+        let rates = analysis.exposure_rate_bounds(analysis.reach());
+        let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
+        // Per arrival step, a lower bound on its exposure from the forward boxes and from
+        // the cheapest grid path (None: no arrival then); and from those, per step, the least
+        // objective any arrival at that step or later can have.
+        let mut forward = 0.0;
+        let exposure_floor: Vec<Option<f64>> = (0..=horizon)
+            .map(|t| {
+                forward += rates.get(t).copied().unwrap_or(0.0);
+                let other = at_least.and_then(|f| f[t]).unwrap_or(0.0);
+                paths[t].map(|p| p.max(forward).max(other))
+            })
+            .collect();
+        let o = &s.objective;
+        let objective = |t: usize| {
+            exposure_floor[t].map_or(f64::INFINITY, |e| {
+                o.mu_time * s.time.dt_s * t as f64 + o.mu_risk * e
+            })
+        };
+        let mut from_here_on = vec![f64::INFINITY; horizon + 2];
+        for t in (0..=horizon).rev() {
+            from_here_on[t] = from_here_on[t + 1].min(objective(t));
+        }
+        Floors {
+            path_bounds,
+            exposure_floor,
+            from_here_on,
+        }
+    }
 }
 
 /// What the workers of one search share: the search so far, the next step to take, which
@@ -415,28 +475,16 @@ impl<'a> StepSearch<'a> {
         let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
         let horizon = s.time.horizon_steps as usize;
         let earliest = analysis.earliest_arrival().max(1);
-        let rates = analysis.exposure_rate_bounds(analysis.reach());
-        let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
-        // Per arrival step, a lower bound on its exposure from the forward boxes and from
-        // the cheapest grid path (None: no arrival then); and from those, per step, the least
-        // objective any arrival at that step or later can have.
-        let mut forward = 0.0;
-        let exposure_floor: Vec<Option<f64>> = (0..=horizon)
-            .map(|t| {
-                forward += rates.get(t).copied().unwrap_or(0.0);
-                paths[t].map(|p| p.max(forward))
-            })
-            .collect();
         let mut steps = StepSearch {
             analysis,
             base,
-            path_bounds,
+            use_path_bounds,
             horizon,
             earliest,
             order: Vec::new(),
             start_first: false,
-            exposure_floor,
-            from_here_on: vec![f64::INFINITY; horizon + 2],
+            quick: Floors::new(analysis, path_bounds, None),
+            fine: OnceLock::new(),
         };
         // A start's own arrival step goes first, its point being the first incumbent; then
         // the steps in order, the small early models giving the later, larger ones their
@@ -448,18 +496,36 @@ impl<'a> StepSearch<'a> {
             .into_iter()
             .chain((earliest..=horizon).filter(|&t| Some(t) != start_step))
             .collect();
-        for t in (0..=horizon).rev() {
-            steps.from_here_on[t] =
-                steps.from_here_on[t + 1].min(steps.objective_floor(t).unwrap_or(f64::INFINITY));
-        }
         steps.start_first = start_step.is_some();
         steps
+    }
+
+    /// The floors in use: the finer grid's once the search has moved to it.
+    fn floors(&self) -> &Floors<'a> {
+        self.fine.get().unwrap_or(&self.quick)
+    }
+
+    /// Moves to the finer grid's floors when the search has proven hard (at most once;
+    /// a worker arriving while the other computes them waits for them).
+    fn refine_floors(&self, nodes_so_far: u64) {
+        if self.use_path_bounds
+            && self.quick.path_bounds.is_some()
+            && nodes_so_far >= FINE_BOUNDS_AFTER_NODES
+        {
+            self.fine
+                .get_or_init(|| match self.analysis.fine_path_bounds() {
+                    Some(fine) => {
+                        Floors::new(self.analysis, Some(fine), Some(&self.quick.exposure_floor))
+                    }
+                    None => Floors::new(self.analysis, self.quick.path_bounds, None),
+                });
+        }
     }
 
     fn objective_floor(&self, t: usize) -> Option<f64> {
         let o = &self.analysis.scenario().objective;
         let dt = self.analysis.scenario().time.dt_s;
-        self.exposure_floor[t].map(|e| o.mu_time * dt * t as f64 + o.mu_risk * e)
+        self.floors().exposure_floor[t].map(|e| o.mu_time * dt * t as f64 + o.mu_risk * e)
     }
 
     /// Within the gap of the incumbent is as good as it.
@@ -478,7 +544,7 @@ impl<'a> StepSearch<'a> {
         let o = &self.analysis.scenario().objective;
         let dt = self.analysis.scenario().time.dt_s;
         model::build_from(self.analysis, BuildOptions::strengthened(Some(t))).map(|mut built| {
-            if let Some(paths) = self.path_bounds {
+            if let Some(paths) = self.floors().path_bounds {
                 // Only points better than the incumbent (by more than the gap) matter.
                 let cutoff = best_objective.filter(|_| o.mu_risk > 0.0).map(|b| {
                     let wanted = b - self.base.mip_rel_gap * b.abs();
@@ -498,9 +564,10 @@ impl<'a> StepSearch<'a> {
             let k = shared.next;
             let t = self.order[k];
             let first_of_start = k == 0 && self.start_first;
+            let floors = self.floors();
             if !first_of_start
-                && (!self.from_here_on[t].is_finite()
-                    || self.no_better(self.from_here_on[t], &shared.search.best))
+                && (!floors.from_here_on[t].is_finite()
+                    || self.no_better(floors.from_here_on[t], &shared.search.best))
             {
                 // Every later step is bounded too.
                 shared.next = self.order.len();
@@ -511,7 +578,7 @@ impl<'a> StepSearch<'a> {
                 debug_assert_eq!(seeded_t, t, "the start's step goes first");
                 return Next::SolveSeeded(t, Box::new(built), values);
             }
-            let own_bound = self.exposure_floor[t].and_then(|floor| {
+            let own_bound = floors.exposure_floor[t].and_then(|floor| {
                 self.analysis
                     .least_exposure(t)
                     .map(|e| mu_time * dt * t as f64 + mu_risk * e.max(floor))
@@ -524,7 +591,7 @@ impl<'a> StepSearch<'a> {
                     self.no_better(lower, &shared.search.best)
                         || s.objective.exposure_budget.is_some_and(|b| {
                             self.analysis
-                                .least_cap_exposure(t, self.path_bounds.is_some())
+                                .least_cap_exposure(t, floors.path_bounds.is_some())
                                 .is_none_or(|e| e > b)
                         })
                 }
@@ -583,17 +650,18 @@ impl<'a> StepSearch<'a> {
                 return Ok(());
             };
             let result = solver.solve(&built.milp, &options)?;
-            let go_on = locked.with(|shared| {
+            let (go_on, nodes_so_far) = locked.with(|shared| {
                 let (go_on, bounded) = shared.search.record(built, Some(t), result);
                 shared.settled[t] = bounded;
                 if let (Some(c), Some(best)) = (shared_cutoff, &shared.search.best) {
                     c.offer(best.objective);
                 }
-                go_on
+                (go_on, shared.search.nodes)
             });
             if !go_on {
                 return Ok(());
             }
+            self.refine_floors(nodes_so_far);
         }
     }
 

@@ -29,7 +29,7 @@ pub(crate) mod reach;
 use std::sync::OnceLock;
 
 use free_space::Walled;
-use path_bounds::PathBounds;
+use path_bounds::{GridLimits, PathBounds};
 use reach::Reach;
 
 use crate::risk::RiskTable;
@@ -48,6 +48,9 @@ pub struct Analysis<'a> {
     around: OnceLock<Result<usize, Walled>>,
     /// The grid-path exposure bounds (`None`: too large a grid for the limits).
     path_bounds: OnceLock<Option<PathBounds>>,
+    /// The same on the finer grid of [`GridLimits::FINE`] (`None`: no finer grid than
+    /// `path_bounds`' within them).
+    fine_path_bounds: OnceLock<Option<PathBounds>>,
     /// The table's guaranteed planes as a table of their own, where the cap is on them
     /// (`RiskTable::guaranteed`): what the budget pre-checks bound.
     cap_table: Option<RiskTable>,
@@ -66,6 +69,7 @@ impl<'a> Analysis<'a> {
             straight: OnceLock::new(),
             around: OnceLock::new(),
             path_bounds: OnceLock::new(),
+            fine_path_bounds: OnceLock::new(),
             cap_table: table.guaranteed.as_ref().map(|planes| RiskTable {
                 cells: table
                     .cells
@@ -101,7 +105,7 @@ impl<'a> Analysis<'a> {
             None => self.path_bounds(),
             Some(cap) => self
                 .cap_path_bounds
-                .get_or_init(|| PathBounds::of(self.scenario, cap, &self.reach))
+                .get_or_init(|| PathBounds::of(self.scenario, cap, &self.reach, GridLimits::QUICK))
                 .as_ref(),
         }
     }
@@ -174,7 +178,22 @@ impl<'a> Analysis<'a> {
     /// `None` when even the coarsest grid exceeds them.
     pub(crate) fn path_bounds(&self) -> Option<&PathBounds> {
         self.path_bounds
-            .get_or_init(|| PathBounds::of(self.scenario, self.table, &self.reach))
+            .get_or_init(|| {
+                PathBounds::of(self.scenario, self.table, &self.reach, GridLimits::QUICK)
+            })
+            .as_ref()
+    }
+
+    /// The grid-path bounds on a finer grid ([`GridLimits::FINE`]: about five times the work
+    /// of [`Analysis::path_bounds`]), for searches whose models are hard enough to pay for
+    /// it; `None` when the limits allow no finer grid.
+    pub(crate) fn fine_path_bounds(&self) -> Option<&PathBounds> {
+        self.fine_path_bounds
+            .get_or_init(|| {
+                let quick = self.path_bounds().map_or(0.0, PathBounds::cells_per_step);
+                PathBounds::of(self.scenario, self.table, &self.reach, GridLimits::FINE)
+                    .filter(|fine| fine.cells_per_step() > quick)
+            })
             .as_ref()
     }
 

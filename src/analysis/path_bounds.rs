@@ -35,19 +35,40 @@ use super::reach::Reach;
 use crate::risk::RiskTable;
 use crate::scenario::Scenario;
 
-/// Work limit of the dynamic programmes: grid cells × steps (each cell and step costs two
-/// dilations by the hop set, about 4·(cells per step length) operations each).
-const WORK_LIMIT: f64 = 3.0e6;
+/// How fine a grid the programmes may take: the work (grid cells × steps; each cell and step
+/// costs two dilations by the hop set, about 4·(cells per step length) operations each) and
+/// memory (cells × (steps + 1) values per table, two tables of f64) they may use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridLimits {
+    work: f64,
+    table: f64,
+}
+
+impl GridLimits {
+    /// The bounds every search starts with: a fraction of a second on the paper scenario
+    /// (16 cells per step length there).
+    pub const QUICK: GridLimits = GridLimits {
+        work: 3.0e6,
+        table: 6.0e6,
+    };
+    /// The finer bounds a hard search moves to (`crate::search`): about five times the
+    /// work (32 cells per step length on the paper's geometry, under a second), for bounds
+    /// that gain up to 2–4 % on the low-altitude scenarios, where each step's model then
+    /// starts that much closer to its optimum and fixes more cells to 0.
+    pub const FINE: GridLimits = GridLimits {
+        work: 1.5e7,
+        table: 1.5e7,
+    };
+}
 
 /// Largest number of grid cells per axis (the work and memory limits bind first).
 const MAX_PATH_CELLS_PER_AXIS: usize = 2048;
 
-/// Memory limit: cells × (steps + 1) values per table (two tables of f64).
-const TABLE_LIMIT: f64 = 6.0e6;
-
 /// The two dynamic programmes of a scenario.
 #[derive(Debug, Clone)]
 pub struct PathBounds {
+    /// Grid cells per step length.
+    cells_per_step: f64,
     /// F_k(c), k = 0..=T.
     forward: Vec<Vec<f64>>,
     /// H_m(c), m = 0..=T.
@@ -59,12 +80,16 @@ pub struct PathBounds {
 }
 
 impl PathBounds {
-    /// The bounds of a validated scenario, on a grid as fine as the work and memory limits
-    /// allow (32 cells per step length for short missions, coarser for long ones);
-    /// `None` when even the coarsest grid would exceed them (long horizons over large
-    /// regions), where the search then goes without.
-    /// `reach` is the scenario's [`Reach::of`].
-    pub fn of(s: &Scenario, table: &RiskTable, reach: &Reach) -> Option<PathBounds> {
+    /// The bounds of a validated scenario, on a grid as fine as `limits` allow (up to 32
+    /// cells per step length, coarser for long missions); `None` when even the coarsest
+    /// grid would exceed them (long horizons over large regions), where the search then
+    /// goes without. `reach` is the scenario's [`Reach::of`].
+    pub fn of(
+        s: &Scenario,
+        table: &RiskTable,
+        reach: &Reach,
+        limits: GridLimits,
+    ) -> Option<PathBounds> {
         let steps = f64::from(s.time.horizon_steps.max(1));
         // Count first and build only the grid chosen: the finer ones can be millions of cells.
         [
@@ -74,15 +99,26 @@ impl PathBounds {
         .find(|&per_step| {
             let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
             let cells = (nx * ny) as f64;
-            cells * steps <= WORK_LIMIT && cells * (steps + 1.0) <= TABLE_LIMIT
+            cells * steps <= limits.work && cells * (steps + 1.0) <= limits.table
         })
         .map(|per_step| {
             let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
-            PathBounds::on(space, s, table, reach)
+            PathBounds::on(space, per_step, s, table, reach)
         })
     }
 
-    fn on(space: FreeSpace, s: &Scenario, table: &RiskTable, reach: &Reach) -> PathBounds {
+    /// Grid cells per step length (finer: tighter bounds).
+    pub fn cells_per_step(&self) -> f64 {
+        self.cells_per_step
+    }
+
+    fn on(
+        space: FreeSpace,
+        cells_per_step: f64,
+        s: &Scenario,
+        table: &RiskTable,
+        reach: &Reach,
+    ) -> PathBounds {
         let horizon = s.time.horizon_steps as usize;
         let cost = cell_costs(&space, s, table);
         let kernel = HopKernel::covering(&hop_set(
@@ -111,6 +147,7 @@ impl PathBounds {
             .map(|f| goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min))
             .collect();
         PathBounds {
+            cells_per_step,
             forward,
             to_go,
             grid_cells_of,
@@ -335,7 +372,7 @@ mod tests {
     fn the_arrival_bound_lies_below_the_optimum_and_near_it() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let bounds = PathBounds::of(&s, &t, &Reach::of(&s))
+        let bounds = PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK)
             .expect("a small grid")
             .by_arrival();
         let report = paper_optimum();
@@ -359,7 +396,8 @@ mod tests {
     fn cell_bounds_hold_along_the_optimal_trajectory() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let paths = PathBounds::of(&s, &t, &Reach::of(&s)).expect("a small grid");
+        let paths =
+            PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK).expect("a small grid");
         let report = paper_optimum();
         let arrival = report.arrival_step().unwrap();
         let exposure = report.exposure.as_ref().unwrap().exposure_linear;
@@ -384,16 +422,41 @@ mod tests {
         s.mission.target_km = [x0 + 0.8 * step + tol, y0];
         s.mission.start_velocity_kmh = [0.0, 0.0];
         let t = table(&s);
-        let from_rest = PathBounds::of(&s, &t, &Reach::of(&s))
+        let from_rest = PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK)
             .expect("a small grid")
             .by_arrival();
         assert!(from_rest[1].is_none(), "{:?}", &from_rest[..3]);
         assert!(from_rest[2].is_some());
         s.mission.start_velocity_kmh = [s.vehicle.v_max_kmh, 0.0];
-        let flying = PathBounds::of(&s, &t, &Reach::of(&s))
+        let flying = PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK)
             .expect("a small grid")
             .by_arrival();
         assert!(flying[1].is_some(), "{:?}", &flying[..3]);
+    }
+
+    /// The paper geometry at 1.5 km, μ2 = 100: the finer grid's floors lie between the quick
+    /// grid's and the exposure of the optimum proven at step 17 (J = 524.789886 = 340 s +
+    /// 100·E, docs/results.md), and the arrival bound is markedly tighter there.
+    #[test]
+    fn the_finer_grid_gives_higher_floors_that_stay_below_the_optimum() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("benches/scenarios/low-1500m-mu100.toml");
+        let s = Scenario::from_file(&path).expect("the bench scenario reads");
+        let t = table(&s);
+        let reach = Reach::of(&s);
+        let quick = PathBounds::of(&s, &t, &reach, GridLimits::QUICK).expect("a grid");
+        let fine = PathBounds::of(&s, &t, &reach, GridLimits::FINE).expect("a grid");
+        assert!(fine.cells_per_step() > quick.cells_per_step());
+        let optimum_exposure = (524.789886 - 340.0) / 100.0;
+        let (q, f) = (
+            quick.by_arrival()[17].unwrap(),
+            fine.by_arrival()[17].unwrap(),
+        );
+        assert!(
+            f <= optimum_exposure,
+            "{f} above the optimum's {optimum_exposure}"
+        );
+        assert!(f > q + 0.03, "fine {f} against quick {q}");
     }
 
     /// A long horizon over a large region would need more than the memory limit even on the
@@ -404,9 +467,9 @@ mod tests {
         s.time.horizon_steps = 2000;
         s.region.x_km = [-1000.0, 1000.0];
         s.region.y_km = [-1000.0, 1000.0];
-        assert!(PathBounds::of(&s, &table(&s), &Reach::of(&s)).is_none());
+        assert!(PathBounds::of(&s, &table(&s), &Reach::of(&s), GridLimits::QUICK).is_none());
         // The paper scenario itself fits.
         let p = Scenario::paper_fig6();
-        assert!(PathBounds::of(&p, &table(&p), &Reach::of(&p)).is_some());
+        assert!(PathBounds::of(&p, &table(&p), &Reach::of(&p), GridLimits::QUICK).is_some());
     }
 }

@@ -88,8 +88,13 @@ mod tests {
     fn the_cuts_keep_the_optimum() {
         let s = Scenario::paper_fig6();
         let t = table(&s);
-        let paths =
-            PathBounds::of(&s, &t, &crate::analysis::reach::Reach::of(&s)).expect("a small grid");
+        let paths = PathBounds::of(
+            &s,
+            &t,
+            &crate::analysis::reach::Reach::of(&s),
+            crate::analysis::path_bounds::GridLimits::QUICK,
+        )
+        .expect("a small grid");
         // The optimum's own arrival step: its model is solved in about a second.
         let arrival = crate::plan(&s, &crate::PlanOptions::default())
             .expect("plans")
