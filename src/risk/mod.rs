@@ -205,8 +205,11 @@ impl RiskTable {
                     .collect(),
             );
         }
-        if s.risk.fit == FitKind::Optimistic && s.risk.heading_sectors.is_none() {
-            // One proof per cell and plane, the bulk of the fit: both cores.
+        if s.risk.fit == FitKind::Optimistic {
+            // One proof per cell and plane, the bulk of the fit: both cores. With heading
+            // sectors too: each extra plane is proven below f at every heading, so the model's
+            // exposure, the larger of the sector's plane and every extra plane, stays a lower
+            // bound (the sectors alone, on shared slopes, gave far lower bounds than these).
             table.lower_planes = Some(
                 table
                     .cells
@@ -247,15 +250,19 @@ impl RiskTable {
 
     /// D_L of cell i at a state: its plane, plus the heading sector's offset where the table
     /// has sectors (the least offset among the choices that hold v, as the MILP would choose;
-    /// see [`heading`] for the choice "at rest").
+    /// see [`heading`] for the choice "at rest"), and at least each of its extra lower planes
+    /// ([`RiskTable::lower_planes`]).
     pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
-        let plane = self.planes_of(i).fold(f64::NEG_INFINITY, |m, p| {
-            m.max(p.eval(x_km, y_km, vx_kms, vy_kms))
-        });
-        match &self.heading {
-            Some(h) => plane + h.offset(i, vx_kms, vy_kms),
-            None => plane,
-        }
+        // The sector's offset lifts the cell's own plane only; the extra planes hold as they
+        // are (the model's exposure rows do the same).
+        let offset = self
+            .heading
+            .as_ref()
+            .map_or(0.0, |h| h.offset(i, vx_kms, vy_kms));
+        let own = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms) + offset;
+        self.planes_of(i)
+            .skip(1)
+            .fold(own, |m, p| m.max(p.eval(x_km, y_km, vx_kms, vy_kms)))
     }
 
     /// How many extra lower planes every cell has ([`RiskTable::lower_planes`]; each cell has

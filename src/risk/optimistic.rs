@@ -45,10 +45,12 @@
 //!
 //! # Extra planes
 //!
-//! Without heading sectors each cell also gets [`EXTRA_PLANES`] more planes
-//! ([`extra_planes`]), each proven exactly as the cell's own plane, each highest at the centre
-//! of one quarter of the cell; the model's exposure is at least every one of them, so D_L is
-//! their maximum with the own plane — still on or below f, so the argument above holds.
+//! Each cell also gets [`EXTRA_PLANES`] more planes ([`extra_planes`]), each proven exactly as
+//! the cell's own plane (below f at every heading), each highest at the centre of one quarter
+//! of the cell; the model's exposure is at least every one of them, so D_L is their maximum
+//! with the own plane (plus the sector's offset, with heading sectors) — still on or below f,
+//! so the argument above holds. With sectors the extra planes are fitted before the offsets
+//! are folded into the own plane, and carry no offset themselves.
 //!
 //! # The lower bound of f on a box
 //!

@@ -332,3 +332,34 @@ fn a_finer_grid_keeps_the_proven_planes_of_its_unsplit_cells() {
         "a split cell is fitted anew"
     );
 }
+
+/// With heading sectors the optimistic cells keep their extra planes (each below the exact
+/// risk at every heading), so the bound is never below the heading-blind one, and it stays
+/// below the exact J of the least-squares plan, polished or not, and of the blind bound's own
+/// trajectory.
+#[test]
+fn heading_sectors_never_lower_the_optimistic_bound() {
+    let s = small(1.5, 20.0);
+    let blind_report = plan(&with_fit(&s, FitKind::Optimistic), &options()).unwrap();
+    let blind = lower_bound_of(&blind_report, s.solver.mip_rel_gap).expect("a bound");
+    let mut sectored = with_fit(&s, FitKind::Optimistic);
+    sectored.risk.heading_sectors = Some(4);
+    let report = plan(&sectored, &options()).unwrap();
+    let lb = lower_bound_of(&report, s.solver.mip_rel_gap).expect("a bound");
+    assert!(
+        lb >= blind - 2e-6 * blind.abs(),
+        "sectors {lb} below heading-blind {blind}"
+    );
+    let ls = verified(&plan(&s, &options()).unwrap(), "least squares");
+    let polished = polish(&s, &ls, &PolishOptions::default())
+        .unwrap()
+        .trajectory;
+    for (what, tr) in [
+        ("least squares", ls),
+        ("polished", polished),
+        ("blind bound's", verified(&blind_report, "optimistic")),
+    ] {
+        let j = exact_objective(&s, &tr);
+        assert!(lb <= j, "LB {lb} > J_exact {j} of the {what} trajectory");
+    }
+}
