@@ -15,6 +15,9 @@
 //! - **UB**, the exact J of the best trajectory found that passes the verifier and meets the
 //!   exact budget: the polished ([`crate::polish`]) trajectories of the scenario's own fit
 //!   (round 0, when that fit is not the optimistic one) and of every round's optimistic MILP.
+//!   With `[terrain]` nothing is polished (the masked risk jumps at the shadows' edges): the
+//!   UB is the verifier's exact masked J of those MILP trajectories themselves, and the
+//!   optimistic planes are fitted to each cell's lower proxy ([`crate::risk::masked`]).
 //!
 //! The gap is (UB − LB)/UB.
 //!
@@ -304,7 +307,17 @@ fn consider(
     else {
         return Ok(None);
     };
-    let p = polish(s, tr, &limits)?;
+    // With terrain there is no polish (its gradient says nothing at a shadow's edge): the
+    // trajectory's own exact masked J is the upper bound.
+    let p = if s.terrain.is_some() {
+        crate::polish::unpolished(
+            s,
+            tr,
+            "not polished with [terrain]: the exact masked J of the MILP's trajectory",
+        )
+    } else {
+        polish(s, tr, &limits)?
+    };
     if p.feasible && best.as_ref().is_none_or(|b| p.objective_after < b.0) {
         *best = Some((p.objective_after, report.clone(), p.clone()));
     }
@@ -338,6 +351,13 @@ pub fn certify(
             "time limit {} s: expected a positive number of seconds",
             options.time_limit_s
         )));
+    }
+    if scenario.terrain.is_some() && scenario.risk.heading_sectors.is_some() {
+        return Err(crate::Error::Certify(
+            "risk.heading_sectors with [terrain]: the optimistic sector offsets are not built on \
+             the lower proxies of the masked risk; certify without heading sectors"
+                .into(),
+        ));
     }
     let model = RiskFunction::from_scenario(scenario);
     if !optimistic::provable(&model) {

@@ -104,6 +104,31 @@ pub struct Polished {
     pub verification: Verification,
 }
 
+/// A trajectory taken as it is, as a [`Polished`] with nothing accepted: its exact J and
+/// exposure, the verifier's verdict and the exact budget (the certificate's upper bound where
+/// no polish runs, e.g. with `[terrain]`); `why` says so in `stop`.
+pub fn unpolished(s: &Scenario, trajectory: &Trajectory, why: &str) -> Polished {
+    let clock = Instant::now();
+    let exposure = verify::true_exposure(s, trajectory);
+    let verification = verify::verify(s, trajectory);
+    let feasible =
+        verification.passed && effective_exposure_budget(s).is_none_or(|b| exposure <= b);
+    let objective = exact_objective(s, trajectory);
+    Polished {
+        trajectory: trajectory.clone(),
+        objective_before: objective,
+        objective_after: objective,
+        exposure_before: exposure,
+        exposure_after: exposure,
+        iterations: 0,
+        accepted: 0,
+        feasible,
+        stop: why.to_string(),
+        time_s: clock.elapsed().as_secs_f64(),
+        verification,
+    }
+}
+
 /// Exact J = μ1·t_arrival + μ2·Σ f·Δt of a trajectory.
 pub fn exact_objective(s: &Scenario, trajectory: &Trajectory) -> f64 {
     s.objective.mu_time * trajectory.arrival_time_s()

@@ -128,7 +128,14 @@ pub(crate) fn least_abs([lo, hi]: [f64; 2]) -> f64 {
     }
 }
 
-fn single_radar(r: &RadarSite, axis_ratio: f64, x: f64, y: f64, vx: f64, vy: f64) -> f64 {
+pub(crate) fn single_radar(
+    r: &RadarSite,
+    axis_ratio: f64,
+    x: f64,
+    y: f64,
+    vx: f64,
+    vy: f64,
+) -> f64 {
     let (rx, ry) = (x - r.x_km, y - r.y_km);
     let range_sq = rx * rx + ry * ry + r.h_km * r.h_km;
     let speed_sq = vx * vx + vy * vy;

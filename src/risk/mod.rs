@@ -7,6 +7,7 @@ pub mod conservative;
 pub mod detection;
 pub mod fit;
 pub mod heading;
+pub mod masked;
 pub mod optimistic;
 pub mod probability;
 pub mod radar_equation;
@@ -167,6 +168,28 @@ impl RiskTable {
         } else {
             0.0
         };
+        // With terrain the optimistic planes are fitted to each cell's lower proxy
+        // (`masked`: the masked risk has no proven bound of its own), proven once per cell.
+        let proxies: std::collections::HashMap<[u64; 4], masked::LowerProxy> =
+            if s.risk.fit == FitKind::Optimistic && s.terrain.is_some() {
+                ys.windows(2)
+                    .flat_map(|y| xs.windows(2).map(move |x| ([x[0], x[1]], [y[0], y[1]])))
+                    .filter(|&(x, y)| earlier_cell(x, y).is_none())
+                    .collect::<Vec<_>>()
+                    .par_iter()
+                    .filter_map(|&(x, y)| Some((key(x, y), model.lower_proxy(x, y)?)))
+                    .collect()
+            } else {
+                Default::default()
+            };
+        let optimistic_plane = |x: [f64; 2], y: [f64; 2]| match proxies.get(&key(x, y)) {
+            Some(p) => optimistic::optimistic(p, x, y, floor_tol),
+            None => optimistic::optimistic(model, x, y, floor_tol),
+        };
+        let extra = |x: [f64; 2], y: [f64; 2], plane: &Plane| match proxies.get(&key(x, y)) {
+            Some(p) => optimistic::extra_planes(p, x, y, plane, floor_tol),
+            None => optimistic::extra_planes(model, x, y, plane, floor_tol),
+        };
         let fit = |x: [f64; 2], y: [f64; 2]| match s.risk.fit {
             FitKind::LeastSquares => fit::least_squares(model, x, y, v_max),
             FitKind::FivePoint => fit::five_point(model, x, y, five_point_speed, &points),
@@ -175,7 +198,7 @@ impl RiskTable {
             }
             FitKind::Optimistic => match earlier_cell(x, y) {
                 Some((t, i)) => t.cells[i].plane,
-                None => optimistic::optimistic(model, x, y, floor_tol).expect(NOT_PROVABLE),
+                None => optimistic_plane(x, y).expect(NOT_PROVABLE),
             },
         };
         // Cells are fitted on both cores (the optimistic proofs are the costly fit), in the
@@ -214,10 +237,8 @@ impl RiskTable {
                     .map(|c| {
                         let reused = earlier_cell(c.x_km, c.y_km)
                             .and_then(|(t, i)| Some(t.lower_planes.as_ref()?[i].clone()));
-                        reused.unwrap_or_else(|| {
-                            optimistic::extra_planes(model, c.x_km, c.y_km, &c.plane, floor_tol)
-                                .expect(NOT_PROVABLE)
-                        })
+                        reused
+                            .unwrap_or_else(|| extra(c.x_km, c.y_km, &c.plane).expect(NOT_PROVABLE))
                     })
                     .collect(),
             );

@@ -111,7 +111,7 @@ pub const REGION_REL_TOL: f64 = 2e-4;
 const MAX_BOXES: usize = 200_000;
 
 /// Safety factor on every proven lower bound against floating-point round-off.
-const ROUND_OFF: f64 = 1.0 - 1e-9;
+pub(crate) const ROUND_OFF: f64 = 1.0 - 1e-9;
 
 /// The sample the slopes are fitted on.
 fn slope_sampling() -> Sampling {
@@ -122,9 +122,15 @@ fn slope_sampling() -> Sampling {
     }
 }
 
-/// Bounds of cos²β for one radar over a box (offsets from the radar, km) and headings:
-/// (largest cos²β, smallest cos²β, largest |ρ|²).
-fn cos_sq_bounds(rx: [f64; 2], ry: [f64; 2], h_km: f64, headings: Headings) -> (f64, f64, f64) {
+/// Bounds of cos²β for one radar over a box (offsets from the radar, km), headings and heights
+/// |h| ∈ [h_km[0], h_km[1]] (cos²β = (ρ·u)²/(|ρ|² + h²) is largest at the least |h|, smallest
+/// at the largest): (largest cos²β, smallest cos²β, largest |ρ|²).
+fn cos_sq_bounds(
+    rx: [f64; 2],
+    ry: [f64; 2],
+    h_km: [f64; 2],
+    headings: Headings,
+) -> (f64, f64, f64) {
     let far_sq = rx[0].abs().max(rx[1].abs()).powi(2) + ry[0].abs().max(ry[1].abs()).powi(2);
     let near = |lo: f64, hi: f64| {
         if lo <= 0.0 && hi >= 0.0 {
@@ -138,8 +144,7 @@ fn cos_sq_bounds(rx: [f64; 2], ry: [f64; 2], h_km: f64, headings: Headings) -> (
         Headings::Rest => return (0.0, 0.0, far_sq),
         Headings::Within(th) => th,
     };
-    let h_sq = h_km * h_km;
-    let q = |r_sq: f64| r_sq / (r_sq + h_sq);
+    let q = |r_sq: f64, h: f64| r_sq / (r_sq + h * h);
     // The directions ψ of the box seen from the radar.
     let holds_radar = rx[0] <= 0.0 && rx[1] >= 0.0 && ry[0] <= 0.0 && ry[1] >= 0.0;
     let (cos_max, cos_min) = if holds_radar || th_hi - th_lo >= PI {
@@ -172,8 +177,8 @@ fn cos_sq_bounds(rx: [f64; 2], ry: [f64; 2], h_km: f64, headings: Headings) -> (
         }
     };
     (
-        (q(far_sq) * cos_max * cos_max).min(1.0),
-        q(near_sq) * cos_min * cos_min,
+        (q(far_sq, h_km[0]) * cos_max * cos_max).min(1.0),
+        q(near_sq, h_km[1]) * cos_min * cos_min,
         far_sq,
     )
 }
@@ -185,10 +190,14 @@ fn least_aspect(axis_ratio: f64, cos_sq_max: f64, cos_sq_min: f64) -> f64 {
     ((1.0 - cos_sq) + k_sq * cos_sq).max(0.0).sqrt()
 }
 
-/// A proven lower bound of one radar's D over a box of positions × headings.
-fn radar_lower_bound(
+/// A proven lower bound of one radar's D over a box of positions × headings × heights
+/// |h| ∈ `h_km` above the antenna (r.h_km is not read): the least aspect factor over the
+/// box's cos²β bounds over the farthest corner's range at the largest |h| (without the
+/// round-off factor).
+pub(crate) fn radar_lower_bound(
     r: &RadarSite,
     axis_ratio: f64,
+    h_km: [f64; 2],
     x: [f64; 2],
     y: [f64; 2],
     hd: Headings,
@@ -197,9 +206,31 @@ fn radar_lower_bound(
         [x[0] - r.x_km, x[1] - r.x_km],
         [y[0] - r.y_km, y[1] - r.y_km],
     );
-    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, r.h_km, hd);
-    let range_sq = far_sq + r.h_km * r.h_km;
+    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, h_km, hd);
+    let range_sq = far_sq + h_km[1] * h_km[1];
     r.sigma * least_aspect(axis_ratio, cmax, cmin) / (range_sq * range_sq)
+}
+
+/// A proven lower bound of one radar's look g = −ln(1 − min(P_D, cap)) (radar equation,
+/// ellipsoid signature) over a box of positions × headings × heights |h| ∈ `h_km` (r.h_km
+/// is not read; without the round-off factor and the division by Δt).
+pub(crate) fn look_lower_bound(
+    r: &super::probability::ProbabilityRadar,
+    eq: &super::radar_equation::RadarEquation,
+    (broadside_m2, axis_ratio): (f64, f64),
+    h_km: [f64; 2],
+    x: [f64; 2],
+    y: [f64; 2],
+    hd: Headings,
+) -> f64 {
+    let (rx, ry) = (
+        [x[0] - r.x_km, x[1] - r.x_km],
+        [y[0] - r.y_km, y[1] - r.y_km],
+    );
+    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, h_km, hd);
+    let rcs = broadside_m2 * least_aspect(axis_ratio, cmax, cmin);
+    let pd = eq.pd(rcs, (far_sq + h_km[1] * h_km[1]).sqrt());
+    -(-pd.min(PD_CAP)).ln_1p()
 }
 
 /// A proven lower bound of D over a box of positions (km) × headings (module docs).
@@ -212,7 +243,10 @@ pub fn detection_lower_bound(
     ROUND_OFF
         * m.radars
             .iter()
-            .map(|r| radar_lower_bound(r, m.axis_ratio, x_km, y_km, headings))
+            .map(|r| {
+                let h = [r.h_km.abs(), r.h_km.abs()];
+                radar_lower_bound(r, m.axis_ratio, h, x_km, y_km, headings)
+            })
             .sum::<f64>()
 }
 
@@ -236,14 +270,8 @@ pub fn probability_lower_bound(
         let PdModel::RadarEquation(eq) = &r.pd else {
             return None;
         };
-        let (rx, ry) = (
-            [x_km[0] - r.x_km, x_km[1] - r.x_km],
-            [y_km[0] - r.y_km, y_km[1] - r.y_km],
-        );
-        let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, r.h_km, headings);
-        let rcs = broadside_m2 * least_aspect(*axis_ratio, cmax, cmin);
-        let pd = eq.pd(rcs, (far_sq + r.h_km * r.h_km).sqrt());
-        g += -(-pd.min(PD_CAP)).ln_1p();
+        let h = [r.h_km.abs(), r.h_km.abs()];
+        g += look_lower_bound(r, eq, (*broadside_m2, *axis_ratio), h, x_km, y_km, headings);
     }
     Some(ROUND_OFF * g / m.dt_s)
 }
@@ -254,11 +282,14 @@ pub const NOT_PROVABLE: &str = "risk.fit = \"optimistic\": no lower bound can be
     \"table\") are interpolated data with no bound between their samples; use the ellipsoid \
     signature and the radar equation, or another fit";
 
-/// True when the optimistic fit can prove its bound for this risk function.
+/// True when the optimistic fit can prove its bound for this risk function (or, with
+/// terrain, for its lower proxies, [`RiskModel::lower_proxy`]).
 pub fn provable<M: RiskModel + ?Sized>(model: &M) -> bool {
-    model
-        .lower_bound([0.0, 0.0], [0.0, 0.0], Headings::Rest)
-        .is_some()
+    let (b, h) = ([0.0, 0.0], Headings::Rest);
+    match model.lower_proxy(b, b) {
+        Some(p) => p.lower_bound(b, b, h).is_some(),
+        None => model.lower_bound(b, b, h).is_some(),
+    }
 }
 
 /// One box of the branch and bound.

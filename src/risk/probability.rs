@@ -73,6 +73,13 @@ pub trait RiskModel {
         None
     }
 
+    /// A model on or below this one at every position, altitude and velocity of the cell,
+    /// with a proven box bound, where this one has none (terrain masking:
+    /// [`super::masked::LowerProxy`]); `None`: this one. The optimistic fit is fitted to it.
+    fn lower_proxy(&self, _x_km: [f64; 2], _y_km: [f64; 2]) -> Option<super::masked::LowerProxy> {
+        None
+    }
+
     /// A proven lower bound of the value over a closed box of positions (km) and the given
     /// velocities, where the model has one ([`super::optimistic`]); `None` otherwise.
     fn lower_bound(
@@ -92,6 +99,11 @@ impl RiskModel for DetectionModel {
 
     fn upper_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<RiskFunction> {
         self.unmasked_upper(x_km, y_km).map(RiskFunction::Ellipsoid)
+    }
+
+    fn lower_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<super::masked::LowerProxy> {
+        self.terrain.as_ref()?;
+        super::masked::LowerProxy::of(&RiskFunction::Ellipsoid(self.clone()), x_km, y_km)
     }
 
     fn lower_bound(
@@ -207,7 +219,15 @@ impl ProbabilityModel {
     }
 
     /// P_D of radar `r` for the vehicle h km above it at (x, y) with velocity v.
-    fn look_at(&self, r: &ProbabilityRadar, h: f64, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
+    pub(crate) fn look_at(
+        &self,
+        r: &ProbabilityRadar,
+        h: f64,
+        x_km: f64,
+        y_km: f64,
+        vx: f64,
+        vy: f64,
+    ) -> f64 {
         let (rx, ry) = (x_km - r.x_km, y_km - r.y_km);
         let rcs = self.signature.rcs_m2(rx, ry, h, vx, vy);
         let range = (rx * rx + ry * ry + h * h).sqrt();
@@ -225,10 +245,7 @@ impl ProbabilityModel {
             Some(t) => match t.sight(i, x_km, y_km) {
                 Some(h) => self.look_at(r, h, x_km, y_km, vx, vy),
                 // No echo: the detector's floor, P_D at zero signal.
-                None => match &r.pd {
-                    PdModel::RadarEquation(m) => m.pd(0.0, 1.0),
-                    PdModel::Table(t) => t.pd(0.0, 1.0),
-                },
+                None => super::masked::floor_pd(r),
             },
         }
     }
@@ -425,6 +442,10 @@ impl RiskModel for RiskFunction {
                 super::optimistic::probability_lower_bound(m, x_km, y_km, headings)
             }
         }
+    }
+
+    fn lower_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<super::masked::LowerProxy> {
+        super::masked::LowerProxy::of(self, x_km, y_km)
     }
 
     fn upper_proxy(&self, x_km: [f64; 2], y_km: [f64; 2]) -> Option<RiskFunction> {

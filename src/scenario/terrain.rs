@@ -279,12 +279,14 @@ pub(crate) fn checks(s: &Scenario) -> Result<(), Issue> {
             ),
         ));
     }
-    if s.risk.fit == super::FitKind::Optimistic {
+    if s.risk.fit == super::FitKind::Optimistic
+        && let Some(k) = s.risk.heading_sectors
+    {
         return Err(issue(
-            "risk.fit",
-            "\"optimistic\"",
-            "another fit with [terrain]: no lower bound of the masked risk is proven between samples \
-             (a cell may hold a shadow no sample falls in), so the optimistic planes cannot be certified",
+            "risk.heading_sectors",
+            k,
+            "no heading sectors with risk.fit = \"optimistic\" and [terrain] (the sectors' proven \
+             offsets are not built on the cells' lower proxies of the masked risk)",
         ));
     }
     if s.detection.has_probability() {

@@ -56,6 +56,12 @@ pub use dem::{Dem, DemError, Missing};
 /// Mean Earth radius (IUGG R1), km.
 pub const EARTH_RADIUS_KM: f64 = 6371.0088;
 
+/// Most quarterings of a box in [`Terrain::box_visible`]'s proof.
+pub const VISIBILITY_DEPTH: usize = 9;
+
+/// Most sight lines one [`Terrain::box_visible`] proof draws.
+pub const VISIBILITY_EVALS: usize = 6000;
+
 /// Largest number of nodes of the km grid a scenario may ask for.
 pub const MAX_GRID_NODES: usize = 6_000_000;
 
@@ -431,6 +437,109 @@ impl Terrain {
         self.sight_margin_m(a, x_km, y_km, z_msl_m) > 0.0
     }
 
+    /// True when radar i's antenna is **proven** to see every position of the closed box at
+    /// every altitude the vehicle may fly there (the lower proxy of the optimistic fit,
+    /// `risk::masked`). False says only that no proof was found.
+    ///
+    /// # The argument
+    ///
+    /// g(t) of the module docs grows with the vehicle's height Z_v (its coefficient t ≥ 0),
+    /// so a point seen at a height z̃(p) ≤ Z_v(p) is seen at Z_v(p). Take z̃(p) = the fixed
+    /// level (fixed, and layers at their lowest layer, which is the altitude their risk
+    /// function reads), or `clearance_m` + Z(p) with terrain following (its altitude is
+    /// `clearance_m` over the highest node within reach, which includes the four nodes
+    /// around p, so over Z(p)). Write M(p) = min_t g_p(t) at z̃(p). For two positions p, q
+    /// with |p − q| ≤ δ and every t,
+    ///
+    /// ```text
+    /// g_p(t) = Z_a + t·(z̃(p) − Z_a) − Z(a + t·(p − a)) − 1000·t(1 − t)·|p − a|²/2kR,
+    /// |g_p(t) − g_q(t)| ≤ t·S_v·δ + S·t·δ + 1000·¼·2·d_max·δ/2kR ≤ L·δ,
+    /// L = S_v + S + 250·d_max/kR   (m per km),
+    /// ```
+    ///
+    /// with S the largest slope of the bilinear ground over the bounding box of the antenna
+    /// and the box (each cell's gradient is a convex combination of its edges' differences,
+    /// so |∇Z| ≤ √(S_x² + S_y²) with S_x, S_y the largest node differences over the
+    /// spacing; every ray from the antenna to the box stays in that bounding box), S_v = S
+    /// with terrain following (z̃ = clearance + Z) and 0 otherwise, and d_max the farthest
+    /// corner's distance. Hence M(q) ≥ M(p) − L·δ. A box whose centre c has
+    /// M(c) > L·(half its diagonal) is seen at every point; otherwise it is quartered
+    /// (down to [`VISIBILITY_DEPTH`] levels and at most [`VISIBILITY_EVALS`] sight lines);
+    /// a centre with M(c) ≤ 0 ends the proof (false).
+    pub fn box_visible(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> bool {
+        let a = &self.antennas[radar];
+        let g = &self.grid;
+        let bx = [x_km[0].min(a.x_km), x_km[1].max(a.x_km)];
+        let by = [y_km[0].min(a.y_km), y_km[1].max(a.y_km)];
+        let slope = self.largest_slope_m_per_km(bx, by);
+        let d_max = [x_km[0], x_km[1]]
+            .iter()
+            .flat_map(|&x| [y_km[0], y_km[1]].map(move |y| (x - a.x_km).hypot(y - a.y_km)))
+            .fold(0.0, f64::max);
+        // (terrain following, the level or the clearance), m.
+        let (follows, level_m) = match &self.flight {
+            Flight::Fixed { msl_m } => (false, *msl_m),
+            Flight::Agl { clearance_m, .. } => (true, *clearance_m),
+            Flight::Layers { alt_m, .. } => (false, alt_m[0]),
+        };
+        let lip =
+            slope * if follows { 2.0 } else { 1.0 } + 250.0 * d_max / self.effective_radius_km;
+        let margin = |x: f64, y: f64| {
+            let z = if follows {
+                level_m + g.at(x, y)
+            } else {
+                level_m
+            };
+            self.sight_margin_m(a, x, y, z)
+        };
+        let mut evals = 0;
+        let mut stack = vec![(x_km, y_km, 0usize)];
+        while let Some((bx, by, depth)) = stack.pop() {
+            let (cx, cy) = ((bx[0] + bx[1]) / 2.0, (by[0] + by[1]) / 2.0);
+            let half_diag = 0.5 * (bx[1] - bx[0]).hypot(by[1] - by[0]);
+            evals += 1;
+            let m = margin(cx, cy);
+            if m <= 0.0 || evals > VISIBILITY_EVALS {
+                return false;
+            }
+            // 1 mm against round-off in the heights (≈ 1e-9 of a kilometre of relief).
+            if m > lip * half_diag + 1e-3 {
+                continue;
+            }
+            if depth >= VISIBILITY_DEPTH {
+                return false;
+            }
+            for sx in [[bx[0], cx], [cx, bx[1]]] {
+                for sy in [[by[0], cy], [cy, by[1]]] {
+                    stack.push((sx, sy, depth + 1));
+                }
+            }
+        }
+        true
+    }
+
+    /// √(S_x² + S_y²), S_x (S_y) the largest |node difference| along x (y) over the spacing,
+    /// over the grid cells that meet the box: a bound of the bilinear ground's slope there,
+    /// m per km.
+    fn largest_slope_m_per_km(&self, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
+        let g = &self.grid;
+        let (i0, i1) = HeightGrid::span(x_km[0], x_km[1], g.x0_km, g.dx_km, g.nx);
+        let (j0, j1) = HeightGrid::span(y_km[0], y_km[1], g.y0_km, g.dy_km, g.ny);
+        let z = |i: usize, j: usize| g.z_m[i + g.nx * j];
+        let (mut sx, mut sy) = (0.0_f64, 0.0_f64);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if i < i1 {
+                    sx = sx.max((z(i + 1, j) - z(i, j)).abs());
+                }
+                if j < j1 {
+                    sy = sy.max((z(i, j + 1) - z(i, j)).abs());
+                }
+            }
+        }
+        (sx / g.dx_km).hypot(sy / g.dy_km)
+    }
+
     /// Bounds [lo, hi] of the vehicle's height above radar i's antenna over a box, km.
     pub fn height_range_km(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> [f64; 2] {
         let [lo, hi] = self.vehicle_msl_range_m(x_km, y_km);
@@ -600,6 +709,67 @@ mod tests {
     }
 
     #[test]
+    fn a_box_proven_visible_is_seen_at_every_dense_sample() {
+        let grid = flat(121, 97, 0.083, |x, y| {
+            300.0 + 180.0 * (1.7 * x).sin() * (0.9 * y).cos() + 90.0 * (0.5 * x + 1.3 * y).sin()
+        });
+        let a = Antenna {
+            x_km: 4.1,
+            y_km: 3.3,
+            ground_m: grid.at(4.1, 3.3),
+            msl_m: grid.at(4.1, 3.3) + 15.0,
+        };
+        for flight in [
+            Flight::Fixed { msl_m: 700.0 },
+            Flight::Agl {
+                clearance_m: 80.0,
+                reach_km: 0.3,
+                block_max_m: Vec::new(),
+                window: (0, 0),
+            },
+        ] {
+            let t = Terrain::new(
+                grid.clone(),
+                4.0 / 3.0,
+                vec![a],
+                flight,
+                80.0,
+                "waves".into(),
+                0.0,
+            );
+            let (mut proven, mut refused) = (0, 0);
+            for bi in 0..12 {
+                for bj in 0..10 {
+                    let (x, y) = (
+                        [0.5 + 0.75 * bi as f64, 1.25 + 0.75 * bi as f64],
+                        [0.5 + 0.7 * bj as f64, 1.2 + 0.7 * bj as f64],
+                    );
+                    if !t.box_visible(0, x, y) {
+                        refused += 1;
+                        continue;
+                    }
+                    proven += 1;
+                    for i in 0..=20 {
+                        for j in 0..=20 {
+                            let px = x[0] + (x[1] - x[0]) * i as f64 / 20.0;
+                            let py = y[0] + (y[1] - y[0]) * j as f64 / 20.0;
+                            assert!(
+                                t.sight(0, px, py).is_some(),
+                                "{:?}: ({px}, {py}) in a proven box is masked",
+                                t.flight
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(
+                proven > 5 && refused > 5,
+                "{proven} proven, {refused} refused"
+            );
+        }
+    }
+
+    #[test]
     fn a_layer_floor_is_the_highest_ground_within_reach_as_terrain_following_reads_it() {
         // One rule, two readings: terrain following's altitude at a point and the layer floor
         // of that point both clear every node of the point's reach square (the floor, reading
@@ -684,6 +854,8 @@ mod tests {
             let z = t.vehicle_msl_m(x, y);
             let want = 50.0 + 10.0 * (x + 0.5_f64).min(10.0) + (y + 0.5_f64).min(10.0);
             assert!(z >= want - 1e-9, "{x} {y}: {z} < {want}");
+            // `box_visible` leans on the altitude being at least clearance + ground here.
+            assert!(z >= 50.0 + t.ground_m(x, y) - 1e-9);
             assert!(z <= want + 10.0 * 0.2 + 0.2 + 1e-9, "{x} {y}: {z} ≫ {want}");
         }
     }

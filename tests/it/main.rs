@@ -26,5 +26,6 @@ mod receding;
 mod reports;
 mod scales;
 mod terrain;
+mod terrain_bounds;
 mod tradeoff;
 mod warm_start;

@@ -43,7 +43,7 @@ pub(crate) fn lon_of(x_km: f64) -> f64 {
 
 /// A scenario over region x ∈ [0, 10], y ∈ [0, 4] km with one radar at (1, 2) km and the
 /// given extra TOML.
-fn scenario_text(dem: &str, extra: &str) -> String {
+pub(crate) fn scenario_text(dem: &str, extra: &str) -> String {
     format!(
         r#"
 name = "terrain-test"
@@ -83,7 +83,7 @@ dem = "{dem}"
 }
 
 /// The text with terrain following.
-fn agl(text: &str) -> String {
+pub(crate) fn agl(text: &str) -> String {
     text.replace(
         "rcs_axis_ratio = 0.5\n",
         "rcs_axis_ratio = 0.5\naltitude_mode = \"agl\"\n",
@@ -409,12 +409,14 @@ fn bad_dems_and_settings_are_refused_with_the_field_and_what_was_expected() {
         &no_geo,
         "terrain = dem = \"ridge.asc\": expected a [geo] table as well",
     );
-    // The optimistic fit has no proven bound with masking.
+    // The optimistic fit's sector offsets are not built on the lower proxies.
     expect_error(
         &dir,
-        &scenario_text("ridge.asc", "")
-            .replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"optimistic\""),
-        "risk.fit = \"optimistic\": expected another fit with [terrain]",
+        &scenario_text("ridge.asc", "").replace(
+            "cells = [10, 4]",
+            "cells = [10, 4]\nfit = \"optimistic\"\nheading_sectors = 4",
+        ),
+        "risk.heading_sectors = 4: expected no heading sectors with risk.fit = \"optimistic\" and [terrain]",
     );
     // A mast without terrain.
     let mast = scenario_text("ridge.asc", "")

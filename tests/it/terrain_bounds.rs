@@ -1,0 +1,212 @@
+//! The optimistic fit with terrain masking (issue #15): the planes, fitted to each cell's
+//! lower proxy, never exceed the masked exact risk; a cell straddling a shadow gets the floor
+//! for that radar; the certificate's lower bound stays below the exact masked J of plans of
+//! the other fits.
+
+use std::path::Path;
+
+use uavmilp::certify::{CertifyOptions, certify};
+use uavmilp::polish::exact_objective;
+use uavmilp::risk::masked::Term;
+use uavmilp::risk::{RiskFunction, RiskModel, RiskTable};
+use uavmilp::scenario::{FitKind, Scenario};
+use uavmilp::verify;
+use uavmilp::{PlanOptions, plan};
+
+use crate::common::scratch;
+use crate::terrain::{LAT0, LON0, agl, read, ridge_dem, scenario_text, write_asc};
+
+/// A bowl around (5, 2) km: 0 m at its bottom, 25 m per km² of squared distance.
+fn bowl_dem(dir: &Path) {
+    write_asc(
+        &dir.join("bowl.asc"),
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
+            25.0 * ((x - 5.0).powi(2) + (y - 2.0).powi(2))
+        },
+    );
+}
+
+/// Rolling hills, 150 m up and down around 300 m.
+fn hills_dem(dir: &Path) {
+    write_asc(
+        &dir.join("hills.asc"),
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
+            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
+        },
+    );
+}
+
+fn optimistic(text: String) -> String {
+    text.replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"optimistic\"")
+}
+
+/// The same with the radar equation (Swerling I, P_FA 1e-6) instead of the ellipsoid's D.
+fn with_pd(text: String) -> String {
+    text.replace(
+        "[risk]",
+        "[detection]\nrcs_broadside_m2 = 1.0\n[[detection.radars]]\nmodel = \"radar-equation\"\n\
+         snr_ref_db = 13.0\nrange_ref_km = 10.0\nrcs_ref_m2 = 1.0\np_fa = 1e-6\n[risk]",
+    )
+}
+
+fn uniform(state: &mut u64) -> f64 {
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn optimistic_planes_never_exceed_the_masked_risk_in_any_cell() {
+    let dir = scratch("terrain-optimistic");
+    ridge_dem(&dir);
+    bowl_dem(&dir);
+    hills_dem(&dir);
+    let cases = [
+        ("ridge, fixed", optimistic(scenario_text("ridge.asc", ""))),
+        (
+            "ridge, agl",
+            optimistic(agl(&scenario_text("ridge.asc", "clearance_m = 60.0"))),
+        ),
+        (
+            "bowl, agl",
+            optimistic(agl(&scenario_text("bowl.asc", "clearance_m = 60.0"))),
+        ),
+        (
+            "hills, agl",
+            optimistic(agl(&scenario_text("hills.asc", "clearance_m = 60.0"))),
+        ),
+        (
+            "hills, agl, P_D",
+            with_pd(optimistic(agl(&scenario_text(
+                "hills.asc",
+                "clearance_m = 60.0",
+            )))),
+        ),
+    ];
+    for (name, text) in cases {
+        let s = read(&dir, &text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let f = RiskFunction::from_scenario(&s);
+        let table = RiskTable::from_scenario(&s, &f);
+        let mut state = 11_u64;
+        let (mut seen_cells, mut positive) = (0, 0);
+        for (i, cell) in table.cells.iter().enumerate() {
+            let proxy = f.lower_proxy(cell.x_km, cell.y_km).expect("terrain");
+            seen_cells += usize::from(proxy.seen() > 0);
+            for n in 0..300 {
+                let x = cell.x_km[0] + (cell.x_km[1] - cell.x_km[0]) * uniform(&mut state);
+                let y = cell.y_km[0] + (cell.y_km[1] - cell.y_km[0]) * uniform(&mut state);
+                let th = std::f64::consts::TAU * uniform(&mut state);
+                // Every tenth sample at rest, the others at a random speed.
+                let speed = if n % 10 == 0 {
+                    0.0
+                } else {
+                    0.1 * uniform(&mut state)
+                };
+                let (vx, vy) = (speed * th.cos(), speed * th.sin());
+                let exact = f.value(x, y, vx, vy);
+                let plane = table.value(i, x, y, vx, vy);
+                let under = proxy.value(x, y, vx, vy);
+                assert!(
+                    plane <= exact * (1.0 + 1e-9) + 1e-300,
+                    "{name}: cell {i} at ({x}, {y}, θ {th}, |v| {speed}): plane {plane} > exact {exact}"
+                );
+                assert!(
+                    under <= exact * (1.0 + 1e-9) + 1e-300,
+                    "{name}: cell {i}: proxy {under} > exact {exact}"
+                );
+                positive += usize::from(exact > 0.0 && plane > 0.0);
+            }
+        }
+        // The bound is not empty: some cells keep the radar, and some planes are positive.
+        assert!(seen_cells > 0, "{name}: no cell proven visible");
+        assert!(positive > 100, "{name}: {positive} positive planes");
+    }
+}
+
+#[test]
+fn a_cell_straddling_a_shadow_gets_the_floor_for_that_radar() {
+    let dir = scratch("terrain-straddle");
+    ridge_dem(&dir);
+    // The radar at (1, 2) km, 10 m over flat ground, the vehicle at 450 m: the 400 m ridge
+    // from x ≈ 4.5 to 5.5 km hides everything behind it.
+    let s = read(&dir, &optimistic(scenario_text("ridge.asc", ""))).expect("valid");
+    let f = RiskFunction::from_scenario(&s);
+    let term = |x: [f64; 2], y: [f64; 2]| f.lower_proxy(x, y).expect("terrain").terms[0];
+    // In front of the ridge: proven visible, at the one height of a fixed level.
+    match term([2.0, 3.0], [1.0, 2.0]) {
+        Term::Seen { h_km } => {
+            assert!((h_km[0] - 0.44).abs() < 1e-9 && (h_km[1] - 0.44).abs() < 1e-9);
+        }
+        Term::Floor => panic!("the cell before the ridge is visible"),
+    }
+    // Straddling the ridge's near edge and behind it: the floor.
+    assert_eq!(term([4.0, 5.0], [1.0, 2.0]), Term::Floor);
+    assert_eq!(term([7.0, 8.0], [1.0, 2.0]), Term::Floor);
+    // The straddling cell's plane is at most the floor (0) where the radar is masked.
+    let table = RiskTable::from_scenario(&s, &f);
+    let i = table.cell_at(4.9, 1.5).unwrap();
+    assert!(table.value(i, 4.9, 1.5, 0.1, 0.0) <= 1e-300);
+    assert!(f.value(4.2, 1.5, 0.1, 0.0) > 0.0, "visible before the edge");
+    assert!(
+        f.value(5.4, 1.5, 0.1, 0.0) <= 0.0,
+        "masked on the ridge's far side"
+    );
+}
+
+#[test]
+fn a_terrain_certificate_stays_below_the_exact_masked_j_of_other_fits() {
+    let dir = scratch("terrain-certify");
+    hills_dem(&dir);
+    let s = read(
+        &dir,
+        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
+    )
+    .expect("valid");
+    let options = PlanOptions {
+        time_limit_s: Some(30.0),
+        ..PlanOptions::default()
+    };
+    let opts = CertifyOptions {
+        max_rounds: 2,
+        time_limit_s: 45.0,
+        ..CertifyOptions::new(0.0)
+    };
+    let c = certify(&s, &options, &opts, &|_| {}).expect("certifies");
+    let (lb, ub) = (
+        c.lower_bound.expect("a bound"),
+        c.upper_bound.expect("a UB"),
+    );
+    assert!(lb <= ub, "{lb} > {ub}");
+    // The UB is the exact masked J of a MILP trajectory, unpolished.
+    let tr = c.report.trajectory.as_ref().unwrap();
+    assert!(verify::verify(&s, tr).passed);
+    assert!((exact_objective(&s, tr) - ub).abs() < 1e-9 * ub.abs());
+    let p = c.polished.as_ref().unwrap();
+    assert_eq!(p.accepted, 0);
+    assert!(p.stop.contains("[terrain]"), "{}", p.stop);
+    // The LB is below the exact masked J of the plans of every other fit.
+    for fit in [
+        FitKind::LeastSquares,
+        FitKind::FivePoint,
+        FitKind::Conservative,
+    ] {
+        let mut q: Scenario = s.clone();
+        q.risk.fit = fit;
+        let r = plan(&q, &options).expect("plans");
+        let t = r.trajectory.as_ref().expect("a trajectory");
+        assert!(verify::verify(&s, t).passed, "{fit:?}");
+        let j = exact_objective(&s, t);
+        assert!(lb <= j * (1.0 + 1e-9), "{fit:?}: LB {lb} > exact J {j}");
+    }
+}
