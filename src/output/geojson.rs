@@ -167,21 +167,29 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
     }
 
     let m = &scenario.mission;
+    let at = |p: [f64; 2], step: Option<usize>| {
+        super::mission::point_alt_m(scenario, &rows, p, step, flight_alt_m)
+    };
     features.push(feature(
-        point(&frame, m.start_km, flight_alt_m),
+        point(&frame, m.start_km, at(m.start_km, Some(0))),
         json!({"kind": "start", "position_km": m.start_km, "velocity_kmh": m.start_velocity_kmh}),
     ));
     for (k, w) in m.waypoints.iter().enumerate() {
         features.push(feature(
-            point(&frame, w.position_km, flight_alt_m),
+            point(&frame, w.position_km, at(w.position_km, None)),
             json!({"kind": "waypoint", "order": k, "position_km": w.position_km, "tolerance_km": w.tolerance_km}),
         ));
     }
     features.push(feature(
-        point(&frame, m.target_km, flight_alt_m),
+        point(&frame, m.target_km, at(m.target_km, report.arrival_step())),
         json!({"kind": "target", "position_km": m.target_km, "tolerance_km": m.target_tolerance_km}),
     ));
 
+    let one_level = scenario
+        .terrain
+        .as_ref()
+        .and_then(|t| t.loaded.as_ref())
+        .is_none_or(|t| matches!(t.flight, crate::terrain::Flight::Fixed { .. }));
     if !rows.is_empty() {
         let coordinates: Vec<Value> = rows
             .iter()
@@ -211,7 +219,8 @@ pub fn to_geojson(scenario: &Scenario, report: &Report) -> Result<String, crate:
                 "objective": report.objective,
                 "exposure_linear": exposure.map(|e| e.exposure_linear),
                 "exposure_true": exposure.map(|e| e.exposure_true),
-                "altitude_m": metres(flight_alt_m),
+                // One flight level only where there is one (no terrain, or a fixed level).
+                "altitude_m": one_level.then(|| metres(flight_alt_m)),
                 "t": rows.iter().map(|row| row.t).collect::<Vec<_>>(),
                 "time_s": rows.iter().map(|row| row.time_s).collect::<Vec<_>>(),
                 "speed_kmh": speed,

@@ -267,12 +267,15 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
 
     out.push_str("  <Folder>\n    <name>Mission</name>\n");
     let m = &scenario.mission;
+    let at = |p: [f64; 2], step: Option<usize>| {
+        super::mission::point_alt_m(scenario, &rows, p, step, flight_alt_m)
+    };
     placemark(
         &mut out,
         "start",
         &format!("({}, {}) km", m.start_km[0], m.start_km[1]),
         "mission",
-        &point(frame.to_geodetic(m.start_km), flight_alt_m),
+        &point(frame.to_geodetic(m.start_km), at(m.start_km, Some(0))),
     );
     for (k, w) in m.waypoints.iter().enumerate() {
         placemark(
@@ -283,7 +286,7 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
                 w.position_km[0], w.position_km[1], w.tolerance_km
             ),
             "mission",
-            &point(frame.to_geodetic(w.position_km), flight_alt_m),
+            &point(frame.to_geodetic(w.position_km), at(w.position_km, None)),
         );
     }
     placemark(
@@ -294,7 +297,10 @@ pub fn to_kml(scenario: &Scenario, report: &Report) -> Result<String, crate::Err
             m.target_km[0], m.target_km[1], m.target_tolerance_km
         ),
         "mission",
-        &point(frame.to_geodetic(m.target_km), flight_alt_m),
+        &point(
+            frame.to_geodetic(m.target_km),
+            at(m.target_km, report.arrival_step()),
+        ),
     );
     out.push_str("  </Folder>\n</Document>\n</kml>\n");
     Ok(out)

@@ -143,3 +143,23 @@ pub fn mission(
         arrival_time_s,
     })
 }
+
+/// The altitude above mean sea level of a mission point (start, waypoint, target), m: without
+/// `[terrain]` the flight level `flight_alt_m`; with it, the trajectory's own altitude at
+/// `step` where the report has one (the start at step 0, the target at the arrival step), and
+/// otherwise the altitude the terrain's rule gives at the point (terrain following: the
+/// clearance over the ground within reach; layers: the lowest layer; fixed: the level).
+pub(crate) fn point_alt_m(
+    scenario: &Scenario,
+    rows: &[crate::output::json::TrajectoryRow],
+    p_km: [f64; 2],
+    step: Option<usize>,
+    flight_alt_m: f64,
+) -> f64 {
+    let Some(terrain) = scenario.terrain.as_ref().and_then(|t| t.loaded.as_ref()) else {
+        return flight_alt_m;
+    };
+    step.and_then(|t| rows.get(t))
+        .and_then(|row| row.alt_m)
+        .unwrap_or_else(|| terrain.vehicle_msl_m(p_km[0], p_km[1]))
+}

@@ -294,6 +294,43 @@ fn terrain_following_never_comes_below_the_clearance() {
             check.alt_m[k]
         );
     }
+    // The start and the target stand at the trajectory's own altitudes there (not at
+    // altitude_km), and the track states no single flight level.
+    let arrival = report.arrival_step().expect("arrived");
+    let feature_z = |kind: &str| {
+        geo["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["properties"]["kind"] == kind)
+            .unwrap_or_else(|| panic!("a {kind} feature"))["geometry"]["coordinates"][2]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((feature_z("start") - check.alt_m[0]).abs() < 1e-3);
+    assert!((feature_z("target") - check.alt_m[arrival]).abs() < 1e-3);
+    assert!(track["properties"]["altitude_m"].is_null());
+    // So do the KML's start and target placemarks (parsed back).
+    let kml = uavmilp::output::kml::to_kml(&s, &report).unwrap();
+    let doc = roxmltree::Document::parse(&kml).expect("KML is XML");
+    let placemark_z = |name: &str| -> f64 {
+        let pm = doc
+            .descendants()
+            .find(|n| {
+                n.has_tag_name("Placemark")
+                    && n.children()
+                        .any(|c| c.has_tag_name("name") && c.text() == Some(name))
+            })
+            .unwrap_or_else(|| panic!("a {name} placemark"));
+        let text = pm
+            .descendants()
+            .find(|n| n.has_tag_name("coordinates"))
+            .and_then(|n| n.text())
+            .expect("coordinates");
+        text.trim().split(',').nth(2).unwrap().parse().unwrap()
+    };
+    assert!((placemark_z("start") - check.alt_m[0]).abs() < 1e-2);
+    assert!((placemark_z("target") - check.alt_m[arrival]).abs() < 1e-2);
     let qgc: serde_json::Value =
         serde_json::from_str(&uavmilp::output::qgc_plan::to_qgc_plan(&s, &report).unwrap())
             .unwrap();
