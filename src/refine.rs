@@ -49,6 +49,22 @@ use crate::scenario::MAX_CELLS_PER_AXIS;
 use crate::scenario::Scenario;
 
 /// A step whose error is within this factor of its limit error counts as at its floor.
+///
+/// (The criteria's module docs continue here.)
+///
+/// # On the exposure (`--refine-on exposure`), and shadows
+///
+/// With terrain masking (`[terrain]`) the risk jumps where a shadow begins, and a cell that
+/// straddles a shadow's edge gets a plane between the two sides: it under-rates the visible
+/// side and over-rates the masked one, and the MILP steers into the under-rated parts. The
+/// largest relative error cannot see the over-rated steps (D = 0 there), nor weigh the steps
+/// by what they carry. [`RefineCriterion::Exposure`] takes the relative error of the whole
+/// exposure, |E_true − E_lin| / E_true with E = Σ_t max(0, D_L,t)·Δt and Σ_t D_t·Δt, as its
+/// figure, and splits the cells of the steps whose absolute error |max(0, D_L,t) − D_t|·Δt
+/// exceeds an even share TOL·E_true/n of it (n steps; when none does, the step with the
+/// largest), masked steps (D = 0, a plane above 0) included: the cells follow the shadows'
+/// edges where the plan flies. (The grid stays a tensor grid: a split adds a breakpoint
+/// across the whole region, not only at the edge; see docs/terrain.md.)
 const FLOOR_MARGIN: f64 = 1.05;
 
 /// What a refinement drives below its tolerance.
@@ -61,6 +77,10 @@ pub enum RefineCriterion {
     /// The relative error of the mission's detection probability, |P_true − P_lin| / P_true
     /// (module docs); only where every radar has a P_D model.
     Probability,
+    /// The relative error of the whole exposure, |E_true − E_lin| / E_true (module docs, "On
+    /// the exposure"): the criterion for masked risk, where a cell straddling a shadow's edge
+    /// under-rates one side and over-rates the other.
+    Exposure,
 }
 
 /// Limits of a refinement.
@@ -120,6 +140,14 @@ pub struct Round {
 }
 
 impl Round {
+    /// |E_true − E_lin| / E_true, where E_true > 0.
+    pub fn exposure_rel_error(&self) -> Option<f64> {
+        match (self.exposure_true, self.exposure_linear) {
+            (Some(t), Some(l)) if t > 0.0 => Some((t - l).abs() / t),
+            _ => None,
+        }
+    }
+
     fn of(round: usize, s: &Scenario, r: &Report) -> Round {
         let e = r.exposure.as_ref();
         let p_true = e.and_then(|e| e.detection_probability);
@@ -259,6 +287,9 @@ fn next_grid(
 ) -> Result<(Vec<f64>, Vec<f64>), (bool, String)> {
     let tol = options.tolerance;
     let probability = options.criterion == RefineCriterion::Probability;
+    let exposure = options.criterion == RefineCriterion::Exposure;
+    // Both weigh the steps by their absolute error against an even share of the sum.
+    let by_share = probability || exposure;
     let Some(trajectory) = report.trajectory.as_ref() else {
         return Err((
             false,
@@ -274,6 +305,8 @@ fn next_grid(
             round.probability_rel_error,
             "relative error of the detection probability",
         )
+    } else if exposure {
+        (round.exposure_rel_error(), "relative error of the exposure")
     } else {
         (
             report.exposure.and_then(|e| e.max_rel_linearization_error),
@@ -321,10 +354,12 @@ fn next_grid(
                 .copied()
                 .flatten()
                 .or_else(|| table.cell_at(x, y))?;
-            (d > 0.0).then(|| (t, i, d, table.value(i, x, y, vx, vy)))
+            let dl = table.value(i, x, y, vx, vy);
+            // With the exposure criterion a masked step the plane over-rates counts too.
+            (d > 0.0 || (exposure && dl > 0.0)).then_some((t, i, d, dl))
         })
         .collect();
-    let wanted: Vec<(usize, usize, f64, f64)> = if probability {
+    let wanted: Vec<(usize, usize, f64, f64)> = if by_share {
         // An even share of the allowed error of Σ g, or else the worst step.
         let share = tol * round.exposure_true.unwrap_or(0.0) / steps.len().max(1) as f64;
         let abs = |&(_, _, d, dl): &(usize, usize, f64, f64)| (dl.max(0.0) - d).abs() * dt;
@@ -351,12 +386,17 @@ fn next_grid(
     let mut split = 0;
     for (t, i, d, dl) in wanted {
         let cell = table.cells[i];
+        if d <= 0.0 {
+            // Masked, over-rated: a cell shrunk to the step follows the shadow (D_L → 0).
+            split += halve_cell(&mut xs, &mut ys, cell.x_km, cell.y_km);
+            continue;
+        }
         let error = (dl - d).abs() / d;
         // Split while a smaller cell can still help: the error is clearly above what the fit
         // leaves on a cell shrunk to a point (and, on the error criterion, that floor is
         // above the tolerance: below it a split can still reach the tolerance).
         let floor = limit_error(s, &model, cell.x_km, cell.y_km, &trajectory.states[t]);
-        if (probability || floor > tol) && error <= FLOOR_MARGIN * floor {
+        if (by_share || floor > tol) && error <= FLOOR_MARGIN * floor {
             if floor_worst.is_none_or(|(_, f)| floor > f) {
                 floor_worst = Some((t, floor));
             }

@@ -97,6 +97,7 @@ pub(crate) struct SolverArgs {
 pub(crate) enum RefineOnArg {
     Error,
     Probability,
+    Exposure,
 }
 
 impl From<RefineOnArg> for refine::RefineCriterion {
@@ -104,6 +105,7 @@ impl From<RefineOnArg> for refine::RefineCriterion {
         match a {
             RefineOnArg::Error => refine::RefineCriterion::Error,
             RefineOnArg::Probability => refine::RefineCriterion::Probability,
+            RefineOnArg::Exposure => refine::RefineCriterion::Exposure,
         }
     }
 }
@@ -191,8 +193,10 @@ pub(crate) struct SolveArgs {
     #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
     pub(crate) refine: Option<f64>,
     /// What --refine drives below TOL: `error`, the largest relative error of D_L along the
-    /// trajectory, or `probability`, the relative error |P_true − P_lin| / P_true of the
-    /// mission's detection probability (radars with P_D models only).
+    /// trajectory, `probability`, the relative error |P_true − P_lin| / P_true of the
+    /// mission's detection probability (radars with P_D models only), or `exposure`, the
+    /// relative error |E_true − E_lin| / E_true of the whole exposure (for terrain masking:
+    /// the cells follow the shadows' edges where the plan flies).
     #[arg(
         long,
         value_name = "WHAT",
