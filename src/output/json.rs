@@ -97,7 +97,7 @@ pub struct JsonReport<'a> {
 /// The `refinement` section of the JSON report.
 #[derive(Debug, Clone, Serialize)]
 pub struct RefinementJson<'a> {
-    /// "error" or "probability".
+    /// "error", "probability" or "exposure".
     pub criterion: crate::refine::RefineCriterion,
     /// The tolerance on the criterion's figure.
     pub tolerance: f64,
@@ -107,6 +107,11 @@ pub struct RefinementJson<'a> {
     pub stop: &'a str,
     /// Every round, in order.
     pub rounds: &'a [crate::refine::Round],
+    /// The x breakpoints of the reported round's cells, km (to plan with again:
+    /// `risk.x_breaks_km`).
+    pub x_breaks_km: Vec<f64>,
+    /// Its y breakpoints, km (`risk.y_breaks_km`).
+    pub y_breaks_km: Vec<f64>,
 }
 
 /// The trajectory of a report as rows in the scenario's units.
@@ -195,6 +200,8 @@ pub fn to_json_refined(r: &crate::refine::Refinement) -> String {
         converged: r.converged,
         stop: &r.stop,
         rounds: &r.rounds,
+        x_breaks_km: r.scenario.x_breaks_km(),
+        y_breaks_km: r.scenario.y_breaks_km(),
     });
     serde_json::to_string_pretty(&json).expect("reports serialise")
 }

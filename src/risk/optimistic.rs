@@ -43,6 +43,16 @@
 //! any direction and v = 0, so its offset is the minimum over every heading and v = 0. The
 //! least offset is folded into e, leaving every Δ ≥ 0 as `risk::heading` requires.
 //!
+//! # With terrain
+//!
+//! The masked risk ([`crate::terrain`]) jumps at the shadows' edges and has no box bound of
+//! its own ([`RiskModel::lower_bound`] is `None` for it). Each cell's planes are fitted and
+//! proven instead on its lower proxy ([`RiskModel::lower_proxy`], [`super::masked`]): every
+//! radar proven visible over the whole cell keeps its unmasked term at the worse end of the
+//! cell's heights, the others their floor. The proxy lies below the masked risk at every
+//! position, altitude, heading and speed of the cell, so planes below it are below the masked
+//! risk and the relaxation argument above holds unchanged.
+//!
 //! # Extra planes
 //!
 //! Without heading sectors each cell also gets [`EXTRA_PLANES`] more planes

@@ -443,29 +443,31 @@ impl Terrain {
     ///
     /// # The argument
     ///
-    /// g(t) of the module docs grows with the vehicle's height Z_v (its coefficient t ≥ 0),
-    /// so a point seen at a height z̃(p) ≤ Z_v(p) is seen at Z_v(p). Take z̃(p) = the fixed
-    /// level (fixed, and layers at their lowest layer, which is the altitude their risk
+    /// g(t) of the module docs grows with the vehicle's height Z_v (it enters as t·Z_v,
+    /// t ≥ 0), so a point seen at a height z̃(p) ≤ Z_v(p) is seen at Z_v(p). Take z̃(p) = the
+    /// fixed level (fixed, and layers at their lowest layer, which is the altitude their risk
     /// function reads), or `clearance_m` + Z(p) with terrain following (its altitude is
     /// `clearance_m` over the highest node within reach, which includes the four nodes
-    /// around p, so over Z(p)). Write M(p) = min_t g_p(t) at z̃(p). For two positions p, q
-    /// with |p − q| ≤ δ and every t,
+    /// around p, so over Z(p)). For two positions p, q with |p − q| ≤ δ, p_t = a + t·(p − a)
+    /// and every t,
     ///
     /// ```text
-    /// g_p(t) = Z_a + t·(z̃(p) − Z_a) − Z(a + t·(p − a)) − 1000·t(1 − t)·|p − a|²/2kR,
-    /// |g_p(t) − g_q(t)| ≤ t·S_v·δ + S·t·δ + 1000·¼·2·d_max·δ/2kR ≤ L·δ,
-    /// L = S_v + S + 250·d_max/kR   (m per km),
+    /// g_p(t) = Z_a + t·(z̃(p) − Z_a) − Z(p_t) − 1000·t(1 − t)·|p − a|²/2kR,
+    /// |g_p(t) − g_q(t)| ≤ t·S_v·δ + t·S·δ + 1000·t(1 − t)·2·d_max·δ/2kR ≤ t·L·δ,
+    /// L = S_v + S + 1000·d_max/kR   (m per km),
     /// ```
     ///
     /// with S the largest slope of the bilinear ground over the bounding box of the antenna
     /// and the box (each cell's gradient is a convex combination of its edges' differences,
     /// so |∇Z| ≤ √(S_x² + S_y²) with S_x, S_y the largest node differences over the
-    /// spacing; every ray from the antenna to the box stays in that bounding box), S_v = S
-    /// with terrain following (z̃ = clearance + Z) and 0 otherwise, and d_max the farthest
-    /// corner's distance. Hence M(q) ≥ M(p) − L·δ. A box whose centre c has
-    /// M(c) > L·(half its diagonal) is seen at every point; otherwise it is quartered
-    /// (down to [`VISIBILITY_DEPTH`] levels and at most [`VISIBILITY_EVALS`] sight lines);
-    /// a centre with M(c) ≤ 0 ends the proof (false).
+    /// spacing; |p_t − q_t| = t·|p − q| and every ray from the antenna to the box stays in
+    /// that bounding box), S_v = S with terrain following (z̃ = clearance + Z) and 0
+    /// otherwise, and d_max the farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
+    /// which is g_p(t) with Z_v lowered by L·δ: when the sight margin from p's centre with
+    /// the vehicle's height lowered by L·(half the box's diagonal) is positive, every point of
+    /// the box is seen. Otherwise the box is quartered (down to [`VISIBILITY_DEPTH`] levels
+    /// and at most [`VISIBILITY_EVALS`] sight lines); a centre not seen at z̃ itself ends the
+    /// proof (false).
     pub fn box_visible(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> bool {
         let a = &self.antennas[radar];
         let g = &self.grid;
@@ -482,15 +484,11 @@ impl Terrain {
             Flight::Agl { clearance_m, .. } => (true, *clearance_m),
             Flight::Layers { alt_m, .. } => (false, alt_m[0]),
         };
-        let lip =
-            slope * if follows { 2.0 } else { 1.0 } + 250.0 * d_max / self.effective_radius_km;
-        let margin = |x: f64, y: f64| {
-            let z = if follows {
-                level_m + g.at(x, y)
-            } else {
-                level_m
-            };
-            self.sight_margin_m(a, x, y, z)
+        let lip = slope * if follows { 2.0 } else { 1.0 }
+            + 1000.0 * d_max / self.effective_radius_km;
+        let margin = |x: f64, y: f64, lowered_m: f64| {
+            let z = if follows { level_m + g.at(x, y) } else { level_m };
+            self.sight_margin_m(a, x, y, z - lowered_m)
         };
         let mut evals = 0;
         let mut stack = vec![(x_km, y_km, 0usize)];
@@ -498,15 +496,15 @@ impl Terrain {
             let (cx, cy) = ((bx[0] + bx[1]) / 2.0, (by[0] + by[1]) / 2.0);
             let half_diag = 0.5 * (bx[1] - bx[0]).hypot(by[1] - by[0]);
             evals += 1;
-            let m = margin(cx, cy);
-            if m <= 0.0 || evals > VISIBILITY_EVALS {
+            if evals > VISIBILITY_EVALS {
                 return false;
             }
-            // 1 mm against round-off in the heights (≈ 1e-9 of a kilometre of relief).
-            if m > lip * half_diag + 1e-3 {
+            // 1 mm more against round-off in the heights.
+            if margin(cx, cy, lip * half_diag + 1e-3) > 0.0 {
                 continue;
             }
-            if depth >= VISIBILITY_DEPTH {
+            evals += 1;
+            if depth >= VISIBILITY_DEPTH || margin(cx, cy, 0.0) <= 0.0 {
                 return false;
             }
             for sx in [[bx[0], cx], [cx, bx[1]]] {

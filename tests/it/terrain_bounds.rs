@@ -210,3 +210,73 @@ fn a_terrain_certificate_stays_below_the_exact_masked_j_of_other_fits() {
         assert!(lb <= j * (1.0 + 1e-9), "{fit:?}: LB {lb} > exact J {j}");
     }
 }
+
+#[test]
+fn refining_on_the_exposure_splits_where_the_masked_plan_flies() {
+    use uavmilp::observe::Quiet;
+    use uavmilp::refine::{RefineCriterion, RefineOptions, refine};
+    let dir = scratch("terrain-refine");
+    hills_dem(&dir);
+    // Coarse cells over rolling hills: the least-squares planes straddle the shadows.
+    let text = agl(&scenario_text("hills.asc", "clearance_m = 60.0"))
+        .replace("cells = [10, 4]", "cells = [5, 2]");
+    let s = read(&dir, &text).expect("valid");
+    let options = PlanOptions {
+        time_limit_s: Some(30.0),
+        ..PlanOptions::default()
+    };
+    let opts = RefineOptions {
+        criterion: RefineCriterion::Exposure,
+        max_rounds: 4,
+        ..RefineOptions::new(0.05)
+    };
+    let r = refine(&s, &options, &opts, &Quiet).expect("refines");
+    let first = &r.rounds[0];
+    let e0 = first.exposure_rel_error().expect("the route is seen");
+    // The figure is the relative error of the whole exposure, as the round reports it.
+    let (t, l) = (first.exposure_true.unwrap(), first.exposure_linear.unwrap());
+    assert!((e0 - (t - l).abs() / t).abs() < 1e-12);
+    if e0 > 0.05 {
+        // Not converged at once: the grid was split (more cells in the next round).
+        assert!(r.rounds.len() >= 2, "{}", r.stop);
+        assert!(r.rounds[1].cells[0] * r.rounds[1].cells[1] > 10, "{:?}", r.rounds[1].cells);
+    }
+    if r.converged {
+        let last = r.rounds.last().unwrap().exposure_rel_error().unwrap();
+        assert!(last <= 0.05, "{last}");
+    }
+    // Every round's plan passes the verifier with its masked exposure.
+    let tr = r.report.trajectory.as_ref().expect("a plan");
+    assert!(verify::verify(&r.scenario, tr).passed);
+}
+
+#[test]
+fn optimistic_planes_stay_below_the_masked_risk_over_the_jacksboro_dem() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("benches/scenarios/terrain-jacksboro-optimistic.toml");
+    let s = Scenario::from_file(&path).expect("the bench scenario reads");
+    let f = RiskFunction::from_scenario(&s);
+    let table = RiskTable::from_scenario(&s, &f);
+    let mut state = 5_u64;
+    let (mut seen, mut positive) = (0, 0);
+    for (i, cell) in table.cells.iter().enumerate() {
+        seen += f.lower_proxy(cell.x_km, cell.y_km).unwrap().seen();
+        for n in 0..150 {
+            let x = cell.x_km[0] + (cell.x_km[1] - cell.x_km[0]) * uniform(&mut state);
+            let y = cell.y_km[0] + (cell.y_km[1] - cell.y_km[0]) * uniform(&mut state);
+            let th = std::f64::consts::TAU * uniform(&mut state);
+            let speed = if n % 10 == 0 { 0.0 } else { 0.08 };
+            let (vx, vy) = (speed * th.cos(), speed * th.sin());
+            let exact = f.value(x, y, vx, vy);
+            let plane = table.value(i, x, y, vx, vy);
+            assert!(
+                plane <= exact * (1.0 + 1e-9) + 1e-300,
+                "cell {i} at ({x}, {y}, θ {th}, |v| {speed}): plane {plane} > exact {exact}"
+            );
+            positive += usize::from(plane > 0.0);
+        }
+    }
+    assert!(seen > 10, "{seen} (cell, radar) pairs proven visible");
+    assert!(positive > 500, "{positive} positive planes");
+}
+
