@@ -2,8 +2,9 @@
 //! (`refine::RefineCriterion::Exposure`, masked steps included) and prints each round — cells,
 //! status, arrival, the linearised and the true masked exposure, the exact J — and the last
 //! round's breakpoints as `risk.x_breaks_km` / `risk.y_breaks_km` lines (to plan with again).
-//! `cargo run --release --example shadow_cells [SCENARIO.toml] [TIME_LIMIT_S] [ROUNDS] [TOL]`
-//! (default `benches/scenarios/terrain-jacksboro.toml`, 120 s per plan, 8 rounds, 0.1).
+//! `cargo run --release --example shadow_cells [SCENARIO.toml] [TIME_LIMIT_S] [ROUNDS] [TOL] [error]`
+//! (default `benches/scenarios/terrain-jacksboro.toml`, 120 s per plan, 8 rounds, 0.1; `error`
+//! refines on the largest relative error instead, for comparison).
 
 use std::path::PathBuf;
 
@@ -26,18 +27,24 @@ fn main() -> Result<(), uavmilp::Error> {
     let limit = number(120.0);
     let rounds = number(8.0) as usize;
     let tol = number(0.1);
+    let criterion = match args.next().as_deref() {
+        Some("error") => RefineCriterion::Error,
+        _ => RefineCriterion::Exposure,
+    };
     let s = Scenario::from_file(&path)?;
     let options = PlanOptions {
         time_limit_s: Some(limit),
         ..PlanOptions::default()
     };
     let opts = RefineOptions {
-        criterion: RefineCriterion::Exposure,
+        criterion,
         max_rounds: rounds,
         ..RefineOptions::new(tol)
     };
     let r = refine(&s, &options, &opts, &Quiet)?;
-    println!("| round | cells | status | arrival | linearised exposure | true masked exposure | exact J | binaries | solve |");
+    println!(
+        "| round | cells | status | arrival | linearised exposure | true masked exposure | exact J | binaries | solve |"
+    );
     println!("|---:|---|---|---:|---:|---:|---:|---:|---:|");
     for round in &r.rounds {
         let exact_j = round

@@ -209,3 +209,113 @@ impl RiskModel for LowerProxy {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn radar(axis_ratio: f64) -> DetectionModel {
+        DetectionModel {
+            radars: vec![RadarSite {
+                x_km: 0.0,
+                y_km: 0.0,
+                h_km: 0.0,
+                sigma: 1.0,
+            }],
+            axis_ratio,
+            terrain: None,
+        }
+    }
+
+    #[test]
+    fn a_kept_radar_is_below_its_d_at_every_height_of_the_range_and_heading() {
+        // At a small axis ratio D can rise with height nose-on: neither end alone bounds it.
+        for k in [0.1, 0.5, 1.5] {
+            let m = radar(k);
+            let h = [0.05, 0.35];
+            let p = LowerProxy {
+                function: RiskFunction::Ellipsoid(m.clone()),
+                terms: vec![Term::Seen { h_km: h }],
+            };
+            let (bx, by) = ([0.5, 1.1], [-0.3, 0.4]);
+            let mut rose = false;
+            for i in 0..=12 {
+                for j in 0..=12 {
+                    let x = bx[0] + (bx[1] - bx[0]) * i as f64 / 12.0;
+                    let y = by[0] + (by[1] - by[0]) * j as f64 / 12.0;
+                    for a in 0..72 {
+                        let th = std::f64::consts::TAU * a as f64 / 72.0;
+                        let (vx, vy) = (th.cos(), th.sin());
+                        let under = p.value(x, y, vx, vy);
+                        let at = |hk: f64| {
+                            single_radar(
+                                &RadarSite {
+                                    h_km: hk,
+                                    ..m.radars[0]
+                                },
+                                k,
+                                x,
+                                y,
+                                vx,
+                                vy,
+                            )
+                        };
+                        rose |= at(h[1]) > at(h[0]);
+                        for n in 0..=40 {
+                            let hk = h[0] + (h[1] - h[0]) * n as f64 / 40.0;
+                            assert!(
+                                under <= at(hk) * (1.0 + 1e-12),
+                                "k {k} ({x}, {y}, {th}) h {hk}"
+                            );
+                        }
+                    }
+                }
+            }
+            // The proven box bound lies below the proxy on the box.
+            let lb = p
+                .lower_bound(bx, by, Headings::Within([0.0, std::f64::consts::TAU]))
+                .unwrap();
+            assert!(lb > 0.0 && lb <= p.value(bx[1], by[0], 1.0, 0.0));
+            if k < 0.2 {
+                assert!(rose, "k {k}: D should rise with height somewhere nose-on");
+            }
+        }
+    }
+
+    #[test]
+    fn a_floored_radar_adds_nothing_to_d_and_its_false_alarm_look_with_p_d() {
+        let m = radar(0.5);
+        let p = LowerProxy {
+            function: RiskFunction::Ellipsoid(m),
+            terms: vec![Term::Floor],
+        };
+        assert!(p.value(1.0, 1.0, 1.0, 0.0).abs() < 1e-300);
+        let pr = ProbabilityRadar {
+            x_km: 0.0,
+            y_km: 0.0,
+            h_km: 0.5,
+            pd: PdModel::RadarEquation(super::super::radar_equation::RadarEquation::from_db(
+                13.0, 10.0, 1.0, 1e-6,
+            )),
+        };
+        // Swerling I at zero signal: P_D = P_FA.
+        assert!((floor_pd(&pr) - 1e-6).abs() < 1e-15);
+        let pm = ProbabilityModel {
+            radars: vec![pr],
+            signature: Signature::Ellipsoid {
+                broadside_m2: 1.0,
+                axis_ratio: 0.5,
+            },
+            dt_s: 20.0,
+            terrain: None,
+        };
+        let p = LowerProxy {
+            function: RiskFunction::Probability(pm.clone()),
+            terms: vec![Term::Floor],
+        };
+        let floor = -(-1e-6_f64).ln_1p() / 20.0;
+        assert!((p.value(1.0, 1.0, 1.0, 0.0) - floor).abs() < 1e-18);
+        // And the look at any signal is at least the floor.
+        assert!(pm.g(3.0, 4.0, 1.0, 0.0) / 20.0 >= floor);
+    }
+}

@@ -484,10 +484,14 @@ impl Terrain {
             Flight::Agl { clearance_m, .. } => (true, *clearance_m),
             Flight::Layers { alt_m, .. } => (false, alt_m[0]),
         };
-        let lip = slope * if follows { 2.0 } else { 1.0 }
-            + 1000.0 * d_max / self.effective_radius_km;
+        let lip =
+            slope * if follows { 2.0 } else { 1.0 } + 1000.0 * d_max / self.effective_radius_km;
         let margin = |x: f64, y: f64, lowered_m: f64| {
-            let z = if follows { level_m + g.at(x, y) } else { level_m };
+            let z = if follows {
+                level_m + g.at(x, y)
+            } else {
+                level_m
+            };
             self.sight_margin_m(a, x, y, z - lowered_m)
         };
         let mut evals = 0;

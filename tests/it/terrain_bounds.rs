@@ -239,7 +239,11 @@ fn refining_on_the_exposure_splits_where_the_masked_plan_flies() {
     if e0 > 0.05 {
         // Not converged at once: the grid was split (more cells in the next round).
         assert!(r.rounds.len() >= 2, "{}", r.stop);
-        assert!(r.rounds[1].cells[0] * r.rounds[1].cells[1] > 10, "{:?}", r.rounds[1].cells);
+        assert!(
+            r.rounds[1].cells[0] * r.rounds[1].cells[1] > 10,
+            "{:?}",
+            r.rounds[1].cells
+        );
     }
     if r.converged {
         let last = r.rounds.last().unwrap().exposure_rel_error().unwrap();
@@ -279,4 +283,3 @@ fn optimistic_planes_stay_below_the_masked_risk_over_the_jacksboro_dem() {
     assert!(seen > 10, "{seen} (cell, radar) pairs proven visible");
     assert!(positive > 500, "{positive} positive planes");
 }
-
