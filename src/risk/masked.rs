@@ -45,7 +45,7 @@ use super::probability::{
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Term {
     /// Proven visible over the whole cell: its unmasked term, least over the heights
-    /// |h| ∈ [h_km[0], h_km[1]] above its antenna.
+    /// |h| from `h_km[0]` to `h_km[1]` above its antenna.
     Seen {
         /// The least and largest |h| over the cell, km.
         h_km: [f64; 2],
