@@ -461,8 +461,9 @@ impl Terrain {
     /// and the box (each cell's gradient is a convex combination of its edges' differences,
     /// so |∇Z| ≤ √(S_x² + S_y²) with S_x, S_y the largest node differences over the
     /// spacing; |p_t − q_t| = t·|p − q| and every ray from the antenna to the box stays in
-    /// that bounding box), S_v = S with terrain following (z̃ = clearance + Z) and 0
-    /// otherwise, and d_max the farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
+    /// that bounding box), S_v the largest slope over the box itself with terrain following
+    /// (z̃ = clearance + Z compares two points of the box) and 0 otherwise, and d_max the
+    /// farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
     /// which is g_p(t) with Z_v lowered by L·δ: when the sight margin from p's centre with
     /// the vehicle's height lowered by L·(half the box's diagonal) is positive, every point of
     /// the box is seen. Otherwise the box is quartered (down to [`VISIBILITY_DEPTH`] levels
@@ -484,8 +485,13 @@ impl Terrain {
             Flight::Agl { clearance_m, .. } => (true, *clearance_m),
             Flight::Layers { alt_m, .. } => (false, alt_m[0]),
         };
-        let lip =
-            slope * if follows { 2.0 } else { 1.0 } + 1000.0 * d_max / self.effective_radius_km;
+        // S_v: z̃ = clearance + Z compares two points of the box itself.
+        let slope_v = if follows {
+            self.largest_slope_m_per_km(x_km, y_km)
+        } else {
+            0.0
+        };
+        let lip = slope + slope_v + 1000.0 * d_max / self.effective_radius_km;
         let margin = |x: f64, y: f64, lowered_m: f64| {
             let z = if follows {
                 level_m + g.at(x, y)
