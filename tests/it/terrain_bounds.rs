@@ -283,3 +283,21 @@ fn optimistic_planes_stay_below_the_masked_risk_over_the_jacksboro_dem() {
     assert!(seen > 10, "{seen} (cell, radar) pairs proven visible");
     assert!(positive > 500, "{positive} positive planes");
 }
+
+#[test]
+fn a_terrain_certificate_with_heading_sectors_is_refused_before_any_solve() {
+    let dir = scratch("terrain-certify-sectors");
+    ridge_dem(&dir);
+    let text = scenario_text("ridge.asc", "")
+        .replace("cells = [10, 4]", "cells = [10, 4]\nheading_sectors = 4");
+    let s = read(&dir, &text).expect("least squares with sectors is valid");
+    let e = certify(
+        &s,
+        &PlanOptions::default(),
+        &CertifyOptions::new(0.01),
+        &|_| {},
+    )
+    .expect_err("refused")
+    .to_string();
+    assert!(e.contains("risk.heading_sectors with [terrain]"), "{e}");
+}
