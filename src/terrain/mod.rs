@@ -57,10 +57,10 @@ pub use dem::{Dem, DemError, Missing};
 pub const EARTH_RADIUS_KM: f64 = 6371.0088;
 
 /// Most quarterings of a box in [`Terrain::box_visible`]'s proof.
-pub const VISIBILITY_DEPTH: usize = 9;
+pub const VISIBILITY_DEPTH: usize = 10;
 
 /// Most sight lines one [`Terrain::box_visible`] proof draws.
-pub const VISIBILITY_EVALS: usize = 6000;
+pub const VISIBILITY_EVALS: usize = 20_000;
 
 /// Largest number of nodes of the km grid a scenario may ask for.
 pub const MAX_GRID_NODES: usize = 6_000_000;
@@ -207,6 +207,9 @@ pub struct Terrain {
     /// Largest |km grid − DEM bilinear| seen at the km cells' centres, m.
     pub resample_error_m: f64,
     id: u64,
+    /// With terrain following: per node, the highest node of the block of
+    /// [`Terrain::inner_window`] nodes from it (built when a visibility proof first asks).
+    inner_max: std::sync::Arc<std::sync::OnceLock<Vec<f64>>>,
 }
 
 impl PartialEq for Terrain {
@@ -258,6 +261,7 @@ impl Terrain {
             source,
             resample_error_m,
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            inner_max: Default::default(),
         }
     }
 
@@ -446,9 +450,12 @@ impl Terrain {
     /// g(t) of the module docs grows with the vehicle's height Z_v (it enters as t·Z_v,
     /// t ≥ 0), so a point seen at a height z̃(p) ≤ Z_v(p) is seen at Z_v(p). Take z̃(p) = the
     /// fixed level (fixed, and layers at their lowest layer, which is the altitude their risk
-    /// function reads), or `clearance_m` + Z(p) with terrain following (its altitude is
-    /// `clearance_m` over the highest node within reach, which includes the four nodes
-    /// around p, so over Z(p)). For two positions p, q with |p − q| ≤ δ, p_t = a + t·(p − a)
+    /// function reads), or, with terrain following, `clearance_m` + the highest ground of
+    /// the square of half-side `reach_km` around p (its altitude is `clearance_m` over the
+    /// highest node of a block that holds every grid cell meeting that square, and a
+    /// bilinear cell lies below its highest node). At a piece's centre the margin is taken
+    /// at a lower bound of z̃ ([`Terrain::inner_max_m`]: nodes inside the square), which
+    /// only lowers it. For two positions p, q with |p − q| ≤ δ, p_t = a + t·(p − a)
     /// and every t,
     ///
     /// ```text
@@ -461,9 +468,9 @@ impl Terrain {
     /// and the box (each cell's gradient is a convex combination of its edges' differences,
     /// so |∇Z| ≤ √(S_x² + S_y²) with S_x, S_y the largest node differences over the
     /// spacing; |p_t − q_t| = t·|p − q| and every ray from the antenna to the box stays in
-    /// that bounding box), S_v the largest slope over the box itself with terrain following
-    /// (z̃ = clearance + Z compares two points of the box) and 0 otherwise, and d_max the
-    /// farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
+    /// that bounding box), S_v with terrain following the largest slope over the box grown
+    /// by the reach (the highest ground of a square moved by δ changes by at most S_v·δ)
+    /// and 0 otherwise, and d_max the farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
     /// which is g_p(t) with Z_v lowered by L·δ: when the sight margin from p's centre with
     /// the vehicle's height lowered by L·(half the box's diagonal) is positive, every point of
     /// the box is seen. Otherwise the box is quartered (down to [`VISIBILITY_DEPTH`] levels
@@ -471,7 +478,6 @@ impl Terrain {
     /// proof (false).
     pub fn box_visible(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> bool {
         let a = &self.antennas[radar];
-        let g = &self.grid;
         let bx = [x_km[0].min(a.x_km), x_km[1].max(a.x_km)];
         let by = [y_km[0].min(a.y_km), y_km[1].max(a.y_km)];
         let slope = self.largest_slope_m_per_km(bx, by);
@@ -479,24 +485,26 @@ impl Terrain {
             .iter()
             .flat_map(|&x| [y_km[0], y_km[1]].map(move |y| (x - a.x_km).hypot(y - a.y_km)))
             .fold(0.0, f64::max);
-        // (terrain following, the level or the clearance), m.
+        // (terrain following's reach, the level or the clearance), m.
         let (follows, level_m) = match &self.flight {
-            Flight::Fixed { msl_m } => (false, *msl_m),
-            Flight::Agl { clearance_m, .. } => (true, *clearance_m),
-            Flight::Layers { alt_m, .. } => (false, alt_m[0]),
+            Flight::Fixed { msl_m } => (None, *msl_m),
+            Flight::Agl {
+                clearance_m,
+                reach_km,
+                ..
+            } => (Some(*reach_km), *clearance_m),
+            Flight::Layers { alt_m, .. } => (None, alt_m[0]),
         };
-        // S_v: z̃ = clearance + Z compares two points of the box itself.
-        let slope_v = if follows {
-            self.largest_slope_m_per_km(x_km, y_km)
-        } else {
-            0.0
-        };
+        // S_v: z̃ = clearance + the highest ground of the reach square compares two squares
+        // within the box grown by the reach.
+        let slope_v = follows.map_or(0.0, |r| {
+            self.largest_slope_m_per_km([x_km[0] - r, x_km[1] + r], [y_km[0] - r, y_km[1] + r])
+        });
         let lip = slope + slope_v + 1000.0 * d_max / self.effective_radius_km;
         let margin = |x: f64, y: f64, lowered_m: f64| {
-            let z = if follows {
-                level_m + g.at(x, y)
-            } else {
-                level_m
+            let z = match follows {
+                Some(r) => level_m + self.inner_max_m(x, y, r),
+                None => level_m,
             };
             self.sight_margin_m(a, x, y, z - lowered_m)
         };
@@ -524,6 +532,49 @@ impl Terrain {
             }
         }
         true
+    }
+
+    /// Nodes per axis of the blocks of [`Terrain::inner_max_m`]: never more than the nodes
+    /// inside the reach square (at least ⌊2·reach/spacing⌋ − 1 of them).
+    fn inner_window(&self, reach_km: f64) -> (usize, usize) {
+        let w = |d: f64| {
+            ((2.0 * reach_km / d).floor() as usize)
+                .saturating_sub(1)
+                .max(1)
+        };
+        (w(self.grid.dx_km), w(self.grid.dy_km))
+    }
+
+    /// A lower bound of the highest ground of the square of half-side `reach_km` around
+    /// (x, y), m: the highest of the ground at (x, y) and of nodes inside the square (a block
+    /// of [`Terrain::inner_window`] nodes from its first inside node, or all of them where
+    /// fewer lie inside, at the grid's edge). Terrain following flies `clearance_m` over at
+    /// least the square's highest ground ([`Terrain::box_visible`]).
+    fn inner_max_m(&self, x_km: f64, y_km: f64, reach_km: f64) -> f64 {
+        let g = &self.grid;
+        let range = |c: f64, o: f64, d: f64, n: usize| {
+            let lo = ((c - reach_km - o) / d).ceil().max(0.0);
+            let hi = ((c + reach_km - o) / d).floor().min((n - 1) as f64);
+            (lo as i64, hi as i64)
+        };
+        let (i0, i1) = range(x_km, g.x0_km, g.dx_km, g.nx);
+        let (j0, j1) = range(y_km, g.y0_km, g.dy_km, g.ny);
+        let mut best = g.at(x_km, y_km);
+        if i0 > i1 || j0 > j1 {
+            return best;
+        }
+        let (i0, i1, j0, j1) = (i0 as usize, i1 as usize, j0 as usize, j1 as usize);
+        let (wx, wy) = self.inner_window(reach_km);
+        if i1 - i0 + 1 >= wx && j1 - j0 + 1 >= wy {
+            let table = self.inner_max.get_or_init(|| block_max(g, wx, wy));
+            return best.max(table[i0 + g.nx * j0]);
+        }
+        for j in j0..=j1 {
+            for &z in &g.z_m[i0 + g.nx * j..=i1 + g.nx * j] {
+                best = best.max(z);
+            }
+        }
+        best
     }
 
     /// √(S_x² + S_y²), S_x (S_y) the largest |node difference| along x (y) over the spacing,
@@ -862,8 +913,10 @@ mod tests {
             let z = t.vehicle_msl_m(x, y);
             let want = 50.0 + 10.0 * (x + 0.5_f64).min(10.0) + (y + 0.5_f64).min(10.0);
             assert!(z >= want - 1e-9, "{x} {y}: {z} < {want}");
-            // `box_visible` leans on the altitude being at least clearance + ground here.
-            assert!(z >= 50.0 + t.ground_m(x, y) - 1e-9);
+            // `box_visible` leans on the altitude being at least clearance + the highest
+            // ground of the reach square, which its lower bound never exceeds.
+            assert!(z >= 50.0 + t.inner_max_m(x, y, 0.5) - 1e-9);
+            assert!(t.inner_max_m(x, y, 0.5) >= t.ground_m(x, y));
             assert!(z <= want + 10.0 * 0.2 + 0.2 + 1e-9, "{x} {y}: {z} ≫ {want}");
         }
     }

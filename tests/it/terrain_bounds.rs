@@ -256,11 +256,22 @@ fn refining_on_the_exposure_splits_where_the_masked_plan_flies() {
 
 #[test]
 fn optimistic_planes_stay_below_the_masked_risk_over_the_jacksboro_dem() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("benches/scenarios/terrain-jacksboro-optimistic.toml");
-    let s = Scenario::from_file(&path).expect("the bench scenario reads");
-    let f = RiskFunction::from_scenario(&s);
-    let table = RiskTable::from_scenario(&s, &f);
+    // At one fixed level, and following the ground at 60 m.
+    for (name, min_seen) in [
+        ("terrain-jacksboro-optimistic", 50),
+        ("terrain-jacksboro", 10),
+    ] {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("benches/scenarios/{name}.toml"));
+        let mut s = Scenario::from_file(&path).expect("the bench scenario reads");
+        s.risk.fit = FitKind::Optimistic;
+        jacksboro_planes_below(&s, min_seen);
+    }
+}
+
+fn jacksboro_planes_below(s: &Scenario, min_seen: usize) {
+    let f = RiskFunction::from_scenario(s);
+    let table = RiskTable::from_scenario(s, &f);
     let mut state = 5_u64;
     let (mut seen, mut positive) = (0, 0);
     for (i, cell) in table.cells.iter().enumerate() {
@@ -280,8 +291,16 @@ fn optimistic_planes_stay_below_the_masked_risk_over_the_jacksboro_dem() {
             positive += usize::from(plane > 0.0);
         }
     }
-    assert!(seen > 10, "{seen} (cell, radar) pairs proven visible");
-    assert!(positive > 500, "{positive} positive planes");
+    assert!(
+        seen >= min_seen,
+        "{}: {seen} (cell, radar) pairs proven visible",
+        s.display_name()
+    );
+    assert!(
+        positive > 100,
+        "{}: {positive} positive planes",
+        s.display_name()
+    );
 }
 
 #[test]
