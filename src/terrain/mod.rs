@@ -454,7 +454,7 @@ impl Terrain {
     /// the square of half-side `reach_km` around p (its altitude is `clearance_m` over the
     /// highest node of a block that holds every grid cell meeting that square, and a
     /// bilinear cell lies below its highest node). At a piece's centre the margin is taken
-    /// at a lower bound of z̃ ([`Terrain::inner_max_m`]: nodes inside the square), which
+    /// at a lower bound of z̃ (`inner_max_m`: the highest node inside the square), which
     /// only lowers it. For two positions p, q with |p − q| ≤ δ, p_t = a + t·(p − a)
     /// and every t,
     ///
