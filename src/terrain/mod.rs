@@ -56,6 +56,12 @@ pub use dem::{Dem, DemError, Missing};
 /// Mean Earth radius (IUGG R1), km.
 pub const EARTH_RADIUS_KM: f64 = 6371.0088;
 
+/// Most quarterings of a box in [`Terrain::box_visible`]'s proof.
+pub const VISIBILITY_DEPTH: usize = 10;
+
+/// Most sight lines one [`Terrain::box_visible`] proof draws.
+pub const VISIBILITY_EVALS: usize = 20_000;
+
 /// Largest number of nodes of the km grid a scenario may ask for.
 pub const MAX_GRID_NODES: usize = 6_000_000;
 
@@ -201,6 +207,9 @@ pub struct Terrain {
     /// Largest |km grid − DEM bilinear| seen at the km cells' centres, m.
     pub resample_error_m: f64,
     id: u64,
+    /// With terrain following: per node, the highest node of the block of
+    /// [`Terrain::inner_window`] nodes from it (built when a visibility proof first asks).
+    inner_max: std::sync::Arc<std::sync::OnceLock<Vec<f64>>>,
 }
 
 impl PartialEq for Terrain {
@@ -252,6 +261,7 @@ impl Terrain {
             source,
             resample_error_m,
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            inner_max: Default::default(),
         }
     }
 
@@ -431,6 +441,164 @@ impl Terrain {
         self.sight_margin_m(a, x_km, y_km, z_msl_m) > 0.0
     }
 
+    /// True when radar i's antenna is **proven** to see every position of the closed box at
+    /// every altitude the vehicle may fly there (the lower proxy of the optimistic fit,
+    /// `risk::masked`). False says only that no proof was found.
+    ///
+    /// # The argument
+    ///
+    /// g(t) of the module docs grows with the vehicle's height Z_v (it enters as t·Z_v,
+    /// t ≥ 0), so a point seen at a height z̃(p) ≤ Z_v(p) is seen at Z_v(p). Take z̃(p) = the
+    /// fixed level (fixed, and layers at their lowest layer, which is the altitude their risk
+    /// function reads), or, with terrain following, `clearance_m` + the highest ground of
+    /// the square of half-side `reach_km` around p (its altitude is `clearance_m` over the
+    /// highest node of a block that holds every grid cell meeting that square, and a
+    /// bilinear cell lies below its highest node). At a piece's centre the margin is taken
+    /// at a lower bound of z̃ (`inner_max_m`: the highest node inside the square), which
+    /// only lowers it. For two positions p, q with |p − q| ≤ δ, p_t = a + t·(p − a)
+    /// and every t,
+    ///
+    /// ```text
+    /// g_p(t) = Z_a + t·(z̃(p) − Z_a) − Z(p_t) − 1000·t(1 − t)·|p − a|²/2kR,
+    /// |g_p(t) − g_q(t)| ≤ t·S_v·δ + t·S·δ + 1000·t(1 − t)·2·d_max·δ/2kR ≤ t·L·δ,
+    /// L = S_v + S + 1000·d_max/kR   (m per km),
+    /// ```
+    ///
+    /// with S the largest slope of the bilinear ground over the bounding box of the antenna
+    /// and the box (each cell's gradient is a convex combination of its edges' differences,
+    /// so |∇Z| ≤ √(S_x² + S_y²) with S_x, S_y the largest node differences over the
+    /// spacing; |p_t − q_t| = t·|p − q| and every ray from the antenna to the box stays in
+    /// that bounding box), S_v with terrain following the largest slope over the box grown
+    /// by the reach (the highest ground of a square moved by δ changes by at most S_v·δ)
+    /// and 0 otherwise, and d_max the farthest corner's distance. Hence g_q(t) ≥ g_p(t) − t·L·δ,
+    /// which is g_p(t) with Z_v lowered by L·δ: when the sight margin from p's centre with
+    /// the vehicle's height lowered by L·(half the box's diagonal) is positive, every point of
+    /// the box is seen. Otherwise the box is quartered (down to [`VISIBILITY_DEPTH`] levels
+    /// and at most [`VISIBILITY_EVALS`] sight lines); a centre not seen at z̃ itself ends the
+    /// proof (false).
+    pub fn box_visible(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> bool {
+        let a = &self.antennas[radar];
+        let bx = [x_km[0].min(a.x_km), x_km[1].max(a.x_km)];
+        let by = [y_km[0].min(a.y_km), y_km[1].max(a.y_km)];
+        let slope = self.largest_slope_m_per_km(bx, by);
+        let d_max = [x_km[0], x_km[1]]
+            .iter()
+            .flat_map(|&x| [y_km[0], y_km[1]].map(move |y| (x - a.x_km).hypot(y - a.y_km)))
+            .fold(0.0, f64::max);
+        // (terrain following's reach, the level or the clearance), m.
+        let (follows, level_m) = match &self.flight {
+            Flight::Fixed { msl_m } => (None, *msl_m),
+            Flight::Agl {
+                clearance_m,
+                reach_km,
+                ..
+            } => (Some(*reach_km), *clearance_m),
+            Flight::Layers { alt_m, .. } => (None, alt_m[0]),
+        };
+        // S_v: z̃ = clearance + the highest ground of the reach square compares two squares
+        // within the box grown by the reach.
+        let slope_v = follows.map_or(0.0, |r| {
+            self.largest_slope_m_per_km([x_km[0] - r, x_km[1] + r], [y_km[0] - r, y_km[1] + r])
+        });
+        let lip = slope + slope_v + 1000.0 * d_max / self.effective_radius_km;
+        let margin = |x: f64, y: f64, lowered_m: f64| {
+            let z = match follows {
+                Some(r) => level_m + self.inner_max_m(x, y, r),
+                None => level_m,
+            };
+            self.sight_margin_m(a, x, y, z - lowered_m)
+        };
+        let mut evals = 0;
+        let mut stack = vec![(x_km, y_km, 0usize)];
+        while let Some((bx, by, depth)) = stack.pop() {
+            let (cx, cy) = ((bx[0] + bx[1]) / 2.0, (by[0] + by[1]) / 2.0);
+            let half_diag = 0.5 * (bx[1] - bx[0]).hypot(by[1] - by[0]);
+            evals += 1;
+            if evals > VISIBILITY_EVALS {
+                return false;
+            }
+            // 1 mm more against round-off in the heights.
+            if margin(cx, cy, lip * half_diag + 1e-3) > 0.0 {
+                continue;
+            }
+            evals += 1;
+            if depth >= VISIBILITY_DEPTH || margin(cx, cy, 0.0) <= 0.0 {
+                return false;
+            }
+            for sx in [[bx[0], cx], [cx, bx[1]]] {
+                for sy in [[by[0], cy], [cy, by[1]]] {
+                    stack.push((sx, sy, depth + 1));
+                }
+            }
+        }
+        true
+    }
+
+    /// Nodes per axis of the blocks of [`Terrain::inner_max_m`]: never more than the nodes
+    /// inside the reach square (at least ⌊2·reach/spacing⌋ − 1 of them).
+    fn inner_window(&self, reach_km: f64) -> (usize, usize) {
+        let w = |d: f64| {
+            ((2.0 * reach_km / d).floor() as usize)
+                .saturating_sub(1)
+                .max(1)
+        };
+        (w(self.grid.dx_km), w(self.grid.dy_km))
+    }
+
+    /// A lower bound of the highest ground of the square of half-side `reach_km` around
+    /// (x, y), m: the highest of the ground at (x, y) and of nodes inside the square (a block
+    /// of [`Terrain::inner_window`] nodes from its first inside node, or all of them where
+    /// fewer lie inside, at the grid's edge). Terrain following flies `clearance_m` over at
+    /// least the square's highest ground ([`Terrain::box_visible`]).
+    fn inner_max_m(&self, x_km: f64, y_km: f64, reach_km: f64) -> f64 {
+        let g = &self.grid;
+        let range = |c: f64, o: f64, d: f64, n: usize| {
+            let lo = ((c - reach_km - o) / d).ceil().max(0.0);
+            let hi = ((c + reach_km - o) / d).floor().min((n - 1) as f64);
+            (lo as i64, hi as i64)
+        };
+        let (i0, i1) = range(x_km, g.x0_km, g.dx_km, g.nx);
+        let (j0, j1) = range(y_km, g.y0_km, g.dy_km, g.ny);
+        let mut best = g.at(x_km, y_km);
+        if i0 > i1 || j0 > j1 {
+            return best;
+        }
+        let (i0, i1, j0, j1) = (i0 as usize, i1 as usize, j0 as usize, j1 as usize);
+        let (wx, wy) = self.inner_window(reach_km);
+        if i1 - i0 + 1 >= wx && j1 - j0 + 1 >= wy {
+            let table = self.inner_max.get_or_init(|| block_max(g, wx, wy));
+            return best.max(table[i0 + g.nx * j0]);
+        }
+        for j in j0..=j1 {
+            for &z in &g.z_m[i0 + g.nx * j..=i1 + g.nx * j] {
+                best = best.max(z);
+            }
+        }
+        best
+    }
+
+    /// √(S_x² + S_y²), S_x (S_y) the largest |node difference| along x (y) over the spacing,
+    /// over the grid cells that meet the box: a bound of the bilinear ground's slope there,
+    /// m per km.
+    fn largest_slope_m_per_km(&self, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
+        let g = &self.grid;
+        let (i0, i1) = HeightGrid::span(x_km[0], x_km[1], g.x0_km, g.dx_km, g.nx);
+        let (j0, j1) = HeightGrid::span(y_km[0], y_km[1], g.y0_km, g.dy_km, g.ny);
+        let z = |i: usize, j: usize| g.z_m[i + g.nx * j];
+        let (mut sx, mut sy) = (0.0_f64, 0.0_f64);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if i < i1 {
+                    sx = sx.max((z(i + 1, j) - z(i, j)).abs());
+                }
+                if j < j1 {
+                    sy = sy.max((z(i, j + 1) - z(i, j)).abs());
+                }
+            }
+        }
+        (sx / g.dx_km).hypot(sy / g.dy_km)
+    }
+
     /// Bounds [lo, hi] of the vehicle's height above radar i's antenna over a box, km.
     pub fn height_range_km(&self, radar: usize, x_km: [f64; 2], y_km: [f64; 2]) -> [f64; 2] {
         let [lo, hi] = self.vehicle_msl_range_m(x_km, y_km);
@@ -600,6 +768,67 @@ mod tests {
     }
 
     #[test]
+    fn a_box_proven_visible_is_seen_at_every_dense_sample() {
+        let grid = flat(121, 97, 0.083, |x, y| {
+            300.0 + 180.0 * (1.7 * x).sin() * (0.9 * y).cos() + 90.0 * (0.5 * x + 1.3 * y).sin()
+        });
+        let a = Antenna {
+            x_km: 4.1,
+            y_km: 3.3,
+            ground_m: grid.at(4.1, 3.3),
+            msl_m: grid.at(4.1, 3.3) + 15.0,
+        };
+        for flight in [
+            Flight::Fixed { msl_m: 700.0 },
+            Flight::Agl {
+                clearance_m: 80.0,
+                reach_km: 0.3,
+                block_max_m: Vec::new(),
+                window: (0, 0),
+            },
+        ] {
+            let t = Terrain::new(
+                grid.clone(),
+                4.0 / 3.0,
+                vec![a],
+                flight,
+                80.0,
+                "waves".into(),
+                0.0,
+            );
+            let (mut proven, mut refused) = (0, 0);
+            for bi in 0..12 {
+                for bj in 0..10 {
+                    let (x, y) = (
+                        [0.5 + 0.75 * bi as f64, 1.25 + 0.75 * bi as f64],
+                        [0.5 + 0.7 * bj as f64, 1.2 + 0.7 * bj as f64],
+                    );
+                    if !t.box_visible(0, x, y) {
+                        refused += 1;
+                        continue;
+                    }
+                    proven += 1;
+                    for i in 0..=20 {
+                        for j in 0..=20 {
+                            let px = x[0] + (x[1] - x[0]) * i as f64 / 20.0;
+                            let py = y[0] + (y[1] - y[0]) * j as f64 / 20.0;
+                            assert!(
+                                t.sight(0, px, py).is_some(),
+                                "{:?}: ({px}, {py}) in a proven box is masked",
+                                t.flight
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(
+                proven > 5 && refused > 5,
+                "{proven} proven, {refused} refused"
+            );
+        }
+    }
+
+    #[test]
     fn a_layer_floor_is_the_highest_ground_within_reach_as_terrain_following_reads_it() {
         // One rule, two readings: terrain following's altitude at a point and the layer floor
         // of that point both clear every node of the point's reach square (the floor, reading
@@ -684,6 +913,10 @@ mod tests {
             let z = t.vehicle_msl_m(x, y);
             let want = 50.0 + 10.0 * (x + 0.5_f64).min(10.0) + (y + 0.5_f64).min(10.0);
             assert!(z >= want - 1e-9, "{x} {y}: {z} < {want}");
+            // `box_visible` leans on the altitude being at least clearance + the highest
+            // ground of the reach square, which its lower bound never exceeds.
+            assert!(z >= 50.0 + t.inner_max_m(x, y, 0.5) - 1e-9);
+            assert!(t.inner_max_m(x, y, 0.5) >= t.ground_m(x, y));
             assert!(z <= want + 10.0 * 0.2 + 0.2 + 1e-9, "{x} {y}: {z} ≫ {want}");
         }
     }
