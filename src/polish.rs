@@ -42,9 +42,7 @@ use serde::Serialize;
 
 use crate::model::Milp;
 use crate::model::milp::Var;
-use crate::risk::probability::{
-    PD_CAP, PdModel, ProbabilityModel, RiskModel, Signature, effective_exposure_budget,
-};
+use crate::risk::probability::{PD_CAP, ProbabilityModel, RiskModel, effective_exposure_budget};
 use crate::risk::{DetectionModel, RiskFunction};
 use crate::scenario::Scenario;
 use crate::solver::{MilpSolver, Outcome, SolveOptions, highs::Highs};
@@ -208,19 +206,10 @@ fn probability_gradient(
     vx: f64,
     vy: f64,
 ) -> Option<[f64; 4]> {
-    let Signature::Ellipsoid {
-        broadside_m2,
-        axis_ratio,
-    } = &m.signature
-    else {
-        return None;
-    };
+    let ((broadside_m2, axis_ratio), radars) = m.ellipsoid_equations()?;
     let mut g = [0.0; 4];
-    for r in &m.radars {
-        let PdModel::RadarEquation(eq) = &r.pd else {
-            return None;
-        };
-        let (q, dq) = aspect_over_r4(x - r.x_km, y - r.y_km, r.h_km, *axis_ratio, vx, vy);
+    for (r, eq) in radars {
+        let (q, dq) = aspect_over_r4(x - r.x_km, y - r.y_km, r.h_km, axis_ratio, vx, vy);
         // SNR = κ·A/R⁴, P_D = exp(L/(1 + SNR)), g = −ln(1 − P_D).
         let kappa = eq.snr_ref * broadside_m2 / eq.rcs_ref_m2 * eq.range_ref_km.powi(4);
         let snr = kappa * q;
@@ -678,6 +667,7 @@ pub fn polish_with(
 mod tests {
     use super::*;
     use crate::risk::RadarSite;
+    use crate::risk::probability::{PdModel, Signature};
 
     #[test]
     fn the_gradient_of_d_matches_finite_differences() {

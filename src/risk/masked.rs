@@ -38,7 +38,7 @@
 use super::detection::{DetectionModel, RadarSite, least_abs, single_radar};
 use super::optimistic::{Headings, ROUND_OFF, look_lower_bound, radar_lower_bound};
 use super::probability::{
-    PD_CAP, PdModel, ProbabilityModel, ProbabilityRadar, RiskFunction, RiskModel, Signature,
+    PD_CAP, PdModel, ProbabilityModel, ProbabilityRadar, RiskFunction, RiskModel,
 };
 
 /// What one radar contributes to a cell's lower proxy.
@@ -179,31 +179,17 @@ impl RiskModel for LowerProxy {
                         .sum::<f64>(),
             ),
             RiskFunction::Probability(m) => {
-                let Signature::Ellipsoid {
-                    broadside_m2,
-                    axis_ratio,
-                } = &m.signature
-                else {
-                    return None;
-                };
-                let mut g = 0.0;
-                for (r, t) in m.radars.iter().zip(&self.terms) {
-                    let PdModel::RadarEquation(eq) = &r.pd else {
-                        return None;
-                    };
-                    g += match t {
-                        Term::Seen { h_km } => look_lower_bound(
-                            r,
-                            eq,
-                            (*broadside_m2, *axis_ratio),
-                            *h_km,
-                            x_km,
-                            y_km,
-                            headings,
-                        ),
+                let (signature, radars) = m.ellipsoid_equations()?;
+                let g: f64 = radars
+                    .into_iter()
+                    .zip(&self.terms)
+                    .map(|((r, eq), t)| match t {
+                        Term::Seen { h_km } => {
+                            look_lower_bound(r, eq, signature, *h_km, x_km, y_km, headings)
+                        }
                         Term::Floor => floor_look(r),
-                    };
-                }
+                    })
+                    .sum();
                 Some(ROUND_OFF * g / m.dt_s)
             }
         }
@@ -213,6 +199,7 @@ impl RiskModel for LowerProxy {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::risk::probability::Signature;
 
     fn radar(axis_ratio: f64) -> DetectionModel {
         DetectionModel {

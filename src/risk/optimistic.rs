@@ -88,7 +88,7 @@ use super::conservative::{CellSample, Sampling};
 use super::detection::{DetectionModel, RadarSite};
 use super::fit::Plane;
 use super::heading::{HeadingOffsets, REST_FRACTION, sector_edges};
-use super::probability::{PD_CAP, PdModel, ProbabilityModel, RiskModel, Signature};
+use super::probability::{PD_CAP, ProbabilityModel, RiskModel};
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -202,6 +202,21 @@ fn least_aspect(axis_ratio: f64, cos_sq_max: f64, cos_sq_min: f64) -> f64 {
     ((1.0 - cos_sq) + k_sq * cos_sq).max(0.0).sqrt()
 }
 
+/// [`cos_sq_bounds`] of a box of positions (km) seen from a radar on the ground at `site_km`.
+fn cos_sq_bounds_from(
+    site_km: (f64, f64),
+    x: [f64; 2],
+    y: [f64; 2],
+    h_km: [f64; 2],
+    hd: Headings,
+) -> (f64, f64, f64) {
+    let (rx, ry) = (
+        [x[0] - site_km.0, x[1] - site_km.0],
+        [y[0] - site_km.1, y[1] - site_km.1],
+    );
+    cos_sq_bounds(rx, ry, h_km, hd)
+}
+
 /// A proven lower bound of one radar's D over a box of positions × headings × heights
 /// |h| ∈ `h_km` above the antenna (r.h_km is not read): the least aspect factor over the
 /// box's cos²β bounds over the farthest corner's range at the largest |h| (without the
@@ -214,11 +229,7 @@ pub(crate) fn radar_lower_bound(
     y: [f64; 2],
     hd: Headings,
 ) -> f64 {
-    let (rx, ry) = (
-        [x[0] - r.x_km, x[1] - r.x_km],
-        [y[0] - r.y_km, y[1] - r.y_km],
-    );
-    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, h_km, hd);
+    let (cmax, cmin, far_sq) = cos_sq_bounds_from((r.x_km, r.y_km), x, y, h_km, hd);
     let range_sq = far_sq + h_km[1] * h_km[1];
     r.sigma * least_aspect(axis_ratio, cmax, cmin) / (range_sq * range_sq)
 }
@@ -235,11 +246,7 @@ pub(crate) fn look_lower_bound(
     y: [f64; 2],
     hd: Headings,
 ) -> f64 {
-    let (rx, ry) = (
-        [x[0] - r.x_km, x[1] - r.x_km],
-        [y[0] - r.y_km, y[1] - r.y_km],
-    );
-    let (cmax, cmin, far_sq) = cos_sq_bounds(rx, ry, h_km, hd);
+    let (cmax, cmin, far_sq) = cos_sq_bounds_from((r.x_km, r.y_km), x, y, h_km, hd);
     let rcs = broadside_m2 * least_aspect(axis_ratio, cmax, cmin);
     let pd = eq.pd(rcs, (far_sq + h_km[1] * h_km[1]).sqrt());
     -(-pd.min(PD_CAP)).ln_1p()
@@ -270,21 +277,14 @@ pub fn probability_lower_bound(
     y_km: [f64; 2],
     headings: Headings,
 ) -> Option<f64> {
-    let Signature::Ellipsoid {
-        broadside_m2,
-        axis_ratio,
-    } = &m.signature
-    else {
-        return None;
-    };
-    let mut g = 0.0;
-    for r in &m.radars {
-        let PdModel::RadarEquation(eq) = &r.pd else {
-            return None;
-        };
-        let h = [r.h_km.abs(), r.h_km.abs()];
-        g += look_lower_bound(r, eq, (*broadside_m2, *axis_ratio), h, x_km, y_km, headings);
-    }
+    let (signature, radars) = m.ellipsoid_equations()?;
+    let g: f64 = radars
+        .into_iter()
+        .map(|(r, eq)| {
+            let h = [r.h_km.abs(), r.h_km.abs()];
+            look_lower_bound(r, eq, signature, h, x_km, y_km, headings)
+        })
+        .sum();
     Some(ROUND_OFF * g / m.dt_s)
 }
 
@@ -744,6 +744,7 @@ pub fn sector_offsets<M: RiskModel + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::super::probability::ProbabilityRadar;
+    use super::super::probability::{PdModel, Signature};
     use super::super::radar_equation::RadarEquation;
     use super::*;
 

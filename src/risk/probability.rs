@@ -212,7 +212,32 @@ pub fn angles_deg(rx: f64, ry: f64, h: f64, vx: f64, vy: f64) -> (f64, f64) {
     (azimuth, elevation)
 }
 
+/// Every radar of a model with its radar equation ([`ProbabilityModel::ellipsoid_equations`]).
+pub(crate) type EquationRadars<'a> = Vec<(&'a ProbabilityRadar, &'a RadarEquation)>;
+
 impl ProbabilityModel {
+    /// The closed form the proofs and gradients need: the ellipsoid's (broadside RCS m², b/a)
+    /// and every radar's radar equation, in the radars' order; `None` where the signature or a
+    /// radar is tabulated.
+    pub(crate) fn ellipsoid_equations(&self) -> Option<((f64, f64), EquationRadars<'_>)> {
+        let Signature::Ellipsoid {
+            broadside_m2,
+            axis_ratio,
+        } = &self.signature
+        else {
+            return None;
+        };
+        let radars = self
+            .radars
+            .iter()
+            .map(|r| match &r.pd {
+                PdModel::RadarEquation(eq) => Some((r, eq)),
+                PdModel::Table(_) => None,
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(((*broadside_m2, *axis_ratio), radars))
+    }
+
     /// P_D of radar `r` for the vehicle at (x, y) with velocity v.
     pub fn look(&self, r: &ProbabilityRadar, x_km: f64, y_km: f64, vx: f64, vy: f64) -> f64 {
         self.look_at(r, r.h_km, x_km, y_km, vx, vy)
