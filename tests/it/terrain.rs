@@ -90,6 +90,21 @@ pub(crate) fn agl(text: &str) -> String {
     )
 }
 
+/// Rolling hills, 150 m up and down around 300 m.
+pub(crate) fn hills_dem(dir: &Path) {
+    write_asc(
+        &dir.join("hills.asc"),
+        LON0 - 0.05,
+        LAT0 - 0.05,
+        0.001,
+        (221, 141),
+        |lon, lat| {
+            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
+            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
+        },
+    );
+}
+
 /// A DEM over the test region: flat at 0 m but a north–south ridge 400 m high between
 /// x ≈ 4.5 and 5.5 km.
 pub(crate) fn ridge_dem(dir: &Path) -> std::path::PathBuf {
@@ -574,17 +589,7 @@ fn conservative_planes_lie_above_the_masked_risk() {
     use uavmilp::risk::RiskTable;
     let dir = scratch("terrain-conservative");
     ridge_dem(&dir);
-    write_asc(
-        &dir.join("hills.asc"),
-        LON0 - 0.05,
-        LAT0 - 0.05,
-        0.001,
-        (221, 141),
-        |lon, lat| {
-            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
-        },
-    );
+    hills_dem(&dir);
     let conservative =
         |t: String| t.replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"conservative\"");
     for text in [

@@ -14,7 +14,7 @@ use uavmilp::verify;
 use uavmilp::{PlanOptions, plan};
 
 use crate::common::scratch;
-use crate::terrain::{LAT0, LON0, agl, read, ridge_dem, scenario_text, write_asc};
+use crate::terrain::{LAT0, LON0, agl, hills_dem, read, ridge_dem, scenario_text, write_asc};
 
 /// A bowl around (5, 2) km: 0 m at its bottom, 25 m per km² of squared distance.
 fn bowl_dem(dir: &Path) {
@@ -27,21 +27,6 @@ fn bowl_dem(dir: &Path) {
         |lon, lat| {
             let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
             25.0 * ((x - 5.0).powi(2) + (y - 2.0).powi(2))
-        },
-    );
-}
-
-/// Rolling hills, 150 m up and down around 300 m.
-fn hills_dem(dir: &Path) {
-    write_asc(
-        &dir.join("hills.asc"),
-        LON0 - 0.05,
-        LAT0 - 0.05,
-        0.001,
-        (221, 141),
-        |lon, lat| {
-            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
         },
     );
 }
