@@ -356,7 +356,6 @@ pub(crate) fn decomposed(
 struct StepSearch<'a> {
     analysis: &'a Analysis<'a>,
     base: &'a SolveOptions,
-    use_path_bounds: bool,
     horizon: usize,
     earliest: usize,
     /// The steps in the order they are taken: a start's own step first.
@@ -365,8 +364,9 @@ struct StepSearch<'a> {
     start_first: bool,
     /// The floors and path inequalities every search starts with.
     quick: Floors<'a>,
-    /// Those of the finer grid, once the search has proven hard ([`FINE_BOUNDS_AFTER_NODES`]).
-    fine: OnceLock<Floors<'a>>,
+    /// Those of the finer grid, once the search has proven hard ([`FINE_BOUNDS_AFTER_NODES`];
+    /// `Some(None)`: the limits allow no finer grid, the quick floors stay).
+    fine: OnceLock<Option<Floors<'a>>>,
 }
 
 /// After this many branch-and-bound nodes over the steps solved so far, the search moves to
@@ -410,21 +410,22 @@ impl<'a> Floors<'a> {
                 paths[t].map(|p| p.max(forward).max(other))
             })
             .collect();
-        let o = &s.objective;
-        let objective = |t: usize| {
-            exposure_floor[t].map_or(f64::INFINITY, |e| {
-                o.mu_time * s.time.dt_s * t as f64 + o.mu_risk * e
-            })
-        };
-        let mut from_here_on = vec![f64::INFINITY; horizon + 2];
-        for t in (0..=horizon).rev() {
-            from_here_on[t] = from_here_on[t + 1].min(objective(t));
-        }
-        Floors {
+        let mut floors = Floors {
             path_bounds,
             exposure_floor,
-            from_here_on,
+            from_here_on: vec![f64::INFINITY; horizon + 2],
+        };
+        for t in (0..=horizon).rev() {
+            floors.from_here_on[t] = floors.from_here_on[t + 1]
+                .min(floors.objective_floor(s, t).unwrap_or(f64::INFINITY));
         }
+        floors
+    }
+
+    /// The objective floor of an arrival at step t: μ1·t·Δt + μ2·(exposure floor).
+    fn objective_floor(&self, s: &crate::scenario::Scenario, t: usize) -> Option<f64> {
+        let o = &s.objective;
+        self.exposure_floor[t].map(|e| o.mu_time * s.time.dt_s * t as f64 + o.mu_risk * e)
     }
 }
 
@@ -478,7 +479,6 @@ impl<'a> StepSearch<'a> {
         let mut steps = StepSearch {
             analysis,
             base,
-            use_path_bounds,
             horizon,
             earliest,
             order: Vec::new(),
@@ -502,30 +502,27 @@ impl<'a> StepSearch<'a> {
 
     /// The floors in use: the finer grid's once the search has moved to it.
     fn floors(&self) -> &Floors<'a> {
-        self.fine.get().unwrap_or(&self.quick)
+        self.fine
+            .get()
+            .and_then(Option::as_ref)
+            .unwrap_or(&self.quick)
     }
 
     /// Moves to the finer grid's floors when the search has proven hard (at most once;
     /// a worker arriving while the other computes them waits for them).
     fn refine_floors(&self, nodes_so_far: u64) {
-        if self.use_path_bounds
-            && self.quick.path_bounds.is_some()
-            && nodes_so_far >= FINE_BOUNDS_AFTER_NODES
-        {
-            self.fine
-                .get_or_init(|| match self.analysis.fine_path_bounds() {
-                    Some(fine) => {
-                        Floors::new(self.analysis, Some(fine), Some(&self.quick.exposure_floor))
-                    }
-                    None => Floors::new(self.analysis, self.quick.path_bounds, None),
-                });
+        // Without path bounds (switched off, or too large a grid) there is nothing to refine.
+        if self.quick.path_bounds.is_some() && nodes_so_far >= FINE_BOUNDS_AFTER_NODES {
+            self.fine.get_or_init(|| {
+                self.analysis.fine_path_bounds().map(|fine| {
+                    Floors::new(self.analysis, Some(fine), Some(&self.quick.exposure_floor))
+                })
+            });
         }
     }
 
     fn objective_floor(&self, t: usize) -> Option<f64> {
-        let o = &self.analysis.scenario().objective;
-        let dt = self.analysis.scenario().time.dt_s;
-        self.floors().exposure_floor[t].map(|e| o.mu_time * dt * t as f64 + o.mu_risk * e)
+        self.floors().objective_floor(self.analysis.scenario(), t)
     }
 
     /// Within the gap of the incumbent is as good as it.

@@ -53,7 +53,7 @@ impl GridLimits {
     };
     /// The finer bounds a hard search moves to (`crate::search`): about five times the
     /// work (32 cells per step length on the paper's geometry, under a second), for bounds
-    /// that gain up to 2–4 % on the low-altitude scenarios, where each step's model then
+    /// that gain 1–4 % on the low-altitude scenarios, where each step's model then
     /// starts that much closer to its optimum and fixes more cells to 0.
     pub const FINE: GridLimits = GridLimits {
         work: 1.5e7,

@@ -92,16 +92,21 @@ pub(crate) fn agl(text: &str) -> String {
 
 /// Rolling hills, 150 m up and down around 300 m.
 pub(crate) fn hills_dem(dir: &Path) {
+    smooth_dem(&dir.join("hills.asc"), |x, y| {
+        300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
+    });
+}
+
+/// A DEM over the test region (0.001° nodes from 0.05° south-west of the scenario origin),
+/// heights in m from the position in km east and north of the origin.
+pub(crate) fn smooth_dem(path: &Path, height_m: impl Fn(f64, f64) -> f64) {
     write_asc(
-        &dir.join("hills.asc"),
+        path,
         LON0 - 0.05,
         LAT0 - 0.05,
         0.001,
         (221, 141),
-        |lon, lat| {
-            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos()
-        },
+        |lon, lat| height_m((lon - LON0) * 89.5, (lat - LAT0) * 111.0),
     );
 }
 
@@ -243,17 +248,9 @@ dem = "flat.asc"
 fn terrain_following_never_comes_below_the_clearance() {
     let dir = scratch("terrain-agl");
     let path = dir.join("hills.asc");
-    write_asc(
-        &path,
-        LON0 - 0.05,
-        LAT0 - 0.05,
-        0.001,
-        (221, 141),
-        |lon, lat| {
-            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-            300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos() + 80.0 * (x * 0.4 + y).sin()
-        },
-    );
+    smooth_dem(&path, |x, y| {
+        300.0 + 150.0 * (x * 1.3).sin() * (y * 1.7).cos() + 80.0 * (x * 0.4 + y).sin()
+    });
     let s = read(
         &dir,
         &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),

@@ -14,21 +14,13 @@ use uavmilp::verify;
 use uavmilp::{PlanOptions, plan};
 
 use crate::common::scratch;
-use crate::terrain::{LAT0, LON0, agl, hills_dem, read, ridge_dem, scenario_text, write_asc};
+use crate::terrain::{agl, hills_dem, read, ridge_dem, scenario_text, smooth_dem};
 
 /// A bowl around (5, 2) km: 0 m at its bottom, 25 m per km² of squared distance.
 fn bowl_dem(dir: &Path) {
-    write_asc(
-        &dir.join("bowl.asc"),
-        LON0 - 0.05,
-        LAT0 - 0.05,
-        0.001,
-        (221, 141),
-        |lon, lat| {
-            let (x, y) = ((lon - LON0) * 89.5, (lat - LAT0) * 111.0);
-            25.0 * ((x - 5.0).powi(2) + (y - 2.0).powi(2))
-        },
-    );
+    smooth_dem(&dir.join("bowl.asc"), |x, y| {
+        25.0 * ((x - 5.0).powi(2) + (y - 2.0).powi(2))
+    });
 }
 
 fn optimistic(text: String) -> String {
