@@ -30,8 +30,12 @@
 //! the deficit is what keeps the gap open when the MILP is solved to optimality. It stops
 //! when the gap is at most TOL (converged), or at the round cap, the cells-per-axis cap, the
 //! time limit (the whole certificate's), or when a round finds no trajectory, saying which.
-//! Heading sectors (`risk.heading_sectors`) are kept as the scenario sets them; only cells
-//! are refined.
+//! Before splitting, each step of that trajectory flown across the radial direction gets a
+//! **heading cut** in its cell ([`optimistic::heading_cut`]: a plane with velocity terms proven
+//! below f at every velocity; without heading sectors and terrain), and the splits follow the
+//! deficits the cuts leave. Cells inherit their parent's cuts (proven on the parent, they hold
+//! on every part of it). Heading sectors (`risk.heading_sectors`) are kept as the scenario sets
+//! them.
 
 use std::time::Instant;
 
@@ -59,6 +63,9 @@ pub struct CertifyOptions {
     pub time_limit_s: f64,
     /// Limits of each polish (its time limit is also capped by what is left).
     pub polish: PolishOptions,
+    /// Add heading cuts where the lower-bound trajectories fly across the radial direction
+    /// ([`optimistic::heading_cut`]; without heading sectors and terrain only).
+    pub heading_cuts: bool,
 }
 
 impl CertifyOptions {
@@ -70,6 +77,7 @@ impl CertifyOptions {
             max_cells_per_axis: 64,
             time_limit_s: 120.0,
             polish: PolishOptions::default(),
+            heading_cuts: true,
         }
     }
 }
@@ -114,6 +122,8 @@ pub struct CertificateRound {
     pub cells: [usize; 2],
     /// Binaries of the optimistic model that gave the trajectory.
     pub binaries: usize,
+    /// Heading cuts of the round's table (all cells).
+    pub heading_cuts: usize,
     /// How the optimistic MILP ended.
     pub status: PlanStatus,
     /// This round's lower bound.
@@ -292,6 +302,60 @@ fn deficits(
     cells
 }
 
+/// Heading cuts ([`optimistic::heading_cut`]) along a trajectory of the optimistic model: per
+/// step, for the cell that holds it, the cut through its state when that beats the cell's
+/// D_L there.
+fn heading_cuts(
+    s: &Scenario,
+    table: &RiskTable,
+    model: &RiskFunction,
+    report: &Report,
+) -> Vec<(usize, crate::risk::fit::Plane)> {
+    use rayon::prelude::*;
+    let Some(tr) = &report.trajectory else {
+        return Vec::new();
+    };
+    // Every velocity the MILP may take (the speed polygon's corners), with room for the
+    // solver's tolerances.
+    let speed = s.vehicle.v_component_bound_kms() * (1.0 + 1e-6);
+    let (bx, by) = table.bounds_km();
+    let floor_tol = optimistic::REGION_REL_TOL * optimistic::region_scale(model, bx, by);
+    let steps: Vec<(usize, [f64; 2], [f64; 2])> = tr
+        .states
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter_map(|(t, st)| {
+            let ([x, y], v) = (st.position_km, st.velocity_kms);
+            let i = report
+                .cells
+                .get(t)
+                .copied()
+                .flatten()
+                .or_else(|| table.cell_at(x, y))?;
+            Some((i, [x, y], v))
+        })
+        .collect();
+    steps
+        .par_iter()
+        .filter_map(|&(i, [x, y], [vx, vy])| {
+            let c = &table.cells[i];
+            let current = table.value(i, x, y, vx, vy).max(0.0);
+            let cut = optimistic::heading_cut(
+                model,
+                c.x_km,
+                c.y_km,
+                (x, y),
+                (vx, vy),
+                speed,
+                floor_tol,
+                current,
+            )?;
+            Some((i, cut))
+        })
+        .collect()
+}
+
 /// Polishes a report's verified trajectory and keeps it as the UB when it is feasible and
 /// better than the best so far.
 fn consider(
@@ -326,6 +390,10 @@ fn consider(
 
 /// Share of the total deficit whose cells are split each round.
 const SPLIT_SHARE: f64 = 0.8;
+
+/// A round whose heading cuts take at least this share of the lower-bound trajectory's deficit
+/// splits no cell: the next round plans on the same grid with the cuts.
+const CUTS_ONLY_SHARE: f64 = 0.25;
 
 /// Certifies a scenario (module docs); `on_round` sees each round as it ends.
 ///
@@ -363,6 +431,11 @@ pub fn certify(
     if !optimistic::provable(&model) {
         return Err(crate::Error::Certify(optimistic::NOT_PROVABLE.into()));
     }
+    // The cuts are proven on the exact risk at every heading: not on the masked risk's
+    // lower proxies, and the sector offsets are refitted each round (not reused with cuts).
+    let cut_headings = options.heading_cuts
+        && scenario.terrain.is_none()
+        && scenario.risk.heading_sectors.is_none();
     let gap_of = |lb: Option<f64>, ub: Option<f64>| match (lb, ub) {
         (Some(l), Some(u)) if u.abs() > 0.0 => Some(((u - l) / u.abs()).max(0.0)),
         (Some(_), Some(_)) => Some(0.0),
@@ -474,6 +547,11 @@ pub fn certify(
             round: rounds.len(),
             cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
             binaries: report.model.binaries,
+            heading_cuts: report.table.as_ref().map_or(0, |t| {
+                t.heading_cuts
+                    .as_ref()
+                    .map_or(0, |c| c.iter().map(Vec::len).sum())
+            }),
             status: report.status,
             lower_bound: lb,
             upper_bound: best.as_ref().map(|b| b.0),
@@ -494,7 +572,6 @@ pub fn certify(
             .table
             .clone()
             .unwrap_or_else(|| std::sync::Arc::new(RiskTable::from_scenario(&s, &model)));
-        let wanted = deficits(&s, &table, &model, &report);
         last_report = Some(report);
         let gap = gap_of(lower, best.as_ref().map(|b| b.0));
         if gap.is_some_and(|g| g <= options.tolerance) {
@@ -532,12 +609,41 @@ pub fn certify(
                 format!("round limit of {}", options.max_rounds),
             );
         }
-        // Split the cells that carry SPLIT_SHARE of the deficit.
+        // Heading cuts where the trajectory flew across the radial; the deficits that decide
+        // the splits are then those the cuts leave.
+        let this_report = last_report.as_ref().expect("this round's report");
+        let cuts = if cut_headings {
+            heading_cuts(&s, &table, &model, this_report)
+        } else {
+            Vec::new()
+        };
+        let cuts_added = cuts.len();
+        let deficit_before: f64 = deficits(&s, &table, &model, this_report)
+            .iter()
+            .map(|c| c.1)
+            .sum();
+        let table = if cuts.is_empty() {
+            table
+        } else {
+            let mut t = (*table).clone();
+            for (i, cut) in cuts {
+                t.add_heading_cut(i, cut);
+            }
+            let t = std::sync::Arc::new(t);
+            lower_table = Some(t.clone());
+            t
+        };
+        let wanted = deficits(&s, &table, &model, this_report);
         let total: f64 = wanted.iter().map(|c| c.1).sum();
+        // Where the cuts take a large share of the deficit, the next round keeps the grid: the
+        // cuts cost rows, splits cost binaries, and a round with both was measured slowest.
+        let cuts_only =
+            cuts_added > 0 && deficit_before - total >= CUTS_ONLY_SHARE * deficit_before;
+        // Split the cells that carry SPLIT_SHARE of the deficit.
         let (mut xs, mut ys) = (s.x_breaks_km(), s.y_breaks_km());
         let mut covered = 0.0;
         let mut added = 0;
-        for &(i, d) in &wanted {
+        for &(i, d) in wanted.iter().filter(|_| !cuts_only) {
             if covered >= SPLIT_SHARE * total {
                 break;
             }
@@ -545,7 +651,7 @@ pub fn certify(
             let c = table.cells[i];
             added += crate::refine::halve_cell(&mut xs, &mut ys, c.x_km, c.y_km);
         }
-        if added == 0 {
+        if added == 0 && cuts_added == 0 {
             break (
                 Stop::Rounds,
                 "nothing left to refine: the lower-bound trajectory loses nothing to the fit \

@@ -80,6 +80,7 @@ impl<'a> Analysis<'a> {
                 heading: None,
                 guaranteed: None,
                 lower_planes: None,
+                heading_cuts: None,
                 layers: None,
                 ..table.clone()
             }),

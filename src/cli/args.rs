@@ -214,6 +214,10 @@ pub(crate) struct SolveArgs {
     /// 0.01) or a limit; --time-limit is the whole certificate's.
     #[arg(long, value_name = "TOL", conflicts_with_all = ["refine", "receding"])]
     pub(crate) certify: Option<f64>,
+    /// Certificate without heading cuts (the lower bound is valid either way; for measuring
+    /// what they bring).
+    #[arg(long, requires = "certify")]
+    pub(crate) no_heading_cuts: bool,
     /// Solver threads; 1 (the default) is deterministic. With 2 or more the decomposed
     /// search solves two arrival steps at once, one thread each.
     #[arg(long, value_name = "N", default_value_t = 1)]

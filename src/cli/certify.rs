@@ -69,6 +69,7 @@ pub(super) fn certified(
     scenario: &Scenario,
     options: &PlanOptions,
     tol: f64,
+    heading_cuts: bool,
     quiet: bool,
 ) -> anyhow::Result<Certificate> {
     anyhow::ensure!(
@@ -77,6 +78,7 @@ pub(super) fn certified(
     );
     let opts = CertifyOptions {
         time_limit_s: options.time_limit_s.unwrap_or(scenario.solver.time_limit_s),
+        heading_cuts,
         ..CertifyOptions::new(tol)
     };
     let show = |r: &certify::CertificateRound| {
@@ -85,11 +87,12 @@ pub(super) fn certified(
         }
         let num = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
         println!(
-            "round {:<5} {} × {} cells, {} binaries, {}: LB {}, UB {} (its trajectory exact {}, polished {}), solve {:.2} s",
+            "round {:<5} {} × {} cells, {} binaries, {} heading cuts, {}: LB {}, UB {} (its trajectory exact {}, polished {}), solve {:.2} s",
             r.round,
             r.cells[0],
             r.cells[1],
             r.binaries,
+            r.heading_cuts,
             r.status.word(),
             num(r.lower_bound),
             num(r.upper_bound),

@@ -90,7 +90,13 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     let (scenario, report, receding_run) = match (receding, args.refine) {
         (None, None) if args.certify.is_some() => {
             let tol = args.certify.unwrap_or_default();
-            let c = super::certify::certified(&scenario, &options, tol, args.quiet)?;
+            let c = super::certify::certified(
+                &scenario,
+                &options,
+                tol,
+                !args.no_heading_cuts,
+                args.quiet,
+            )?;
             let report = c.report.clone();
             certificate = Some(c);
             (scenario, report, None)

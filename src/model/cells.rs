@@ -3,6 +3,10 @@
 //! y; the velocity ties need no relaxation since |v_t| ≤ v̄ always holds), and the exposure
 //! e_t ≥ Δt·Σ_i (a_i x_{i,t} + b_i y_{i,t} + c_i vx_{i,t} + d_i vy_{i,t} + e_i δ_{i,t}) − M_e·A_t,
 //! e_t ≥ 0, with the heading sectors' offsets ([`super::heading`]) where the table has them.
+//! The extra lower planes and heading cuts add one row each, e_t ≥ Δt·Σ_i plane_{k,i}(copies).
+//! When zero velocity terms are dropped, only the cells with velocity terms get velocity
+//! copies; the others share one copy of the rest, within the velocity box times their
+//! binaries' sum.
 //! The paper's own encoding of the same cells is [`super::paper`].
 
 use super::builder::Builder;
@@ -32,10 +36,12 @@ impl Builder<'_> {
         let cap_planes = table.guaranteed.as_deref();
         for t in 1..=h {
             let candidates = self.candidate_cells(table, t);
-            let with_velocity = !self.opts.drop_zero_velocity_terms
-                || candidates
-                    .iter()
-                    .any(|&i| table.cells[i].plane.c != 0.0 || table.cells[i].plane.d != 0.0);
+            // Which candidates' copies carry the velocity: all, unless zero velocity terms
+            // are dropped; then those with velocity terms (heading cuts), the others sharing one
+            // copy of the rest of the velocity.
+            let all_velocity = !self.opts.drop_zero_velocity_terms;
+            let wants_velocity = |i: usize| all_velocity || table.has_velocity_terms(i);
+            let with_velocity = candidates.iter().any(|&i| wants_velocity(i));
             // Copies live in the cell cut by the pre-arrival box (the box only when pruning).
             let pruned = self.pruning_box(t);
             let cell_box = |i: usize| cell_box(table, i, pruned);
@@ -69,9 +75,10 @@ impl Builder<'_> {
             let mut cap_row: Vec<(Var, f64)> = Vec::new();
             let mut cap_rhs = 0.0;
             let single = candidates.len() == 1;
-            // Where the copies of each candidate cell live, for the extra planes' rows: (cell,
-            // x copy, y copy, its binary); with one cell and no arrival, r_t itself.
-            let mut copies: Vec<(usize, Var, Var, Option<Var>)> = Vec::new();
+            // Where the copies of each candidate cell live, for the extra rows: (cell, x copy,
+            // y copy, velocity copies where the copies have one, its binary); with one cell and
+            // no arrival, r_t and v_t themselves.
+            let mut copies: Vec<Copies> = Vec::new();
             if single && self.fixed() {
                 // One cell and no arrival to relax: the plane applies to r_t, v_t directly.
                 let i = candidates[0];
@@ -84,7 +91,13 @@ impl Builder<'_> {
                     (self.layout.vy[t], -p.d),
                 ]);
                 exposure_rhs = dt * p.e;
-                copies.push((i, self.layout.x[t], self.layout.y[t], None));
+                copies.push(Copies {
+                    cell: i,
+                    x: self.layout.x[t],
+                    y: self.layout.y[t],
+                    v: Some((self.layout.vx[t], self.layout.vy[t])),
+                    delta: None,
+                });
                 if let Some(g) = cap_planes.map(|planes| planes[i]) {
                     cap_row.extend([
                         (self.layout.x[t], -dt * g.a),
@@ -102,6 +115,14 @@ impl Builder<'_> {
                     vec![(self.layout.vx[t], 1.0)],
                     vec![(self.layout.vy[t], 1.0)],
                 ];
+                let [vbx, vby] = self.s.vehicle.velocity_box_kms();
+                let step = |b: [f64; 2]| Interval {
+                    lo: b[0] * dt,
+                    hi: b[1] * dt,
+                };
+                let v_step = [step(vbx), step(vby)];
+                // The binaries of the cells whose copies have no velocity.
+                let mut without_velocity: Vec<Var> = Vec::new();
                 for &i in &candidates {
                     let (cx, cy) = cell_box(i);
                     // With one candidate δ ≡ 1: the copies are plain columns in the cell.
@@ -118,7 +139,13 @@ impl Builder<'_> {
                     let yc = copy(&mut self.milp, "cell_y", cy);
                     tie[0].push((xc, -1.0));
                     tie[1].push((yc, -1.0));
-                    copies.push((i, xc, yc, delta));
+                    let mut copy_of = Copies {
+                        cell: i,
+                        x: xc,
+                        y: yc,
+                        v: None,
+                        delta,
+                    };
                     exposure.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
                     let g = cap_planes.map(|planes| planes[i]);
                     if let Some(g) = g {
@@ -126,18 +153,17 @@ impl Builder<'_> {
                         debug_assert!(g.c == 0.0 && g.d == 0.0);
                         cap_row.extend([(xc, -dt * g.a), (yc, -dt * g.b)]);
                     }
-                    if with_velocity {
-                        let [vbx, vby] = self.s.vehicle.velocity_box_kms();
-                        let step = |b: [f64; 2]| Interval {
-                            lo: b[0] * dt,
-                            hi: b[1] * dt,
-                        };
-                        let vxc = copy(&mut self.milp, "cell_vx", step(vbx));
-                        let vyc = copy(&mut self.milp, "cell_vy", step(vby));
+                    if wants_velocity(i) {
+                        let vxc = copy(&mut self.milp, "cell_vx", v_step[0]);
+                        let vyc = copy(&mut self.milp, "cell_vy", v_step[1]);
                         tie_v[0].push((vxc, -1.0));
                         tie_v[1].push((vyc, -1.0));
                         exposure.extend([(vxc, -p.c), (vyc, -p.d)]);
+                        copy_of.v = Some((vxc, vyc));
+                    } else if let Some(d) = delta {
+                        without_velocity.push(d);
                     }
+                    copies.push(copy_of);
                     match delta {
                         Some(d) => {
                             exposure.push((d, -dt * p.e));
@@ -157,6 +183,29 @@ impl Builder<'_> {
                 }
                 if !single {
                     self.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
+                }
+                if with_velocity && !without_velocity.is_empty() {
+                    // One copy of v_t for all the cells without their own, in the velocity box
+                    // times their binaries' sum (0 when a cell with a copy is chosen).
+                    for (axis, label) in [(0, "vx"), (1, "vy")] {
+                        let r = v_step[axis];
+                        let rest = self.milp.continuous(
+                            format!("cell_{label}_rest[t={t}]"),
+                            r.lo.min(0.0),
+                            r.hi.max(0.0),
+                        );
+                        let mut lo = vec![(rest, 1.0)];
+                        let mut hi = vec![(rest, 1.0)];
+                        for &d in &without_velocity {
+                            lo.push((d, -r.lo));
+                            hi.push((d, -r.hi));
+                        }
+                        self.milp
+                            .row(format!("cell_{label}_rest_lo[t={t}]"), 0.0, lo, POS);
+                        self.milp
+                            .row(format!("cell_{label}_rest_hi[t={t}]"), NEG, hi, 0.0);
+                        tie_v[axis].push((rest, -1.0));
+                    }
                 }
                 self.cell_ties(t, tie, with_velocity.then_some(tie_v), (box_x, box_y));
             }
@@ -179,15 +228,20 @@ impl Builder<'_> {
             exposure.extend(self.arrived_before(t, m_after));
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);
-            // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes).
-            for k in 0..table.lower_plane_count() {
-                let extra = table.lower_planes.as_ref().expect("counted above");
+            // e_t is at least each extra plane and heading cut of the chosen cell too
+            // (RiskTable::extra_rows).
+            for k in 0..table.extra_rows() {
                 let mut row = vec![(e, 1.0)];
                 let mut rhs = 0.0;
-                for &(i, xc, yc, delta) in &copies {
-                    let p = extra[i][k];
-                    row.extend([(xc, -dt * p.a), (yc, -dt * p.b)]);
-                    match delta {
+                for c in &copies {
+                    let p = table.extra_row_plane(c.cell, k);
+                    row.extend([(c.x, -dt * p.a), (c.y, -dt * p.b)]);
+                    if p.c != 0.0 || p.d != 0.0 {
+                        // Δt·c·vx = c·(vx·Δt), as in the exposure row.
+                        let (vxc, vyc) = c.v.expect("cells with velocity terms have copies of v");
+                        row.extend([(vxc, -p.c), (vyc, -p.d)]);
+                    }
+                    match c.delta {
                         Some(d) => row.push((d, -dt * p.e)),
                         None => rhs += dt * p.e,
                     }
@@ -211,6 +265,16 @@ impl Builder<'_> {
         }
         self.finish_risk(layout);
     }
+}
+
+/// Where one candidate cell's copies of step t's state live, for the extra exposure rows.
+struct Copies {
+    cell: usize,
+    x: Var,
+    y: Var,
+    /// (vx, vy) copies, where the step's copies carry the velocity.
+    v: Option<(Var, Var)>,
+    delta: Option<Var>,
 }
 
 /// One disaggregated copy of a state column for a cell: in [r.lo, r.hi]·δ when the cell has

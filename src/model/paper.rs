@@ -187,13 +187,12 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         let sectors_m = super::heading::add_sectors(b, table, t, e, &cells_t, None, &mut exposure);
         exposure.extend(b.arrived_before(t, m_exposure + sectors_m));
         b.milp.row(format!("exposure[t={t}]"), 0.0, exposure, POS);
-        // e_t is at least each extra plane of the chosen cell too (RiskTable::lower_planes),
-        // on the same W and δ.
-        for k in 0..table.lower_plane_count() {
-            let extra = table.lower_planes.as_ref().expect("counted above");
+        // e_t is at least each extra plane and heading cut of the chosen cell too
+        // (RiskTable::extra_rows), on the same W and δ.
+        for k in 0..table.extra_rows() {
             let mut row = vec![(e, 1.0)];
             for (i, delta, ws) in &products {
-                let p = extra[*i][k];
+                let p = table.extra_row_plane(*i, k);
                 let slopes = [p.a, p.b, p.c / dt, p.d / dt];
                 let mut constant = p.e;
                 for (j, w) in ws.iter().enumerate() {

@@ -95,6 +95,11 @@ impl Cell {
     }
 }
 
+/// Cell i's list of planes in a per-cell table of them (empty where there is none).
+fn listed(per_cell: &Option<Vec<Vec<Plane>>>, i: usize) -> &[Plane] {
+    per_cell.as_ref().map_or(&[][..], |l| &l[i][..])
+}
+
 /// The grid of cells and planes; cell i = ix + nx·iy (x cells first).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RiskTable {
@@ -116,6 +121,12 @@ pub struct RiskTable {
     /// the fit is the optimistic one without heading sectors: the MILP's exposure is at least
     /// each of them too (rows, no binaries), so D_L is the largest of the cell's planes.
     pub lower_planes: Option<Vec<Vec<Plane>>>,
+    /// Per cell, heading cuts ([`optimistic::heading_cut`]): planes with velocity terms on or
+    /// below the exact risk over the cell and every velocity the vehicle can fly, added by the
+    /// certificate where its lower-bound trajectories flew across the radial direction. The
+    /// MILP's exposure is at least each of them (one row per slot, [`RiskTable::extra_rows`]).
+    /// `None` (or empty lists) otherwise.
+    pub heading_cuts: Option<Vec<Vec<Plane>>>,
     /// With `vehicle.altitude_mode = "layers"`: per altitude layer, the table fitted to the
     /// masked risk at that layer's altitude (same cells; `Scenario::at_layer`). The cells'
     /// own planes are then those of the lowest layer, and [`RiskTable::min_over`] and
@@ -246,6 +257,28 @@ impl RiskTable {
                     .collect(),
             );
         }
+        // Heading cuts are proven on a cell of the earlier grid and every velocity: they hold
+        // on each cell inside it (refinement only adds breakpoints).
+        if let Some(t) = earlier.filter(|t| t.heading_cut_slots() > 0) {
+            let cuts: Vec<Vec<Plane>> = table
+                .cells
+                .iter()
+                .map(|c| {
+                    let centre = ((c.x_km[0] + c.x_km[1]) / 2.0, (c.y_km[0] + c.y_km[1]) / 2.0);
+                    t.cell_at(centre.0, centre.1)
+                        .filter(|&j| {
+                            let o = &t.cells[j];
+                            o.x_km[0] <= c.x_km[0]
+                                && c.x_km[1] <= o.x_km[1]
+                                && o.y_km[0] <= c.y_km[0]
+                                && c.y_km[1] <= o.y_km[1]
+                        })
+                        .and_then(|j| Some(t.heading_cuts.as_ref()?[j].clone()))
+                        .unwrap_or_default()
+                })
+                .collect();
+            table.heading_cuts = Some(cuts);
+        }
         if let Some(n) = s.layer_count() {
             // One table per layer, each on the masked risk at its own altitude.
             table.layers = Some(
@@ -272,7 +305,7 @@ impl RiskTable {
     /// D_L of cell i at a state: its plane, plus the heading sector's offset where the table
     /// has sectors (the least offset among the choices that hold v, as the MILP would choose;
     /// see [`heading`] for the choice "at rest"), and at least each of its extra lower planes
-    /// ([`RiskTable::lower_planes`]).
+    /// ([`RiskTable::lower_planes`]) and heading cuts ([`RiskTable::heading_cuts`]).
     pub fn value(&self, i: usize, x_km: f64, y_km: f64, vx_kms: f64, vy_kms: f64) -> f64 {
         // The sector's offset lifts the cell's own plane only; the extra planes hold as they
         // are (the model's exposure rows do the same).
@@ -287,20 +320,62 @@ impl RiskTable {
     }
 
     /// How many extra lower planes every cell has ([`RiskTable::lower_planes`]; each cell has
-    /// the same number, a cell without its own repeating its plane): one exposure row each.
+    /// the same number, a cell without its own repeating its plane).
     pub fn lower_plane_count(&self) -> usize {
         self.lower_planes
             .as_ref()
             .map_or(0, |l| l.iter().map(Vec::len).min().unwrap_or(0))
     }
 
-    /// Cell i's plane and its extra lower planes, if any ([`RiskTable::lower_planes`]).
+    /// How many exposure rows beyond the cell's own plane the model gives each step: one per
+    /// extra lower plane and one per heading-cut slot (the most cuts any cell has).
+    pub fn extra_rows(&self) -> usize {
+        self.lower_plane_count() + self.heading_cut_slots()
+    }
+
+    /// The most heading cuts any cell has ([`RiskTable::heading_cuts`]).
+    pub fn heading_cut_slots(&self) -> usize {
+        self.heading_cuts
+            .as_ref()
+            .map_or(0, |c| c.iter().map(Vec::len).max().unwrap_or(0))
+    }
+
+    /// Cell i's plane in extra row k (`k < extra_rows()`): its k-th extra lower plane, then its
+    /// heading cuts; a cell with fewer cuts than the slots repeats its own plane (a row that
+    /// adds nothing), so that every row spans all cells as the cell choice needs.
+    pub fn extra_row_plane(&self, i: usize, k: usize) -> Plane {
+        let lower = self.lower_plane_count();
+        if k < lower {
+            return self.lower_planes.as_ref().expect("counted")[i][k];
+        }
+        self.heading_cuts
+            .as_ref()
+            .and_then(|c| c[i].get(k - lower))
+            .copied()
+            .unwrap_or(self.cells[i].plane)
+    }
+
+    /// True when one of cell i's planes has velocity terms (the model then gives the cell's
+    /// copies a velocity).
+    pub fn has_velocity_terms(&self, i: usize) -> bool {
+        self.planes_of(i).any(|p| p.c != 0.0 || p.d != 0.0)
+    }
+
+    /// Cell i's plane, its extra lower planes and its heading cuts, if any.
     pub fn planes_of(&self, i: usize) -> impl Iterator<Item = &Plane> {
-        std::iter::once(&self.cells[i].plane).chain(
-            self.lower_planes
-                .as_ref()
-                .map_or(&[][..], |extra| &extra[i][..]),
-        )
+        std::iter::once(&self.cells[i].plane)
+            .chain(listed(&self.lower_planes, i))
+            .chain(listed(&self.heading_cuts, i))
+    }
+
+    /// Adds a heading cut to cell i (keeping its newest [`optimistic::MAX_HEADING_CUTS`]).
+    pub fn add_heading_cut(&mut self, i: usize, cut: Plane) {
+        let n = self.cells.len();
+        let cuts = &mut self.heading_cuts.get_or_insert_with(|| vec![Vec::new(); n])[i];
+        cuts.push(cut);
+        if cuts.len() > optimistic::MAX_HEADING_CUTS {
+            cuts.remove(0);
+        }
     }
 
     /// The least D_L of cell i (without sector offsets) over a box of positions and
@@ -356,6 +431,7 @@ impl RiskTable {
             heading: None,
             guaranteed: None,
             lower_planes: None,
+            heading_cuts: None,
             layers: None,
         }
     }

@@ -62,6 +62,15 @@
 //! so the argument above holds. With sectors the extra planes are fitted before the offsets
 //! are folded into the own plane, and carry no offset themselves.
 //!
+//! # Heading cuts
+//!
+//! The planes follow the best heading, so a step flown across the radial direction at low
+//! altitude is under-charged (by up to 1 − b/a of f). The certificate adds, where its
+//! lower-bound trajectories fly, **heading cuts** ([`heading_cut`]): planes with velocity terms,
+//! proven on or below f over the cell and every velocity up to the polygon's largest speed
+//! (the branch and bound bounds their velocity part on each piece exactly,
+//! `velocity_max`). The model's exposure is at least each, so the argument above holds.
+//!
 //! # The lower bound of f on a box
 //!
 //! For one radar (ground offset ρ = (x, y) − (x_R, y_R), height h, R² = |ρ|² + h², ψ the
@@ -339,6 +348,9 @@ impl Ord for Piece {
 /// f − plane already known on the cell (e.g. its least value on the sample the plane was
 /// fitted on; ∞ if none), the search's first best value — it need not come from these very
 /// velocities, since the result, at most the best value, only gets lower and stays a bound.
+///
+/// A plane with velocity terms (a heading cut, [`heading_cut`]) is bounded over every speed in
+/// [0, `speed_kms`] of the headings ([`velocity_max`]); planes without them ignore `speed_kms`.
 #[allow(clippy::too_many_arguments)]
 pub fn min_excess<M: RiskModel + ?Sized>(
     model: &M,
@@ -346,6 +358,7 @@ pub fn min_excess<M: RiskModel + ?Sized>(
     x_km: [f64; 2],
     y_km: [f64; 2],
     headings: Headings,
+    speed_kms: f64,
     scale: f64,
     floor_tol: f64,
     seen: f64,
@@ -356,7 +369,7 @@ pub fn min_excess<M: RiskModel + ?Sized>(
             x,
             y,
             headings: h,
-            bound: f - plane.max_over(x, y, 0.0),
+            bound: f - plane.max_over(x, y, 0.0) - velocity_max(plane, h, speed_kms),
         })
     };
     // f − plane at the box's centre and at the corner where the plane is largest (where
@@ -369,6 +382,9 @@ pub fn min_excess<M: RiskModel + ?Sized>(
                 (th.cos(), th.sin())
             }
         };
+        // f depends on the heading only: at this heading the plane's velocity terms are
+        // largest at the full speed, or (when negative) as the speed goes to 0.
+        let moving = (speed_kms * (plane.c * vx + plane.d * vy)).max(0.0);
         let corner = (
             if plane.a >= 0.0 { p.x[1] } else { p.x[0] },
             if plane.b >= 0.0 { p.y[1] } else { p.y[0] },
@@ -376,7 +392,7 @@ pub fn min_excess<M: RiskModel + ?Sized>(
         let centre = ((p.x[0] + p.x[1]) / 2.0, (p.y[0] + p.y[1]) / 2.0);
         [centre, corner]
             .into_iter()
-            .map(|(x, y)| model.value(x, y, vx, vy) - plane.eval(x, y, 0.0, 0.0))
+            .map(|(x, y)| model.value(x, y, vx, vy) - plane.eval(x, y, 0.0, 0.0) - moving)
             .fold(f64::INFINITY, f64::min)
     };
     let tol = (REL_TOL * scale.abs())
@@ -601,6 +617,7 @@ fn proven_below<M: RiskModel + ?Sized>(
         x_km,
         y_km,
         Headings::Within([0.0, TAU]),
+        0.0,
         scale,
         floor_tol,
         seen,
@@ -611,6 +628,7 @@ fn proven_below<M: RiskModel + ?Sized>(
         x_km,
         y_km,
         Headings::Rest,
+        0.0,
         scale,
         floor_tol,
         seen,
@@ -673,6 +691,161 @@ pub fn extra_planes<M: RiskModel + ?Sized>(
 /// everywhere gets no extra planes of its own ([`extra_planes`]).
 const EXTRA_PLANES_WORTH: f64 = 0.1;
 
+/// The largest value of c·vx + d·vy over every speed in [0, `speed_kms`] and the given
+/// headings (0 at rest): the velocity part of a plane's largest value on a piece of the
+/// branch and bound.
+fn velocity_max(plane: &Plane, headings: Headings, speed_kms: f64) -> f64 {
+    let norm = plane.c.hypot(plane.d);
+    let [lo, hi] = match headings {
+        _ if norm == 0.0 => return 0.0,
+        Headings::Rest => return 0.0,
+        Headings::Within(th) => [th[0] - 1e-9, th[1] + 1e-9],
+    };
+    // cos(θ − φ) over [lo, hi] reaches 1 where the interval holds φ (mod 2π); otherwise it is
+    // largest at an end.
+    let phi = plane.d.atan2(plane.c);
+    let holds = hi - lo >= TAU || ((lo - phi) / TAU).ceil() * TAU + phi <= hi;
+    let cos_max = if holds {
+        1.0
+    } else {
+        (lo - phi).cos().max((hi - phi).cos())
+    };
+    speed_kms * norm * cos_max.max(0.0)
+}
+
+/// A heading cut is kept only where it lifts the cell's D_L at its state by this share of f
+/// there ([`heading_cut`]): smaller gains cost the MILP more rows than they give the bound.
+pub const CUT_GAIN: f64 = 0.02;
+
+/// How many heading cuts a cell keeps at most ([`heading_cut`]; the newest are kept).
+pub const MAX_HEADING_CUTS: usize = 3;
+
+/// A **heading cut** of one cell: a plane with velocity terms, a·x + b·y + c·vx + d·vy + e,
+/// on or below f over the closed cell and every velocity of speed at most `speed_kms` (v = 0
+/// included), as high as the candidates tried make it at the state (`anchor`, `velocity`).
+///
+/// Why: the cell's planes lie below the best-heading envelope min_θ f, but at low altitude f
+/// flying broadside to a radar is up to 1/(b/a) times f flying radially, so a trajectory
+/// flying across the radial is under-charged by the difference. As a function of the angle φ
+/// between the heading and the radial direction, f ≈ f_radial + G·sin²φ, and sin²φ lies above
+/// its tangent 2σ·sin φ − σ² at σ = sin φ_0: a term linear in the velocity across the radial
+/// (its speed at most `speed_kms`) recovers the whole difference at the heading φ_0 and
+/// under-charges the others. The velocity term's direction is tried across the best heading at
+/// `anchor` and along `velocity`, each at four weights; each candidate's constant is set to
+/// its least excess on the cell's sample (9 × 9 positions × 72 headings, full speed or rest),
+/// and only the best candidate at the state is proven: its constant is lowered by the proven
+/// least excess ([`min_excess`], the velocity terms bounded over every speed up to
+/// `speed_kms`, to [`CUT_REL_TOL`] of f's scale on the cell), so the cut is valid whatever the
+/// weights. The MILP's exposure is at least the cut too (one row, `model::cells`), so the
+/// relaxation argument of the module docs holds unchanged.
+///
+/// `None` when no candidate beats `current` (the cell's D_L at the state) by [`CUT_GAIN`] of f
+/// there, or the model has no proven bound.
+#[allow(clippy::too_many_arguments)]
+pub fn heading_cut<M: RiskModel + ?Sized>(
+    model: &M,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    anchor: (f64, f64),
+    velocity_kms: (f64, f64),
+    speed_kms: f64,
+    floor_tol: f64,
+    current: f64,
+) -> Option<Plane> {
+    let (ax, ay) = anchor;
+    let (vx, vy) = velocity_kms;
+    let speed = vx.hypot(vy);
+    if speed <= 0.0 || speed_kms <= 0.0 {
+        return None;
+    }
+    let f_here = model.value(ax, ay, vx, vy);
+    // The best heading at the anchor (f depends on the heading only).
+    let headings = 360;
+    let (best_heading, envelope_here) = (0..headings)
+        .map(|k| {
+            let th = TAU * k as f64 / headings as f64;
+            (th, model.value(ax, ay, th.cos(), th.sin()))
+        })
+        .fold((0.0, f64::INFINITY), |b, h| if h.1 < b.1 { h } else { b });
+    let gain = f_here - envelope_here;
+    // (NaN-safe: a NaN gain gives no cut.)
+    if gain.is_nan() || gain <= CUT_GAIN * f_here {
+        return None;
+    }
+    let sample = CellSample::new(model, x_km, y_km, &slope_sampling());
+    let envelope = sample.envelope(f64::min, f64::INFINITY);
+    let scale = scale_of(&envelope);
+    let base = best_lower_plane_at(&sample, &envelope, anchor);
+    let (ux, uy) = (vx / speed, vy / speed);
+    // Across the best heading, on the side the velocity lies.
+    let (nx, ny) = (-best_heading.sin(), best_heading.cos());
+    let side = if nx * ux + ny * uy >= 0.0 { 1.0 } else { -1.0 };
+    let across = (side * nx, side * ny);
+    let sin_across = (across.0 * ux + across.1 * uy).clamp(0.0, 1.0);
+    // The least excess of f over a plane on the sample, at full speed where its velocity term
+    // is positive and towards rest where not (f depends on the heading only): an upper bound
+    // on the proven constant, cheap enough to rank the candidates before one proof.
+    let n = sample.n;
+    let sampled_least = |plane: &Plane| {
+        let mut least = f64::INFINITY;
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = sample.pos(i, j);
+                let at = plane.eval(x, y, 0.0, 0.0);
+                for h in 0..sample.k {
+                    let th = sample.dth * h as f64;
+                    let moving = (speed_kms * (plane.c * th.cos() + plane.d * th.sin())).max(0.0);
+                    least = least.min(sample.at(i, j, h) - at - moving);
+                }
+                least = least.min(sample.at(i, j, sample.k) - at);
+            }
+        }
+        least
+    };
+    let mut candidates: Vec<(f64, Plane)> = Vec::new();
+    for (dir, sigma) in [(across, sin_across), ((ux, uy), 1.0)] {
+        if sigma <= 1e-3 {
+            continue;
+        }
+        // The tangent's weight: 2·G·σ per unit of the full speed, with G ≈ gain/σ².
+        let weight = 2.0 * gain / (sigma * speed_kms);
+        for rho in [0.5, 0.75, 1.0, 1.5] {
+            let mut plane = Plane {
+                c: rho * weight * dir.0,
+                d: rho * weight * dir.1,
+                ..base
+            };
+            plane.e += sampled_least(&plane);
+            candidates.push((plane.eval(ax, ay, vx, vy), plane));
+        }
+    }
+    let (sampled, mut plane) = candidates.into_iter().max_by(|a, b| a.0.total_cmp(&b.0))?;
+    if sampled <= current + CUT_GAIN * f_here {
+        return None;
+    }
+    // The proof, to 1 % of f's scale on the cell (the cut is a refinement of planes already
+    // proven, and tighter proofs cost the certificate's rounds more than they give).
+    let excess = |h: Headings| {
+        min_excess(
+            model,
+            &plane,
+            x_km,
+            y_km,
+            h,
+            speed_kms,
+            CUT_REL_TOL / REL_TOL * scale,
+            floor_tol,
+            0.0,
+        )
+    };
+    let least = excess(Headings::Within([0.0, TAU]))?.min(excess(Headings::Rest)?);
+    plane.e += least;
+    Some(plane).filter(|p| p.eval(ax, ay, vx, vy) > current + CUT_GAIN * f_here)
+}
+
+/// The proofs of heading cuts stop within this share of f's scale on the cell.
+const CUT_REL_TOL: f64 = 1e-2;
+
 /// The optimistic sector offsets of every cell (module docs): each cell's plane is lowered by
 /// its least offset so that every Δ ≥ 0; `None` when the model has no proven lower bound.
 pub fn sector_offsets<M: RiskModel + ?Sized>(
@@ -695,6 +868,7 @@ pub fn sector_offsets<M: RiskModel + ?Sized>(
                 cell.x_km,
                 cell.y_km,
                 h,
+                0.0,
                 scale,
                 floor_tol,
                 // Only the sector's own values: another heading's would lower its offset.
@@ -801,6 +975,103 @@ mod tests {
             tightest = tightest.min((f - dl) / f);
         }
         (worst, tightest)
+    }
+
+    #[test]
+    fn heading_cuts_stay_below_d_and_charge_the_costly_heading() {
+        let speed = 0.05;
+        // The proofs to the cell's own 0.2 % (no region floor), so that the cut's tightness
+        // is the construction's, not the tolerance's.
+        let floor_tol = 0.0;
+        for h in [1.5] {
+            for ratio in [0.5, 1.6] {
+                let m = radar(h, ratio);
+                for (c, &cell) in CELLS[1..3].iter().enumerate() {
+                    let anchor = (
+                        cell.0[0] + 0.3 * (cell.0[1] - cell.0[0]),
+                        cell.1[0] + 0.6 * (cell.1[1] - cell.1[0]),
+                    );
+                    // Flying at the heading where D is largest there (broadside for b/a < 1).
+                    let worst_heading = (0..360)
+                        .map(|k| TAU * f64::from(k) / 360.0)
+                        .max_by(|a, b| {
+                            let f = |t: f64| m.value(anchor.0, anchor.1, t.cos(), t.sin());
+                            f(*a).total_cmp(&f(*b))
+                        })
+                        .unwrap();
+                    let v = (0.04 * worst_heading.cos(), 0.04 * worst_heading.sin());
+                    let own = optimistic(&m, cell.0, cell.1, 0.0).unwrap();
+                    let current = own.eval(anchor.0, anchor.1, 0.0, 0.0);
+                    let case = format!("h = {h}, k = {ratio}, cell {cell:?}");
+                    let cut = heading_cut(&m, cell.0, cell.1, anchor, v, speed, floor_tol, current)
+                        .unwrap_or_else(|| panic!("{case}: no cut"));
+                    assert!(cut.c != 0.0 || cut.d != 0.0, "{case}");
+                    let (worst, _) = worst_excess(&m, &cut, cell, 0x51ed + c as u64);
+                    assert!(worst <= 0.0, "{case}: cut above D by {worst:e}");
+                    // At full speed, where the velocity term binds, the cut comes within 8 % of
+                    // D somewhere: a cut that much too high would be caught.
+                    let mut state = 0x7a11 + c as u64;
+                    let (mut worst_full, mut tightest) = (f64::NEG_INFINITY, f64::INFINITY);
+                    for _ in 0..20_000 {
+                        let x = cell.0[0] + (cell.0[1] - cell.0[0]) * uniform(&mut state);
+                        let y = cell.1[0] + (cell.1[1] - cell.1[0]) * uniform(&mut state);
+                        let th = TAU * uniform(&mut state);
+                        let (vx, vy) = (speed * th.cos(), speed * th.sin());
+                        let f = m.value(x, y, vx, vy);
+                        let excess = (f - cut.eval(x, y, vx, vy)) / f;
+                        worst_full = worst_full.max(-excess);
+                        tightest = tightest.min(excess);
+                    }
+                    assert!(worst_full <= 0.0, "{case}: cut above D by {worst_full:e}");
+                    assert!(tightest < 0.08, "{case}: {tightest}");
+                    // It charges a good share of what the best heading leaves out there.
+                    let f = m.value(anchor.0, anchor.1, v.0, v.1);
+                    let envelope = (0..360)
+                        .map(|k| {
+                            let t = TAU * f64::from(k) / 360.0;
+                            m.value(anchor.0, anchor.1, t.cos(), t.sin())
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    let here = cut.eval(anchor.0, anchor.1, v.0, v.1);
+                    // Measured: 9–18 % next to the radar (the cell spans 50° of bearing from
+                    // it, and one velocity term cannot follow the radial across them), over
+                    // half on the far cell (10°).
+                    let share = if c == 0 { 0.05 } else { 0.45 };
+                    assert!(
+                        here - current >= share * (f - envelope),
+                        "{case}: cut {here}, planes {current}, envelope {envelope}, D {f}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_heading_cut_bounds_the_velocity_term_over_every_speed_and_heading() {
+        let plane = Plane {
+            a: 0.0,
+            b: 0.0,
+            c: 3.0,
+            d: 4.0,
+            e: 0.0,
+        };
+        let phi = 4.0_f64.atan2(3.0);
+        // An interval holding the direction reaches the full 5·speed; one beside it its end.
+        let full = velocity_max(&plane, Headings::Within([phi - 0.1, phi + 0.2]), 2.0);
+        assert!((full - 10.0).abs() < 1e-9, "{full}");
+        let beside = velocity_max(&plane, Headings::Within([phi + 0.5, phi + 1.0]), 2.0);
+        assert!((beside - 10.0 * 0.5_f64.cos()).abs() < 1e-6, "{beside}");
+        // Opposite the direction the best speed is 0; at rest there is no velocity.
+        let behind = velocity_max(&plane, Headings::Within([phi + 2.0, phi + 4.0]), 2.0);
+        assert!(behind.abs() < f64::MIN_POSITIVE, "{behind}");
+        assert!(velocity_max(&plane, Headings::Rest, 2.0).abs() < f64::MIN_POSITIVE);
+        // Wrapping past 2π.
+        let wrapped = velocity_max(
+            &plane,
+            Headings::Within([phi + TAU - 0.1, phi + TAU + 0.1]),
+            1.0,
+        );
+        assert!((wrapped - 5.0).abs() < 1e-9, "{wrapped}");
     }
 
     #[test]

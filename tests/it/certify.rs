@@ -363,3 +363,40 @@ fn heading_sectors_never_lower_the_optimistic_bound() {
         assert!(lb <= j, "LB {lb} > J_exact {j} of the {what} trajectory");
     }
 }
+
+#[test]
+fn heading_cuts_keep_every_round_below_every_fit_and_every_polish() {
+    // The cuts come from the lower-bound trajectory of each round; a cut above the exact risk
+    // anywhere a trajectory flies would lift a later round's bound above some J_exact here.
+    let s = small(1.5, 20.0);
+    let opts = CertifyOptions {
+        max_rounds: 2,
+        time_limit_s: 90.0,
+        ..CertifyOptions::new(0.0)
+    };
+    let c = certify(&s, &options(), &opts, &|_| {}).unwrap();
+    assert!(
+        c.rounds.iter().any(|r| r.heading_cuts > 0),
+        "no round planned with heading cuts: {:?}",
+        c.rounds.iter().map(|r| r.heading_cuts).collect::<Vec<_>>()
+    );
+    let mut j_exact = Vec::new();
+    for fit in [FitKind::LeastSquares, FitKind::Conservative] {
+        let tr = verified(&plan(&with_fit(&s, fit), &options()).unwrap(), "fit");
+        j_exact.push(exact_objective(&s, &tr));
+        let p = polish(&s, &tr, &PolishOptions::default()).unwrap();
+        j_exact.push(p.objective_after);
+    }
+    j_exact.extend(c.upper_bound);
+    for r in &c.rounds {
+        let lb = r.lower_bound.expect("every round bounds");
+        for &j in &j_exact {
+            assert!(
+                lb <= j,
+                "round {} ({} cuts): LB {lb} > J_exact {j}",
+                r.round,
+                r.heading_cuts
+            );
+        }
+    }
+}
