@@ -281,13 +281,7 @@ fn deficits(
     let mut per_cell = vec![0.0; table.cells.len()];
     for (t, st) in tr.states.iter().enumerate().skip(1) {
         let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
-        let Some(i) = report
-            .cells
-            .get(t)
-            .copied()
-            .flatten()
-            .or_else(|| table.cell_at(x, y))
-        else {
+        let Some(i) = report.cell_at_step(table, t, st.position_km) else {
             continue;
         };
         let d = model.value(x, y, vx, vy) - table.value(i, x, y, vx, vy).max(0.0);
@@ -326,14 +320,8 @@ fn heading_cuts(
         .enumerate()
         .skip(1)
         .filter_map(|(t, st)| {
-            let ([x, y], v) = (st.position_km, st.velocity_kms);
-            let i = report
-                .cells
-                .get(t)
-                .copied()
-                .flatten()
-                .or_else(|| table.cell_at(x, y))?;
-            Some((i, [x, y], v))
+            let i = report.cell_at_step(table, t, st.position_km)?;
+            Some((i, st.position_km, st.velocity_kms))
         })
         .collect();
     steps

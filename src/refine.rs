@@ -348,12 +348,7 @@ fn next_grid(
         .filter_map(|(t, st)| {
             let ([x, y], [vx, vy]) = (st.position_km, st.velocity_kms);
             let d = model.value(x, y, vx, vy);
-            let i = report
-                .cells
-                .get(t)
-                .copied()
-                .flatten()
-                .or_else(|| table.cell_at(x, y))?;
+            let i = report.cell_at_step(&table, t, [x, y])?;
             let dl = table.value(i, x, y, vx, vy);
             // With the exposure criterion a masked step the plane over-rates counts too.
             (d > 0.0 || (exposure && dl > 0.0)).then_some((t, i, d, dl))

@@ -133,6 +133,21 @@ pub struct Report {
 }
 
 impl Report {
+    /// The cell of step t, at `position_km`: the one the MILP chose, else the one of `table`
+    /// holding the position (a trajectory no MILP chose cells for).
+    pub fn cell_at_step(
+        &self,
+        table: &crate::risk::RiskTable,
+        t: usize,
+        position_km: [f64; 2],
+    ) -> Option<usize> {
+        self.cells
+            .get(t)
+            .copied()
+            .flatten()
+            .or_else(|| table.cell_at(position_km[0], position_km[1]))
+    }
+
     /// A report with nothing found yet (status infeasible until a search says otherwise).
     pub(crate) fn unsolved(scenario: &Scenario, formulation: Formulation) -> Report {
         Report {

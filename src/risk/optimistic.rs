@@ -717,8 +717,11 @@ fn velocity_max(plane: &Plane, headings: Headings, speed_kms: f64) -> f64 {
 /// there ([`heading_cut`]): smaller gains cost the MILP more rows than they give the bound.
 pub const CUT_GAIN: f64 = 0.02;
 
-/// How many heading cuts a cell keeps at most ([`heading_cut`]; the newest are kept).
-pub const MAX_HEADING_CUTS: usize = 3;
+/// How many heading cuts a cell keeps at most ([`heading_cut`]; the newest are kept). Six
+/// did better than three (1.5 km, μ2 = 20: 4.97 % against 5.09 % in 120 s; 2 km, μ2 = 100:
+/// 8.87 % against 9.52 %): the lower-bound trajectories alternate between routes, and the
+/// cells they share keep the cuts of both.
+pub const MAX_HEADING_CUTS: usize = 6;
 
 /// A **heading cut** of one cell: a plane with velocity terms, a·x + b·y + c·vx + d·vy + e,
 /// on or below f over the closed cell and every velocity of speed at most `speed_kms` (v = 0
