@@ -350,7 +350,7 @@ impl Ord for Piece {
 /// velocities, since the result, at most the best value, only gets lower and stays a bound.
 ///
 /// A plane with velocity terms (a heading cut, [`heading_cut`]) is bounded over every speed in
-/// [0, `speed_kms`] of the headings ([`velocity_max`]); planes without them ignore `speed_kms`.
+/// [0, `speed_kms`] of the headings (`velocity_max`); planes without them ignore `speed_kms`.
 #[allow(clippy::too_many_arguments)]
 pub fn min_excess<M: RiskModel + ?Sized>(
     model: &M,
@@ -738,7 +738,7 @@ pub const MAX_HEADING_CUTS: usize = 6;
 /// its least excess on the cell's sample (9 × 9 positions × 72 headings, full speed or rest),
 /// and only the best candidate at the state is proven: its constant is lowered by the proven
 /// least excess ([`min_excess`], the velocity terms bounded over every speed up to
-/// `speed_kms`, to [`CUT_REL_TOL`] of f's scale on the cell), so the cut is valid whatever the
+/// `speed_kms`, to 1 % of f's scale on the cell), so the cut is valid whatever the
 /// weights. The MILP's exposure is at least the cut too (one row, `model::cells`), so the
 /// relaxation argument of the module docs holds unchanged.
 ///
