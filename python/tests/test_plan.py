@@ -188,11 +188,17 @@ def test_gil_is_released_while_solving(scenarios_dir):
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")
 def test_ctrl_c_interrupts_the_solve(scenarios_dir):
     kw = _slow(scenarios_dir, 60.0)
+    # A process started from a background job inherits SIGINT ignored, and Python then
+    # installs no KeyboardInterrupt handler: install it, as an interactive Python has it.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
-    start = time.perf_counter()
-    r = uavmilp.plan(kw.pop("scenario"), **kw)
-    elapsed = time.perf_counter() - start
-    timer.cancel()
+    try:
+        start = time.perf_counter()
+        r = uavmilp.plan(kw.pop("scenario"), **kw)
+        elapsed = time.perf_counter() - start
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert r.status == "interrupted", (r.status, elapsed)
     assert elapsed < 30.0
