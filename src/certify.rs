@@ -33,7 +33,8 @@
 //! Before splitting, each step of that trajectory flown across the radial direction gets a
 //! **heading cut** in its cell ([`optimistic::heading_cut`]: a plane with velocity terms proven
 //! below f at every velocity; without heading sectors and terrain), and the splits follow the
-//! deficits the cuts leave. Cells inherit their parent's cuts (proven on the parent, they hold
+//! deficits the cuts leave; a round whose cuts take a quarter of the deficit splits nothing
+//! (the next keeps the grid). Cells inherit their parent's cuts (proven on the parent, they hold
 //! on every part of it). Heading sectors (`risk.heading_sectors`) are kept as the scenario sets
 //! them.
 
@@ -535,11 +536,7 @@ pub fn certify(
             round: rounds.len(),
             cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
             binaries: report.model.binaries,
-            heading_cuts: report.table.as_ref().map_or(0, |t| {
-                t.heading_cuts
-                    .as_ref()
-                    .map_or(0, |c| c.iter().map(Vec::len).sum())
-            }),
+            heading_cuts: report.table.as_ref().map_or(0, |t| t.heading_cut_count()),
             status: report.status,
             lower_bound: lb,
             upper_bound: best.as_ref().map(|b| b.0),
@@ -631,13 +628,15 @@ pub fn certify(
         let (mut xs, mut ys) = (s.x_breaks_km(), s.y_breaks_km());
         let mut covered = 0.0;
         let mut added = 0;
-        for &(i, d) in wanted.iter().filter(|_| !cuts_only) {
-            if covered >= SPLIT_SHARE * total {
-                break;
+        if !cuts_only {
+            for &(i, d) in &wanted {
+                if covered >= SPLIT_SHARE * total {
+                    break;
+                }
+                covered += d;
+                let c = table.cells[i];
+                added += crate::refine::halve_cell(&mut xs, &mut ys, c.x_km, c.y_km);
             }
-            covered += d;
-            let c = table.cells[i];
-            added += crate::refine::halve_cell(&mut xs, &mut ys, c.x_km, c.y_km);
         }
         if added == 0 && cuts_added == 0 {
             break (

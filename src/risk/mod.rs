@@ -333,6 +333,13 @@ impl RiskTable {
         self.lower_plane_count() + self.heading_cut_slots()
     }
 
+    /// How many heading cuts the table has, over all cells ([`RiskTable::heading_cuts`]).
+    pub fn heading_cut_count(&self) -> usize {
+        self.heading_cuts
+            .as_ref()
+            .map_or(0, |c| c.iter().map(Vec::len).sum())
+    }
+
     /// The most heading cuts any cell has ([`RiskTable::heading_cuts`]).
     pub fn heading_cut_slots(&self) -> usize {
         self.heading_cuts
