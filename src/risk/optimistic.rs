@@ -382,9 +382,7 @@ pub fn min_excess<M: RiskModel + ?Sized>(
                 (th.cos(), th.sin())
             }
         };
-        // f depends on the heading only: at this heading the plane's velocity terms are
-        // largest at the full speed, or (when negative) as the speed goes to 0.
-        let moving = (speed_kms * (plane.c * vx + plane.d * vy)).max(0.0);
+        let moving = velocity_at_heading(plane, (vx, vy), speed_kms);
         let corner = (
             if plane.a >= 0.0 { p.x[1] } else { p.x[0] },
             if plane.b >= 0.0 { p.y[1] } else { p.y[0] },
@@ -691,6 +689,13 @@ pub fn extra_planes<M: RiskModel + ?Sized>(
 /// everywhere gets no extra planes of its own ([`extra_planes`]).
 const EXTRA_PLANES_WORTH: f64 = 0.1;
 
+/// The largest value of c·vx + d·vy at the unit heading `u` over every speed in
+/// [0, `speed_kms`]: f depends on the heading only, so the velocity terms are largest at the
+/// full speed, or (when negative) as the speed goes to 0.
+fn velocity_at_heading(plane: &Plane, u: (f64, f64), speed_kms: f64) -> f64 {
+    (speed_kms * (plane.c * u.0 + plane.d * u.1)).max(0.0)
+}
+
 /// The largest value of c·vx + d·vy over every speed in [0, `speed_kms`] and the given
 /// headings (0 at rest): the velocity part of a plane's largest value on a piece of the
 /// branch and bound.
@@ -797,7 +802,7 @@ pub fn heading_cut<M: RiskModel + ?Sized>(
                 let at = plane.eval(x, y, 0.0, 0.0);
                 for h in 0..sample.k {
                     let th = sample.dth * h as f64;
-                    let moving = (speed_kms * (plane.c * th.cos() + plane.d * th.sin())).max(0.0);
+                    let moving = velocity_at_heading(plane, (th.cos(), th.sin()), speed_kms);
                     least = least.min(sample.at(i, j, h) - at - moving);
                 }
                 least = least.min(sample.at(i, j, sample.k) - at);
