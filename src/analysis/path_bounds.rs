@@ -26,8 +26,18 @@
 //! such path (LB = ∞) cannot be used at step k, so its δ is fixed to 0. The LP relaxation
 //! of the cell selection mixes cells fractionally and sees little of the exposure a route
 //! must pick up on its way past the radars; these rows put that back. The grid ignores the
-//! acceleration limit, the start velocity and the waypoints, which only makes the bounds
-//! lower. `model/path_cuts.rs` adds the inequalities to a model.
+//! acceleration limit and the start velocity, which only makes the bounds lower.
+//! `model/path_cuts.rs` adds the inequalities to a model.
+//!
+//! **Waypoints.** A mission with W ordered waypoints runs both programmes over W + 1 layers,
+//! layer w holding the paths that have visited waypoints 0..w: a path in a cell meeting
+//! waypoint w's box at a step k ≥ 1 may move from layer w to w + 1 there (the model's visits
+//! are at steps 1..t*, in order, several at one step allowed). F_k^w(c) is then the cheapest
+//! k-step path into c with w waypoints visited (visits at c counted), H_m^w(c) the cheapest
+//! continuation from c that visits the other W − w and arrives; the floors take layer W at the
+//! target and min over w of F + H through a cell. Without the layers a route had to pay only
+//! for the straight line past the radar and not for its detour to a waypoint near it
+//! (`scenarios/heading-low-altitude.toml`: a root bound 62 % below the optimum).
 
 use super::free_space::{FreeSpace, span};
 use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
@@ -69,14 +79,73 @@ const MAX_PATH_CELLS_PER_AXIS: usize = 2048;
 pub struct PathBounds {
     /// Grid cells per step length.
     cells_per_step: f64,
-    /// F_k(c), k = 0..=T.
+    /// F_k^w(c), k = 0..=T, at index w·n + c (n grid cells, one layer per waypoint count).
     forward: Vec<Vec<f64>>,
-    /// H_m(c), m = 0..=T.
+    /// H_m^w(c), m = 0..=T, laid out as `forward`.
     to_go: Vec<Vec<f64>>,
+    /// Grid cells per layer.
+    grid_cells: usize,
     /// Per risk cell, the grid cells that meet it.
     grid_cells_of: Vec<Vec<usize>>,
-    /// Per arrival step, min F over the target's cells (∞: no path).
+    /// Per arrival step, min F over the target's cells in the last layer (∞: no path).
     arrival_floor: Vec<f64>,
+}
+
+/// The waypoint layers of the programmes: per waypoint, the grid cells meeting its box.
+struct Layers {
+    grid_cells: usize,
+    visits: Vec<Vec<usize>>,
+}
+
+impl Layers {
+    /// One layer per count of waypoints visited; none beyond the first if a waypoint's box
+    /// meets no grid cell (it lies in the region, so that does not happen; ignoring the
+    /// waypoints then keeps the bounds valid).
+    fn of(space: &FreeSpace, s: &Scenario) -> Layers {
+        // 1 mm of slack, as for the reachable boxes: the solver holds the visit rows to its
+        // feasibility tolerance.
+        let visits: Vec<Vec<usize>> = s
+            .mission
+            .waypoints
+            .iter()
+            .map(|wp| space.cells_meeting(wp.position_km, wp.tolerance_km + 1e-6))
+            .collect();
+        let visits = if visits.iter().any(Vec::is_empty) {
+            Vec::new()
+        } else {
+            visits
+        };
+        Layers {
+            grid_cells: space.blocked.len(),
+            visits,
+        }
+    }
+
+    fn count(&self) -> usize {
+        self.visits.len() + 1
+    }
+
+    /// Forward: a path in a cell meeting waypoint w's box may visit it there, so layer w + 1
+    /// takes layer w's value where smaller (in increasing w: several visits at one step).
+    fn visit_forward(&self, values: &mut [f64]) {
+        let n = self.grid_cells;
+        for (w, cells) in self.visits.iter().enumerate() {
+            for &c in cells {
+                values[(w + 1) * n + c] = values[(w + 1) * n + c].min(values[w * n + c]);
+            }
+        }
+    }
+
+    /// Backward: the continuation with w visited may visit waypoint w in the cell it is
+    /// in and go on as with w + 1 (in decreasing w).
+    fn visit_backward(&self, values: &mut [f64]) {
+        let n = self.grid_cells;
+        for (w, cells) in self.visits.iter().enumerate().rev() {
+            for &c in cells {
+                values[w * n + c] = values[w * n + c].min(values[(w + 1) * n + c]);
+            }
+        }
+    }
 }
 
 impl PathBounds {
@@ -91,6 +160,7 @@ impl PathBounds {
         limits: GridLimits,
     ) -> Option<PathBounds> {
         let steps = f64::from(s.time.horizon_steps.max(1));
+        let layers = (s.mission.waypoints.len() + 1) as f64;
         // Count first and build only the grid chosen: the finer ones can be millions of cells.
         [
             32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25,
@@ -98,7 +168,7 @@ impl PathBounds {
         .into_iter()
         .find(|&per_step| {
             let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
-            let cells = (nx * ny) as f64;
+            let cells = (nx * ny) as f64 * layers;
             cells * steps <= limits.work && cells * (steps + 1.0) <= limits.table
         })
         .map(|per_step| {
@@ -127,6 +197,7 @@ impl PathBounds {
             space.y_breaks[1] - space.y_breaks[0],
         ));
         let n = space.blocked.len();
+        let layers = Layers::of(&space, s);
         let goal = space.cells_meeting(s.mission.target_km, s.mission.target_tolerance_km);
         let mut is_goal = vec![false; n];
         for &c in &goal {
@@ -134,22 +205,28 @@ impl PathBounds {
         }
         // The two programmes are independent: one thread each.
         let (forward, to_go) = rayon::join(
-            || forward_from_start(&space, s, reach, &kernel, &cost),
-            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon),
+            || forward_from_start(&space, s, reach, &kernel, &cost, &layers),
+            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon, &layers),
         );
         let grid_cells_of = table
             .cells
             .iter()
             .map(|cell| space.cells_in_box(cell.x_km, cell.y_km))
             .collect();
+        let last = (layers.count() - 1) * n;
         let arrival_floor = forward
             .iter()
-            .map(|f| goal.iter().map(|&c| f[c]).fold(f64::INFINITY, f64::min))
+            .map(|f| {
+                goal.iter()
+                    .map(|&c| f[last + c])
+                    .fold(f64::INFINITY, f64::min)
+            })
             .collect();
         PathBounds {
             cells_per_step,
             forward,
             to_go,
+            grid_cells: n,
             grid_cells_of,
             arrival_floor,
         }
@@ -174,21 +251,24 @@ impl PathBounds {
             return f64::INFINITY;
         }
         let (f, h) = (&self.forward[step], &self.to_go[arrival - step]);
-        let through = self.grid_cells_of[cell]
-            .iter()
-            .map(|&c| f[c] + h[c])
+        let n = self.grid_cells;
+        let through = (0..f.len() / n)
+            .flat_map(|w| self.grid_cells_of[cell].iter().map(move |&c| w * n + c))
+            .map(|i| f[i] + h[i])
             .fold(f64::INFINITY, f64::min);
         through.max(self.arrival_floor[arrival])
     }
 }
 
-/// F_k(c), k = 0..=T: the cheapest k-step hop path from the start's cells to c.
+/// F_k^w(c), k = 0..=T: the cheapest k-step hop path from the start's cells to c that has
+/// visited w waypoints.
 fn forward_from_start(
     space: &FreeSpace,
     s: &Scenario,
     reach: &Reach,
     kernel: &HopKernel,
     cost: &[f64],
+    layers: &Layers,
 ) -> Vec<Vec<f64>> {
     let horizon = s.time.horizon_steps as usize;
     let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
@@ -216,7 +296,8 @@ fn forward_from_start(
         (0..n).map(|c| columns[c % nx] && rows[c / nx]).collect()
     };
     let mut forward = Vec::with_capacity(horizon + 1);
-    let mut here = vec![f64::INFINITY; n];
+    // Layer 0 only at the start: the model's visits are at steps 1..t*.
+    let mut here = vec![f64::INFINITY; n * layers.count()];
     for c in space.cells_meeting(s.mission.start_km, 0.0) {
         here[c] = 0.0;
     }
@@ -233,28 +314,39 @@ fn forward_from_start(
         })
         .collect();
     for k in 1..=horizon {
-        let mut next = if k == 1 {
-            (0..n)
-                .map(|c| {
-                    let (i, j) = (c % nx, c / nx);
-                    let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
-                    let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
-                    if box_meets_polygon(cell_x, cell_y, &first_hop) {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    }
-                })
-                .collect()
-        } else {
-            kernel.dilate(&here, nx, ny)
-        };
-        for ((v, cost), inside) in next.iter_mut().zip(cost).zip(in_reach(k)) {
-            *v = if inside { *v + cost } else { f64::INFINITY };
+        let inside = in_reach(k);
+        let mut next = Vec::with_capacity(here.len());
+        for layer in here.chunks(n) {
+            let moved = if k == 1 {
+                // From the start point; only layer 0 holds it.
+                let at_start = layer.iter().copied().fold(f64::INFINITY, f64::min);
+                (0..n)
+                    .map(|c| {
+                        let (i, j) = (c % nx, c / nx);
+                        let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
+                        let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
+                        if box_meets_polygon(cell_x, cell_y, &first_hop) {
+                            at_start
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .collect()
+            } else {
+                kernel.dilate(layer, nx, ny)
+            };
+            next.extend(
+                moved
+                    .into_iter()
+                    .zip(cost)
+                    .zip(&inside)
+                    .map(|((v, cost), &inside)| if inside { v + cost } else { f64::INFINITY }),
+            );
         }
+        layers.visit_forward(&mut next);
         forward.push(next.clone());
         for (c, v) in next.iter_mut().enumerate() {
-            if space.blocked[c] {
+            if space.blocked[c % n] {
                 *v = f64::INFINITY;
             }
         }
@@ -263,37 +355,47 @@ fn forward_from_start(
     forward
 }
 
-/// H_m(c), m = 0..=T: the cheapest m-step continuation from c into a target cell.
+/// H_m^w(c), m = 0..=T: the cheapest m-step continuation from c, with w waypoints visited,
+/// that visits the others and ends in a target cell.
 fn backward_from_target(
     space: &FreeSpace,
     kernel: &HopKernel,
     cost: &[f64],
     is_goal: &[bool],
     horizon: usize,
+    layers: &Layers,
 ) -> Vec<Vec<f64>> {
     let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
-    // H: backward from the target. H_m(c) = min over a move c → c' of cost(c') +
-    // H_{m−1}(c'), where c' is a target cell for m = 1 and a free cell otherwise.
+    let last = layers.count() - 1;
+    // H: backward from the target. H_m^w(c) = min over a move c → c' of cost(c') +
+    // H_{m−1}^w(c') with the visits possible at c', where c' is a target cell for m = 1 and
+    // a free cell otherwise.
     let mut to_go = Vec::with_capacity(horizon + 1);
-    let zero: Vec<f64> = (0..n)
-        .map(|c| if is_goal[c] { 0.0 } else { f64::INFINITY })
-        .collect();
+    let mut zero = vec![f64::INFINITY; n * layers.count()];
+    for c in (0..n).filter(|&c| is_goal[c]) {
+        zero[last * n + c] = 0.0;
+    }
     to_go.push(zero);
     for m in 1..=horizon {
-        let previous = &to_go[m - 1];
-        let mut arriving = vec![f64::INFINITY; n];
-        for c in 0..n {
-            let usable = if m == 1 {
-                is_goal[c]
-            } else {
-                !space.blocked[c]
-            };
-            if usable && previous[c].is_finite() {
-                arriving[c] = cost[c] + previous[c];
+        let mut previous = to_go[m - 1].clone();
+        layers.visit_backward(&mut previous);
+        let mut next = Vec::with_capacity(previous.len());
+        for layer in previous.chunks(n) {
+            let mut arriving = vec![f64::INFINITY; n];
+            for c in 0..n {
+                let usable = if m == 1 {
+                    is_goal[c]
+                } else {
+                    !space.blocked[c]
+                };
+                if usable && layer[c].is_finite() {
+                    arriving[c] = cost[c] + layer[c];
+                }
             }
+            // The kernel is symmetric: the cells c' one hop after c are those one hop before.
+            next.extend(kernel.dilate(&arriving, nx, ny));
         }
-        // The kernel is symmetric: the cells c' one hop after c are those one hop before.
-        to_go.push(kernel.dilate(&arriving, nx, ny));
+        to_go.push(next);
     }
     to_go
 }
@@ -457,6 +559,41 @@ mod tests {
             "{f} above the optimum's {optimum_exposure}"
         );
         assert!(f > q + 0.03, "fine {f} against quick {q}");
+    }
+
+    /// A waypoint off the direct route (the paper scenario with one at (−3, 2) km, ±0.1 km):
+    /// the layered floors are never above the optimum's exposure (by arrival and through
+    /// every cell it flies), never below the floors that ignore the waypoint, and the
+    /// detour shows: the earliest arrival with a path comes later.
+    #[test]
+    fn waypoint_floors_hold_along_the_optimum_and_see_the_detour() {
+        let mut s = Scenario::paper_fig6();
+        s.mission.waypoints = vec![crate::scenario::Waypoint {
+            position_km: [-3.0, 2.0],
+            tolerance_km: 0.1,
+        }];
+        let t = table(&s);
+        let paths =
+            PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK).expect("a small grid");
+        let mut direct = s.clone();
+        direct.mission.waypoints.clear();
+        let ignoring = PathBounds::of(&direct, &t, &Reach::of(&direct), GridLimits::QUICK)
+            .expect("a small grid");
+        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let floor = paths.by_arrival()[arrival].expect("the optimum's arrival has a path");
+        assert!(floor <= exposure * (1.0 + 1e-9), "{floor} > {exposure}");
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let lb = paths.through_cell(cell, k, arrival);
+            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
+            assert!(lb >= ignoring.through_cell(cell, k, arrival) - 1e-12);
+        }
+        let first = |b: &PathBounds| b.by_arrival().iter().position(Option::is_some);
+        let (with, without) = (first(&paths).unwrap(), first(&ignoring).unwrap());
+        assert!(with > without, "earliest arrival {with} against {without}");
+        assert!(with <= arrival);
     }
 
     /// A long horizon over a large region would need more than the memory limit even on the
