@@ -124,11 +124,17 @@ pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
             .filter_map(|t| a.least_cap_exposure(t, true))
             .fold(f64::INFINITY, f64::min);
         if least.is_finite() && budget < least {
+            // The grid's routes visit the waypoints (analysis/path_bounds.rs).
+            let via = if s.mission.waypoints.is_empty() {
+                ""
+            } else {
+                " through the waypoints in order"
+            };
             if !a.cap_on_own_planes() {
                 return Some(format!(
                     "budget too tight: {}, but every trajectory that reaches the target \
                      within the horizon has a linearised exposure of at least {least:e} (the cheapest route over a grid of \
-                     the free space, with the least plane value of every cell it passes)",
+                     the free space{via}, with the least plane value of every cell it passes)",
                     budget_words(s, budget)
                 ));
             }
@@ -156,7 +162,7 @@ pub(super) fn obvious_infeasibility(a: &Analysis) -> Option<String> {
                 "budget too tight under the guaranteed planes: {}, but every trajectory that \
                  reaches the target within the horizon has a guaranteed exposure (on conservative \
                  planes, never below the exact risk) of at least {least:e} (the cheapest route over \
-                 a grid of the free space, with the least plane value of every cell it passes); {fit}",
+                 a grid of the free space{via}, with the least plane value of every cell it passes); {fit}",
                 budget_words(s, budget)
             ));
         }
