@@ -30,7 +30,7 @@
 //! `model/path_cuts.rs` adds the inequalities to a model.
 //!
 //! **Waypoints.** A mission with W ordered waypoints runs both programmes over W + 1 layers,
-//! layer w holding the paths that have visited waypoints 0..w: a path in a cell meeting
+//! layer w holding the paths that have visited the first w of them: a path in a cell meeting
 //! waypoint w's box at a step k ≥ 1 may move from layer w to w + 1 there (the model's visits
 //! are at steps 1..t*, in order, several at one step allowed). F_k^w(c) is then the cheapest
 //! k-step path into c with w waypoints visited (visits at c counted), H_m^w(c) the cheapest
