@@ -596,6 +596,42 @@ mod tests {
         assert!(with <= arrival);
     }
 
+    /// Two waypoints, visited in order: the floors hold along the optimum of the order
+    /// (−3, 2) then (2, 3) km, and they know the order — the reverse order, a longer route
+    /// through the same two points, has its earliest arrival later.
+    #[test]
+    fn waypoint_floors_follow_the_order_of_the_visits() {
+        let waypoint = |x: f64, y: f64| crate::scenario::Waypoint {
+            position_km: [x, y],
+            tolerance_km: 0.1,
+        };
+        let mut s = Scenario::paper_fig6();
+        s.mission.waypoints = vec![waypoint(-3.0, 2.0), waypoint(2.0, 3.0)];
+        let t = table(&s);
+        let paths =
+            PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK).expect("a small grid");
+        let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let floor = paths.by_arrival()[arrival].expect("the optimum's arrival has a path");
+        assert!(floor <= exposure * (1.0 + 1e-9), "{floor} > {exposure}");
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let lb = paths.through_cell(cell, k, arrival);
+            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
+        }
+        let mut reversed = s.clone();
+        reversed.mission.waypoints.reverse();
+        let back = PathBounds::of(&reversed, &t, &Reach::of(&reversed), GridLimits::QUICK)
+            .expect("a small grid");
+        let first = |b: &PathBounds| b.by_arrival().iter().position(Option::is_some);
+        let (forward, backward) = (first(&paths).unwrap(), first(&back).unwrap_or(usize::MAX));
+        assert!(
+            forward < backward,
+            "earliest arrival {forward} against {backward} reversed"
+        );
+    }
+
     /// A long horizon over a large region would need more than the memory limit even on the
     /// coarsest grid: no bounds then, rather than gigabytes of tables.
     #[test]
