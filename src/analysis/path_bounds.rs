@@ -561,6 +561,21 @@ mod tests {
         assert!(f > q + 0.03, "fine {f} against quick {q}");
     }
 
+    /// The floor of a planned optimum's arrival step, and the floor through every cell it
+    /// flies, lie at or below its linearised exposure. Returns the arrival step.
+    fn assert_floors_hold_along(paths: &PathBounds, report: &crate::Report) -> usize {
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let floor = paths.by_arrival()[arrival].expect("the optimum's arrival has a path");
+        assert!(floor <= exposure * (1.0 + 1e-9), "{floor} > {exposure}");
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let lb = paths.through_cell(cell, k, arrival);
+            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
+        }
+        arrival
+    }
+
     /// A waypoint off the direct route (the paper scenario with one at (−3, 2) km, ±0.1 km):
     /// the layered floors are never above the optimum's exposure (by arrival and through
     /// every cell it flies), never below the floors that ignore the waypoint, and the
@@ -580,14 +595,10 @@ mod tests {
         let ignoring = PathBounds::of(&direct, &t, &Reach::of(&direct), GridLimits::QUICK)
             .expect("a small grid");
         let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
-        let arrival = report.arrival_step().expect("a trajectory");
-        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
-        let floor = paths.by_arrival()[arrival].expect("the optimum's arrival has a path");
-        assert!(floor <= exposure * (1.0 + 1e-9), "{floor} > {exposure}");
+        let arrival = assert_floors_hold_along(&paths, &report);
         for k in 1..arrival {
             let cell = report.cells[k].expect("a cell per step");
             let lb = paths.through_cell(cell, k, arrival);
-            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
             assert!(lb >= ignoring.through_cell(cell, k, arrival) - 1e-12);
         }
         let first = |b: &PathBounds| b.by_arrival().iter().position(Option::is_some);
@@ -611,15 +622,7 @@ mod tests {
         let paths =
             PathBounds::of(&s, &t, &Reach::of(&s), GridLimits::QUICK).expect("a small grid");
         let report = crate::plan(&s, &crate::PlanOptions::default()).expect("plans");
-        let arrival = report.arrival_step().expect("a trajectory");
-        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
-        let floor = paths.by_arrival()[arrival].expect("the optimum's arrival has a path");
-        assert!(floor <= exposure * (1.0 + 1e-9), "{floor} > {exposure}");
-        for k in 1..arrival {
-            let cell = report.cells[k].expect("a cell per step");
-            let lb = paths.through_cell(cell, k, arrival);
-            assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
-        }
+        assert_floors_hold_along(&paths, &report);
         let mut reversed = s.clone();
         reversed.mission.waypoints.reverse();
         let back = PathBounds::of(&reversed, &t, &Reach::of(&reversed), GridLimits::QUICK)
