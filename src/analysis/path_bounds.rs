@@ -313,24 +313,25 @@ fn forward_from_start(
             )
         })
         .collect();
+    // The cells the first sample can lie in.
+    let first_cells: Vec<bool> = (0..n)
+        .map(|c| {
+            let (i, j) = (c % nx, c / nx);
+            let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
+            let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
+            box_meets_polygon(cell_x, cell_y, &first_hop)
+        })
+        .collect();
     for k in 1..=horizon {
         let inside = in_reach(k);
         let mut next = Vec::with_capacity(here.len());
-        for layer in here.chunks(n) {
+        for (w, layer) in here.chunks(n).enumerate() {
             let moved = if k == 1 {
-                // From the start point; only layer 0 holds it.
-                let at_start = layer.iter().copied().fold(f64::INFINITY, f64::min);
-                (0..n)
-                    .map(|c| {
-                        let (i, j) = (c % nx, c / nx);
-                        let cell_x = [space.x_breaks[i], space.x_breaks[i + 1]];
-                        let cell_y = [space.y_breaks[j], space.y_breaks[j + 1]];
-                        if box_meets_polygon(cell_x, cell_y, &first_hop) {
-                            at_start
-                        } else {
-                            f64::INFINITY
-                        }
-                    })
+                // From the start point, which only layer 0 holds.
+                let at_start = if w == 0 { 0.0 } else { f64::INFINITY };
+                first_cells
+                    .iter()
+                    .map(|&first| if first { at_start } else { f64::INFINITY })
                     .collect()
             } else {
                 kernel.dilate(layer, nx, ny)
@@ -576,6 +577,11 @@ mod tests {
         arrival
     }
 
+    /// The first arrival step with a hop path.
+    fn earliest_arrival(paths: &PathBounds) -> Option<usize> {
+        paths.by_arrival().iter().position(Option::is_some)
+    }
+
     /// A waypoint off the direct route (the paper scenario with one at (−3, 2) km, ±0.1 km):
     /// the layered floors are never above the optimum's exposure (by arrival and through
     /// every cell it flies), never below the floors that ignore the waypoint, and the
@@ -601,8 +607,10 @@ mod tests {
             let lb = paths.through_cell(cell, k, arrival);
             assert!(lb >= ignoring.through_cell(cell, k, arrival) - 1e-12);
         }
-        let first = |b: &PathBounds| b.by_arrival().iter().position(Option::is_some);
-        let (with, without) = (first(&paths).unwrap(), first(&ignoring).unwrap());
+        let (with, without) = (
+            earliest_arrival(&paths).unwrap(),
+            earliest_arrival(&ignoring).unwrap(),
+        );
         assert!(with > without, "earliest arrival {with} against {without}");
         assert!(with <= arrival);
     }
@@ -627,8 +635,10 @@ mod tests {
         reversed.mission.waypoints.reverse();
         let back = PathBounds::of(&reversed, &t, &Reach::of(&reversed), GridLimits::QUICK)
             .expect("a small grid");
-        let first = |b: &PathBounds| b.by_arrival().iter().position(Option::is_some);
-        let (forward, backward) = (first(&paths).unwrap(), first(&back).unwrap_or(usize::MAX));
+        let (forward, backward) = (
+            earliest_arrival(&paths).unwrap(),
+            earliest_arrival(&back).unwrap_or(usize::MAX),
+        );
         assert!(
             forward < backward,
             "earliest arrival {forward} against {backward} reversed"
