@@ -449,8 +449,10 @@ mod tests {
         s.objective.exposure_budget = Some(1.32e-2);
         let msg = obvious_infeasibility(&s, &table(&s)).expect("below the path bound");
         assert!(msg.contains("cheapest route"), "{msg}");
-        // The fastest route's exposure (1.78e-2 at μ2 = 2.7e4) is within any budget above it.
-        s.objective.exposure_budget = Some(1.8e-2);
+        // The guaranteed planes (the cap's) charge more than the fit: the least route on them
+        // lies above 1.8e-2 (the path bound says so since the reachable bands), and a plan
+        // keeps 1.9e-2 (`uavmilp solve` finds one at arrival step 11).
+        s.objective.exposure_budget = Some(1.9e-2);
         assert_eq!(obvious_infeasibility(&s, &table(&s)), None);
     }
 

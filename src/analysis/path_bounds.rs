@@ -8,8 +8,10 @@
 //! speed polygon (`analysis/hop_kernel.rs`, which also makes the programmes cheap enough for
 //! about 32 cells per step length: each hop may gain up to a cell's width over the true
 //! step, so fine cells are what make the bound tight). The first hop, from the start point,
-//! is half of it shifted by v₀·Δt/2, and every forward step stays in the reachable box
-//! ([`super::reach::Reach`]). Two dynamic programmes over the grid:
+//! is half of it shifted by v₀·Δt/2, and every forward step stays in the reachable set
+//! ([`super::reach::Reach`]: the axes' intervals and the bands along the polygon's other
+//! face normals, without which a diagonal course could start up to √2 times too fast).
+//! Two dynamic programmes over the grid:
 //!
 //! - F_k(c): the cheapest k-step path from the start's cell to c (costs of steps 1..k);
 //! - H_m(c): the cheapest m-step continuation from c into a cell meeting the target box
@@ -275,25 +277,19 @@ fn forward_from_start(
     // F: forward from the start. A blocked cell gets a value (an arrival may end there)
     // but is not left again. The first hop is (v_0 + v_1)·Δt/2 with v_1 in the speed
     // polygon: the polygon halved and shifted by v_0·Δt/2 (from rest, half a step), taken
-    // from the start point itself. Every step's cells also lie in the reachable box.
-    // The cells meeting step k's reachable box, with 1 mm of slack: the solver holds the
+    // from the start point itself. Every step's cells also meet the reachable set.
+    // The cells meeting step k's reachable set, with 1 mm of slack: the solver holds the
     // model's bounds to its feasibility tolerance.
     let in_reach = |k: usize| -> Vec<bool> {
-        let (x, y) = (
-            reach.x[k.min(reach.x.len() - 1)],
-            reach.y[k.min(reach.y.len() - 1)],
-        );
         let slack = 1e-6;
-        let meets = |breaks: &[f64], i: usize, lo: f64, hi: f64| {
-            breaks[i] <= hi + slack && breaks[i + 1] >= lo - slack
-        };
-        let columns: Vec<bool> = (0..nx)
-            .map(|i| meets(&space.x_breaks, i, x.lo, x.hi))
-            .collect();
-        let rows: Vec<bool> = (0..ny)
-            .map(|j| meets(&space.y_breaks, j, y.lo, y.hi))
-            .collect();
-        (0..n).map(|c| columns[c % nx] && rows[c / nx]).collect()
+        (0..n)
+            .map(|c| {
+                let (i, j) = (c % nx, c / nx);
+                let x = [space.x_breaks[i], space.x_breaks[i + 1]];
+                let y = [space.y_breaks[j], space.y_breaks[j + 1]];
+                reach.meets_box(k, x, y, slack)
+            })
+            .collect()
     };
     let mut forward = Vec::with_capacity(horizon + 1);
     // Layer 0 only at the start: the model's visits are at steps 1..t*.
@@ -511,6 +507,54 @@ mod tests {
             assert!(lb >= overall - 1e-12, "step {k}: {lb} < {overall}");
             assert!(lb <= exposure * (1.0 + 1e-9), "step {k}: {lb} > {exposure}");
         }
+    }
+
+    /// The reachable bands (the speed polygon's diagonal normals) never lower a floor, lift
+    /// those of the paper's cells near its diagonal start (which the boxes let a course reach
+    /// √2 times too fast), and stay below the optimum's exposure.
+    #[test]
+    fn the_bands_lift_the_floors_of_a_diagonal_course() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let reach = Reach::of(&s);
+        let boxes = Reach {
+            bands: Vec::new(),
+            ..reach.clone()
+        };
+        let with = PathBounds::of(&s, &t, &reach, GridLimits::QUICK).expect("a small grid");
+        let without = PathBounds::of(&s, &t, &boxes, GridLimits::QUICK).expect("a small grid");
+        let report = paper_optimum();
+        let arrival = report.arrival_step().unwrap();
+        for (k, (a, b)) in with
+            .by_arrival()
+            .iter()
+            .zip(without.by_arrival())
+            .enumerate()
+        {
+            match (a, b) {
+                (Some(a), Some(b)) => assert!(a >= &(b - 1e-12), "step {k}: {a} < {b}"),
+                (Some(_), None) => panic!("step {k}: the bands made a step reachable"),
+                _ => {}
+            }
+        }
+        let mut lifted = 0;
+        for k in 1..arrival {
+            for cell in 0..t.cells.len() {
+                let (a, b) = (
+                    with.through_cell(cell, k, arrival),
+                    without.through_cell(cell, k, arrival),
+                );
+                assert!(a >= b - 1e-12, "step {k}, cell {cell}: {a} < {b}");
+                if a > b * 1.05 {
+                    lifted += 1;
+                }
+            }
+        }
+        assert!(
+            lifted >= 5,
+            "the bands lift only {lifted} cell floors by 5 %"
+        );
+        assert_floors_hold_along(&with, report);
     }
 
     /// From rest the first step covers at most half a step length (v_1·Δt/2), so a target

@@ -340,7 +340,8 @@ impl Builder<'_> {
             .then(|| (self.pre_arrival(0, t), self.pre_arrival(1, t)))
     }
 
-    /// Step t's candidate cells: all, or (pruned) those the pre-arrival box meets.
+    /// Step t's candidate cells: all, or (pruned) those the pre-arrival box meets that also
+    /// meet the reachable bands.
     pub(super) fn candidate_cells(&self, table: &RiskTable, t: usize) -> Vec<usize> {
         let (bx, by) = (self.pre_arrival(0, t), self.pre_arrival(1, t));
         (0..table.cells.len())
@@ -355,6 +356,11 @@ impl Builder<'_> {
                     && c.x_km[1] >= bx.lo
                     && c.y_km[0] <= by.hi
                     && c.y_km[1] >= by.lo
+                    && self
+                        .reach
+                        .bands
+                        .iter()
+                        .all(|b| b.meets_box(t, c.x_km, c.y_km, 0.0))
             })
             .collect()
     }

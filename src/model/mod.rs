@@ -244,13 +244,7 @@ fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfe
         (Some(t), true) if !opts.free_end => analysis
             .toward_arrival(t)
             .ok_or_else(|| ProvenInfeasible(format!("the target cannot be reached at step {t}")))?,
-        _ => {
-            let mut r = analysis.reach().clone();
-            for v in [&mut r.x, &mut r.y, &mut r.vx, &mut r.vy] {
-                v.truncate(horizon + 1);
-            }
-            r
-        }
+        _ => analysis.reach().clone().truncated(horizon),
     };
     let mut b = Builder {
         s,

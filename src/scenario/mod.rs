@@ -577,6 +577,12 @@ impl Vehicle {
         self.polygon_box(self.speed_apothem_kms())
     }
 
+    /// The largest component along direction `theta` (radians) of an acceleration inside
+    /// its polygon, km/s².
+    pub fn control_support_kms2(&self, theta: f64) -> f64 {
+        self.polygon_support(self.accel_apothem_kms2(), theta)
+    }
+
     /// Per axis, [lo, hi] of an acceleration component inside its polygon, km/s².
     pub fn control_box_kms2(&self) -> [[f64; 2]; 2] {
         self.polygon_box(self.accel_apothem_kms2())

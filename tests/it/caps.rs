@@ -26,8 +26,13 @@ fn optimal(s: &Scenario, formulation: Formulation, what: &str) -> Report {
 
 #[test]
 fn the_default_keeps_the_cap_in_truth_where_the_fit_broke_it() {
-    let guaranteed =
+    let mut guaranteed =
         Scenario::from_file(Path::new("scenarios/radar-probability.toml")).expect("valid scenario");
+    // With μ2 = 0 every trajectory of the earliest arrival under the cap is optimal, and
+    // which one the solver returns moves with the model (at the file's 5 % the reachable
+    // bands of 2026-12-22 led it to one within the cap in truth): at 4 % the fit's cap lets
+    // every such plan fly far closer than the exact P_detect allows.
+    guaranteed.objective.detection_probability_max = Some(0.04);
     let p_max = guaranteed.objective.detection_probability_max.unwrap();
     assert_eq!(guaranteed.objective.cap_on, CapOn::Guaranteed);
     let mut on_fit = guaranteed.clone();

@@ -871,6 +871,9 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
     // guaranteed cap's plan flies far from the radars, where P_lin is already close).
     let mut s = file("scenarios/radar-probability.toml");
     s.objective.cap_on = uavmilp::scenario::CapOn::Fit;
+    // μ2 = 0: which plan of the earliest arrival the solver returns moves with the model; at
+    // 4 % (the file has 5 %) the first round's is far off in truth (caps.rs says why).
+    s.objective.detection_probability_max = Some(0.04);
     let opts = RefineOptions {
         criterion: RefineCriterion::Probability,
         ..RefineOptions::new(0.5)
@@ -903,7 +906,11 @@ fn refinement_on_the_detection_probability_converges_where_the_error_does_not() 
         &on_fit,
         std::fs::read_to_string("scenarios/radar-probability.toml")
             .unwrap()
-            .replace("[objective]", "[objective]\ncap_on = \"fit\""),
+            .replace("[objective]", "[objective]\ncap_on = \"fit\"")
+            .replace(
+                "detection_probability_max = 0.05",
+                "detection_probability_max = 0.04",
+            ),
     )
     .unwrap();
     let status = crate::common::command()
