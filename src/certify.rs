@@ -518,11 +518,19 @@ pub fn certify(
                 finish_by: Some(Instant::now() + std::time::Duration::from_secs_f64(solve_s)),
                 // The previous lower-bound round's proven planes serve its unsplit cells.
                 earlier_table: lower_table.clone(),
+                // A round whose start lies just above what the tolerance needs is proven
+                // that much further (0.1 % of the tolerance to spare against round-off).
+                bound_target: best
+                    .as_ref()
+                    .map(|b| (1.0 - 0.999 * options.tolerance) * b.0),
                 ..plan_options.starting_from(start)
             },
         )?;
         lower_table = report.table.clone();
-        let lb = lower_bound_of(&report, mip_gap);
+        let lb = lower_bound_of(
+            &report,
+            report.solved_to_gap.unwrap_or(mip_gap).min(mip_gap),
+        );
         if let Some(l) = lb {
             lower = Some(lower.map_or(l, |x: f64| x.max(l)));
         }

@@ -57,6 +57,11 @@ pub struct PlanOptions {
     /// then the lesser of `time_limit_s` and what is left after fitting (a caller with one
     /// budget for many runs, e.g. the certificate's rounds, need not guess the fitting time).
     pub finish_by: Option<Instant>,
+    /// A level of J the caller needs the bound to reach (the certificate's (1 − TOL)·UB).
+    /// When the [`start`](PlanOptions::start) lies above it by less than the gap would give
+    /// up (but not four times less), the decomposed search proves its steps to the smaller
+    /// gap that reaches it ([`Report::solved_to_gap`]): the same optimum, a tighter bound.
+    pub bound_target: Option<f64>,
 }
 
 impl PlanOptions {
@@ -184,9 +189,14 @@ pub fn plan_with(
     }
     let start = options.start.as_ref();
     let found = match formulation {
-        Formulation::Decomposed => {
-            search::decomposed(&analysis, &base, solver, path_bounds_in_search, start)?
-        }
+        Formulation::Decomposed => search::decomposed(
+            &analysis,
+            &base,
+            solver,
+            path_bounds_in_search,
+            start,
+            options.bound_target,
+        )?,
         Formulation::Canonical => search::single(&analysis, false, &base, solver, start)?,
         Formulation::Paper => search::single(&analysis, true, &base, solver, start)?,
     };
@@ -197,6 +207,7 @@ pub fn plan_with(
     report.build_time_s += found.build_time_s;
     report.subproblems = found.subproblems;
     report.best_bound = found.best_bound;
+    report.solved_to_gap = Some(found.mip_rel_gap);
     if report.status == PlanStatus::Infeasible {
         let message = search::explain_infeasible(&analysis, &base, solver, &mut report)?;
         report.message = Some(message);

@@ -102,6 +102,10 @@ pub struct Report {
     pub best_bound: Option<f64>,
     /// Relative MIP gap.
     pub mip_gap: Option<f64>,
+    /// The relative gap the solves were run to: the options', or the smaller one a
+    /// [`bound_target`](crate::PlanOptions::bound_target) asked for; an optimal objective J
+    /// has J·(1 − gap) as a proven bound. `None` before a search.
+    pub solved_to_gap: Option<f64>,
     /// Branch-and-bound nodes.
     pub nodes: u64,
     /// Time to fit the risk and build the model(s), seconds.
@@ -158,6 +162,7 @@ impl Report {
             objective: None,
             best_bound: None,
             mip_gap: None,
+            solved_to_gap: None,
             nodes: 0,
             build_time_s: 0.0,
             solve_time_s: 0.0,

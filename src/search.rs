@@ -34,12 +34,14 @@ pub(crate) struct Search {
     pub(crate) solve_time_s: f64,
     pub(crate) build_time_s: f64,
     pub(crate) subproblems: Vec<Subproblem>,
+    /// The relative gap the solves were run to.
+    pub(crate) mip_rel_gap: f64,
     /// Whether a solve (or the clock) has stopped the search; its status is then final.
     stopped: bool,
 }
 
 impl Search {
-    fn new() -> Search {
+    fn new(mip_rel_gap: f64) -> Search {
         Search {
             status: PlanStatus::Infeasible,
             message: None,
@@ -49,6 +51,7 @@ impl Search {
             solve_time_s: 0.0,
             build_time_s: 0.0,
             subproblems: Vec::new(),
+            mip_rel_gap,
             stopped: false,
         }
     }
@@ -263,12 +266,18 @@ pub(crate) fn start_values(
 /// improves: a solve stops as soon as its bound reaches the other's best
 /// ([`SharedCutoff`]). The optimum is the same; which of two equally good trajectories is
 /// reported, and the figures, may then vary from run to run.
+///
+/// With a `bound_target` (a level of J the caller needs the bound to reach) and a start whose
+/// objective lies above it by a relative δ below the gap (and at least a quarter of it), every
+/// step is solved to the gap δ instead: if the start stays the incumbent, the bound then
+/// reaches the target ([`tightened_gap`]).
 pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
     use_path_bounds: bool,
     start: Option<&Trajectory>,
+    bound_target: Option<f64>,
 ) -> Result<Search, crate::Error> {
     let fork = (base.threads >= 2).then(|| solver.fork()).flatten();
     // With two solves at once, each has one solver thread: the two solves are the parallelism.
@@ -277,10 +286,12 @@ pub(crate) fn decomposed(
         ..base.clone()
     };
     let base = if fork.is_some() { &one_thread } else { base };
+    // The options with a gap a bound target tightened (declared first: the steps borrow it).
+    let tightened: SolveOptions;
     let steps = StepSearch::new(analysis, base, use_path_bounds, start);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut shared = Shared {
-        search: Search::new(),
+        search: Search::new(base.mip_rel_gap),
         next: 0,
         settled: vec![false; steps.horizon + 1],
         seeded: None,
@@ -305,6 +316,19 @@ pub(crate) fn decomposed(
             shared.seeded = Some((t, built, values));
         }
     }
+    let seed = shared.search.best.as_ref().map(|b| b.objective);
+    let steps = match tightened_gap(bound_target, seed, base.mip_rel_gap) {
+        Some(gap) => {
+            tightened = SolveOptions {
+                mip_rel_gap: gap,
+                ..base.clone()
+            };
+            shared.search.mip_rel_gap = gap;
+            StepSearch::new(analysis, &tightened, use_path_bounds, start)
+        }
+        None => steps,
+    };
+    let base = steps.base;
     let search = match fork {
         None => {
             let mut shared = shared;
@@ -349,6 +373,15 @@ pub(crate) fn decomposed(
         }
     };
     Ok(steps.finish(search))
+}
+
+/// The gap that takes the bound to `target` if the incumbent stays at `seed`: the relative
+/// distance between them, where it is below `gap` (the gap gives up more) and at least a
+/// tenth of it (a much tighter proof would rarely pay for its time); `None` otherwise.
+fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64> {
+    let (target, seed) = (target?, seed?);
+    let needed = (seed - target) / seed.abs().max(1e-12);
+    (needed < gap && needed >= gap / 10.0).then_some(needed)
 }
 
 /// The arrival-step search's fixed parts: its floors, its order and how to build a step's
@@ -696,7 +729,7 @@ pub(crate) fn single(
     start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
-    let mut search = Search::new();
+    let mut search = Search::new(base.mip_rel_gap);
     let build_start = Instant::now();
     let options = if paper {
         BuildOptions::paper()
@@ -793,4 +826,54 @@ fn conflict_words(
          relaxation does not: {}",
         diagnose::explain_conflict(&rows, &columns)
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PlanOptions;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn the_gap_tightens_only_between_a_quarter_and_the_whole() {
+        let gap = 2e-3;
+        // 1000 against 999: 0.1 %, within (0.05 %, 0.2 %).
+        let g = tightened_gap(Some(999.0), Some(1000.0), gap).unwrap();
+        assert!((g - 1e-3).abs() < 1e-12, "{g}");
+        // The gap already reaches it, a far tighter proof is not tried, nothing to aim at.
+        assert_eq!(tightened_gap(Some(990.0), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(999.9), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(None, Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(999.0), None, gap), None);
+    }
+
+    /// Started from its own optimum with a target 0.1 % below it and a 0.2 % gap, the paper
+    /// scenario is proven to 0.1 %: same optimum, the bound J·(1 − gap) at the target.
+    #[test]
+    fn a_bound_target_proves_the_steps_to_the_gap_it_needs() {
+        let s = Scenario::paper_fig6();
+        let loose = PlanOptions {
+            mip_rel_gap: Some(2e-3),
+            ..PlanOptions::default()
+        };
+        let first = crate::plan(&s, &loose).expect("plans");
+        let optimum = first.objective.expect("an optimum");
+        assert_eq!(first.solved_to_gap, Some(2e-3));
+        let target = optimum * (1.0 - 1e-3);
+        let aimed = crate::plan(
+            &s,
+            &PlanOptions {
+                bound_target: Some(target),
+                ..loose.starting_from(first.trajectory.as_ref())
+            },
+        )
+        .expect("plans");
+        assert_eq!(aimed.status, crate::PlanStatus::Optimal);
+        let gap = aimed.solved_to_gap.expect("a gap");
+        assert!((gap - 1e-3).abs() < 1e-6, "{gap}");
+        let j = aimed.objective.unwrap();
+        assert!(j <= optimum + 1e-6, "{j} above the start's {optimum}");
+        assert!(j * (1.0 - gap) >= target - 1e-6, "{j}, gap {gap}");
+    }
 }
