@@ -268,7 +268,7 @@ pub(crate) fn start_values(
 /// reported, and the figures, may then vary from run to run.
 ///
 /// With a `bound_target` (a level of J the caller needs the bound to reach) and a start whose
-/// objective lies above it by a relative δ below the gap (and at least a quarter of it), every
+/// objective lies above it by a relative δ below the gap (and at least a tenth of it), every
 /// step is solved to the gap δ instead: if the start stays the incumbent, the bound then
 /// reaches the target ([`tightened_gap`]).
 pub(crate) fn decomposed(
@@ -835,12 +835,13 @@ mod tests {
     use crate::scenario::Scenario;
 
     #[test]
-    fn the_gap_tightens_only_between_a_quarter_and_the_whole() {
+    fn the_gap_tightens_only_between_a_tenth_and_the_whole() {
         let gap = 2e-3;
-        // 1000 against 999: 0.1 %, within (0.05 %, 0.2 %).
+        // 1000 against 999: 0.1 %, within (0.02 %, 0.2 %).
         let g = tightened_gap(Some(999.0), Some(1000.0), gap).unwrap();
         assert!((g - 1e-3).abs() < 1e-12, "{g}");
-        // The gap already reaches it, a far tighter proof is not tried, nothing to aim at.
+        // The start is too far above the target for the gap to matter (1 %), a far tighter
+        // proof (0.01 %) is not tried, a start below it needs none, and nothing to aim at.
         assert_eq!(tightened_gap(Some(990.0), Some(1000.0), gap), None);
         assert_eq!(tightened_gap(Some(999.9), Some(1000.0), gap), None);
         assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
