@@ -696,7 +696,8 @@ impl<'a> StepSearch<'a> {
     }
 
     /// The search's end: optimal when nothing stopped it; else its bound is the least of the
-    /// stopped solves' bounds and the floors of the steps left unsettled.
+    /// stopped solves' bounds, the floors of the steps left unsettled and the best objective
+    /// less the gap (the settled steps were solved to that gap, not further).
     fn finish(&self, shared: Shared) -> Search {
         let Shared {
             mut search,
@@ -711,6 +712,10 @@ impl<'a> StepSearch<'a> {
             if unexplored.is_finite() {
                 search.best_bound =
                     Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
+            }
+            if let Some(best) = &search.best {
+                let settled = best.objective - search.mip_rel_gap * best.objective.abs();
+                search.best_bound = Some(search.best_bound.map_or(settled, |b| b.min(settled)));
             }
         } else if let Some(best) = &search.best {
             search.status = PlanStatus::Optimal;
