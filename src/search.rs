@@ -854,6 +854,60 @@ mod tests {
         assert_eq!(tightened_gap(Some(999.0), None, gap), None);
     }
 
+    /// A backend that solves the first `real` models with HiGHS, then reports every other as
+    /// stopped at a limit with a bound far above any objective (a solve cut short while its
+    /// tree holds only poor nodes): what the search may then claim is the settled steps'.
+    struct StopsAfter {
+        real: usize,
+        solves: std::cell::Cell<usize>,
+    }
+
+    impl crate::solver::MilpSolver for StopsAfter {
+        fn solve(
+            &self,
+            milp: &crate::model::Milp,
+            options: &SolveOptions,
+        ) -> Result<crate::solver::SolveResult, crate::solver::SolverError> {
+            let n = self.solves.get();
+            self.solves.set(n + 1);
+            if n < self.real {
+                return crate::solver::highs::Highs.solve(milp, options);
+            }
+            Ok(crate::solver::SolveResult {
+                outcome: crate::solver::Outcome::TimeLimit(None),
+                stats: crate::solver::SolveStats {
+                    best_bound: Some(1e9),
+                    ..Default::default()
+                },
+            })
+        }
+    }
+
+    /// The steps solved before a stop were proven only to the gap: the bound of a stopped
+    /// search is at most the best objective less it. (In the backend's world the stopped
+    /// step holds nothing below its bound, so the optimum is the settled steps', and they
+    /// were solved to within the gap of the best, no closer.)
+    #[test]
+    fn a_stopped_search_claims_no_more_than_the_gap_of_its_settled_steps() {
+        let s = Scenario::from_file(std::path::Path::new("tests/data/low-altitude-small.toml"))
+            .unwrap();
+        let gap = 1e-2;
+        // Its search solves four steps: the last one stops.
+        let solver = StopsAfter {
+            real: 3,
+            solves: std::cell::Cell::new(0),
+        };
+        let options = PlanOptions {
+            mip_rel_gap: Some(gap),
+            ..PlanOptions::default()
+        };
+        let report = crate::plan_with(&s, &options, &solver).expect("plans");
+        assert_eq!(solver.solves.get(), 4, "the search reached its fourth step");
+        assert_eq!(report.status, crate::PlanStatus::TimeLimit);
+        let (j, bound) = (report.objective.unwrap(), report.best_bound.unwrap());
+        assert!(bound <= j * (1.0 - gap) + 1e-9, "bound {bound}, J {j}");
+    }
+
     /// Started from its own optimum with a target 0.1 % below it and a 0.2 % gap, the paper
     /// scenario is proven to 0.1 %: same optimum, the bound J·(1 − gap) at the target.
     #[test]
