@@ -527,10 +527,7 @@ pub fn certify(
             },
         )?;
         lower_table = report.table.clone();
-        let lb = lower_bound_of(
-            &report,
-            report.solved_to_gap.unwrap_or(mip_gap).min(mip_gap),
-        );
+        let lb = lower_bound_of(&report, report.solved_to_gap.unwrap_or(mip_gap));
         if let Some(l) = lb {
             lower = Some(lower.map_or(l, |x: f64| x.max(l)));
         }

@@ -59,7 +59,7 @@ pub struct PlanOptions {
     pub finish_by: Option<Instant>,
     /// A level of J the caller needs the bound to reach (the certificate's (1 − TOL)·UB).
     /// When the [`start`](PlanOptions::start) lies above it by less than the gap would give
-    /// up (but not four times less), the decomposed search proves its steps to the smaller
+    /// up (but not ten times less), the decomposed search proves its steps to the smaller
     /// gap that reaches it ([`Report::solved_to_gap`]): the same optimum, a tighter bound.
     pub bound_target: Option<f64>,
 }

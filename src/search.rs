@@ -317,17 +317,15 @@ pub(crate) fn decomposed(
         }
     }
     let seed = shared.search.best.as_ref().map(|b| b.objective);
-    let steps = match tightened_gap(bound_target, seed, base.mip_rel_gap) {
-        Some(gap) => {
-            tightened = SolveOptions {
-                mip_rel_gap: gap,
-                ..base.clone()
-            };
-            shared.search.mip_rel_gap = gap;
-            StepSearch::new(analysis, &tightened, use_path_bounds, start)
-        }
-        None => steps,
-    };
+    let mut steps = steps;
+    if let Some(gap) = tightened_gap(bound_target, seed, base.mip_rel_gap) {
+        tightened = SolveOptions {
+            mip_rel_gap: gap,
+            ..base.clone()
+        };
+        shared.search.mip_rel_gap = gap;
+        steps.base = &tightened;
+    }
     let base = steps.base;
     let search = match fork {
         None => {
@@ -845,8 +843,8 @@ mod tests {
         // 1000 against 999: 0.1 %, within (0.02 %, 0.2 %).
         let g = tightened_gap(Some(999.0), Some(1000.0), gap).unwrap();
         assert!((g - 1e-3).abs() < 1e-12, "{g}");
-        // The start is too far above the target for the gap to matter (1 %), a far tighter
-        // proof (0.01 %) is not tried, a start below it needs none, and nothing to aim at.
+        // The gap already reaches a target 1 % below the start, a far tighter proof (0.01 %)
+        // is not tried, a start below the target cannot reach it, and nothing to aim at.
         assert_eq!(tightened_gap(Some(990.0), Some(1000.0), gap), None);
         assert_eq!(tightened_gap(Some(999.9), Some(1000.0), gap), None);
         assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
