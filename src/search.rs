@@ -56,6 +56,15 @@ impl Search {
         }
     }
 
+    /// What the settled part of a search proves below a best objective `j`: every settled
+    /// step was solved, cut off or pruned only to the gap, so no more than j less the gap
+    /// (HiGHS measures its gap on the model's objective without the arrival step's constant
+    /// time term, which only makes it the tighter on J). An optimal search run to `--gap
+    /// 0.002` thus reports a 0.2 % gap, not none.
+    fn proven_bound(&self, j: f64) -> f64 {
+        j - self.mip_rel_gap * j.abs()
+    }
+
     /// Solves one model; returns false when the search must stop (limit, interrupt, error).
     fn solve(
         &mut self,
@@ -712,12 +721,12 @@ impl<'a> StepSearch<'a> {
                     Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
             }
             if let Some(best) = &search.best {
-                let settled = best.objective - search.mip_rel_gap * best.objective.abs();
+                let settled = search.proven_bound(best.objective);
                 search.best_bound = Some(search.best_bound.map_or(settled, |b| b.min(settled)));
             }
         } else if let Some(best) = &search.best {
             search.status = PlanStatus::Optimal;
-            search.best_bound = Some(best.objective);
+            search.best_bound = Some(search.proven_bound(best.objective));
         }
         search
     }
@@ -746,7 +755,7 @@ pub(crate) fn single(
         && let Some(best) = &search.best
     {
         search.status = PlanStatus::Optimal;
-        search.best_bound = Some(best.objective);
+        search.best_bound = Some(search.proven_bound(best.objective));
     }
     Ok(search)
 }
@@ -904,6 +913,25 @@ mod tests {
         assert_eq!(report.status, crate::PlanStatus::TimeLimit);
         let (j, bound) = (report.objective.unwrap(), report.best_bound.unwrap());
         assert!(bound <= j * (1.0 - gap) + 1e-9, "bound {bound}, J {j}");
+    }
+
+    /// An optimal search run to a loose gap proves that gap, not an exact optimum: its bound
+    /// and gap say so (they once read "gap 0.00 %", bound = J).
+    #[test]
+    fn an_optimal_search_at_a_loose_gap_reports_that_gap() {
+        let s = Scenario::from_file(std::path::Path::new("tests/data/low-altitude-small.toml"))
+            .unwrap();
+        let gap = 1e-2;
+        let options = PlanOptions {
+            mip_rel_gap: Some(gap),
+            ..PlanOptions::default()
+        };
+        let report = crate::plan(&s, &options).expect("plans");
+        assert_eq!(report.status, crate::PlanStatus::Optimal);
+        let (j, bound) = (report.objective.unwrap(), report.best_bound.unwrap());
+        assert!(bound <= j * (1.0 - gap) + 1e-9, "bound {bound}, J {j}");
+        let reported = report.mip_gap.expect("an optimal plan has a gap");
+        assert!(reported >= gap * (1.0 - 1e-9), "gap {reported}");
     }
 
     /// Started from its own optimum with a target 0.1 % below it and a 0.2 % gap, the paper

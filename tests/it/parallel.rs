@@ -49,7 +49,12 @@ fn two_workers_find_the_optimum_one_finds() {
             s.name
         );
         assert!(two.has_verified_trajectory(), "{:?}", s.name);
-        assert_eq!(two.best_bound, two.objective);
+        // Its bound is what the gap proves.
+        let bound = two.best_bound.expect("an optimal search has a bound");
+        assert!(
+            bound <= b && bound >= b - gap * b.abs() - 1e-9,
+            "bound {bound}, J {b}"
+        );
         assert_steps_once_in_order(&two);
     }
 }
