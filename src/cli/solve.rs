@@ -162,7 +162,10 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         }
         tellln!("uavmilp: nothing written: a run writes all its outputs or none");
         if !args.quiet {
-            say!("{}", summary::summary(&scenario, &report));
+            say!(
+                "{}",
+                summary::summary(&scenario, &report, certificate.as_ref())
+            );
         }
         return Ok(ExitCode::from(super::EXIT_NO_TRAJECTORY));
     }
@@ -192,7 +195,10 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     }
     outputs::write(files)?;
     if !args.quiet {
-        say!("{}", summary::summary(&scenario, &report));
+        say!(
+            "{}",
+            summary::summary(&scenario, &report, certificate.as_ref())
+        );
         if let Some(run) = &receding_run {
             say!("{}", summary::receding(run));
         }

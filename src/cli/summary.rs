@@ -1,6 +1,7 @@
 //! The human summaries printed on stdout: what a plan achieved, its receding-horizon run and
 //! the fit's error per cell.
 
+use uavmilp::certify::Certificate;
 use uavmilp::output::plot::plain_number;
 use uavmilp::{PlanStatus, Report, Scenario, receding, risk, solution};
 
@@ -33,12 +34,35 @@ fn status_line(r: &Report) -> String {
     }
 }
 
-/// The short human summary printed on stdout.
-pub(crate) fn summary(s: &Scenario, r: &Report) -> String {
+/// The status of a certificate's plan: the bracket on the exact-risk optimum decides, not
+/// the status of the MILP its trajectory came from (that MILP's optimum is of its own fit).
+fn certificate_status_line(c: &Certificate) -> String {
+    let gap = c
+        .gap
+        .map_or("an unknown gap".into(), |g| format!("{:.3} %", 100.0 * g));
+    if c.converged {
+        format!(
+            "certified: exact J within {gap} of the exact-risk optimum (tolerance {} %)",
+            100.0 * c.tolerance
+        )
+    } else {
+        format!(
+            "NOT certified to {} %: exact J within {gap} of the exact-risk optimum ({})",
+            100.0 * c.tolerance,
+            c.stop_words
+        )
+    }
+}
+
+/// The short human summary printed on stdout; with a certificate, its status.
+pub(crate) fn summary(s: &Scenario, r: &Report, certificate: Option<&Certificate>) -> String {
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("{k:<11} {v}\n"));
     line("scenario", solution::scenario_line(s));
-    line("status", status_line(r));
+    line(
+        "status",
+        certificate.map_or_else(|| status_line(r), certificate_status_line),
+    );
     if let Some(m) = &r.message {
         line("why", m.clone());
     }

@@ -240,6 +240,13 @@ fn the_cli_prints_the_certificate_line_and_writes_its_json() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(v["certificate"]["upper_bound"].as_f64().is_some());
+    // The status line is the certificate's, not that of the MILP its trajectory came from.
+    let status = if v["certificate"]["converged"].as_bool().unwrap() {
+        "status      certified: exact J within "
+    } else {
+        "status      NOT certified to 50 %: exact J within "
+    };
+    assert!(stdout.contains(status), "{stdout}");
     let out = crate::common::command()
         .args([
             "solve",
