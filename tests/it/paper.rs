@@ -27,7 +27,8 @@ fn paper_scenario_is_optimal_and_verified_and_risk_never_speeds_it_up() {
     for r in [&fast, &careful] {
         assert_eq!(r.status, PlanStatus::Optimal);
         assert!(r.has_verified_trajectory(), "{:?}", r.verification);
-        assert!(r.mip_gap.unwrap() <= 1e-6);
+        // The gap it was solved to (the scenario's 1e-6), up to round-off.
+        assert!(r.mip_gap.unwrap() <= 1e-6 * (1.0 + 1e-6), "{:?}", r.mip_gap);
     }
     assert!(fast.arrival_step() <= careful.arrival_step());
     // Straight flight from (−4, −4) to (1.1, 1.1) at 40 m/s after 40 s of 1 m/s²: 200 m,
