@@ -890,23 +890,29 @@ mod tests {
         }
     }
 
+    /// The small low-altitude mission of the integration tests, planned to `gap`.
+    fn small_at_gap(gap: f64) -> (Scenario, PlanOptions) {
+        let s = Scenario::from_file(std::path::Path::new("tests/data/low-altitude-small.toml"))
+            .unwrap();
+        let options = PlanOptions {
+            mip_rel_gap: Some(gap),
+            ..PlanOptions::default()
+        };
+        (s, options)
+    }
+
     /// The steps solved before a stop were proven only to the gap: the bound of a stopped
     /// search is at most the best objective less it. (In the backend's world the stopped
     /// step holds nothing below its bound, so the optimum is the settled steps', and they
     /// were solved to within the gap of the best, no closer.)
     #[test]
     fn a_stopped_search_claims_no_more_than_the_gap_of_its_settled_steps() {
-        let s = Scenario::from_file(std::path::Path::new("tests/data/low-altitude-small.toml"))
-            .unwrap();
         let gap = 1e-2;
+        let (s, options) = small_at_gap(gap);
         // Its search solves four steps: the last one stops.
         let solver = StopsAfter {
             real: 3,
             solves: std::cell::Cell::new(0),
-        };
-        let options = PlanOptions {
-            mip_rel_gap: Some(gap),
-            ..PlanOptions::default()
         };
         let report = crate::plan_with(&s, &options, &solver).expect("plans");
         assert_eq!(solver.solves.get(), 4, "the search reached its fourth step");
@@ -919,13 +925,8 @@ mod tests {
     /// and gap say so (they once read "gap 0.00 %", bound = J).
     #[test]
     fn an_optimal_search_at_a_loose_gap_reports_that_gap() {
-        let s = Scenario::from_file(std::path::Path::new("tests/data/low-altitude-small.toml"))
-            .unwrap();
         let gap = 1e-2;
-        let options = PlanOptions {
-            mip_rel_gap: Some(gap),
-            ..PlanOptions::default()
-        };
+        let (s, options) = small_at_gap(gap);
         let report = crate::plan(&s, &options).expect("plans");
         assert_eq!(report.status, crate::PlanStatus::Optimal);
         let (j, bound) = (report.objective.unwrap(), report.best_bound.unwrap());
