@@ -219,6 +219,11 @@ impl Certificate {
         serde_json::to_string_pretty(&value).expect("reports serialise")
     }
 
+    /// The gap in words ("4.967 %"); `None` without both bounds.
+    fn gap_words(&self) -> Option<String> {
+        self.gap.map(|g| format!("{:.3} %", 100.0 * g))
+    }
+
     /// The summary line: LB, UB, gap, rounds and why it stopped.
     pub fn summary_line(&self) -> String {
         let num = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
@@ -226,12 +231,29 @@ impl Certificate {
             "LB {}, UB {}, gap {}, {} round(s), {:.1} s; {}",
             num(self.lower_bound),
             num(self.upper_bound),
-            self.gap
-                .map_or("unknown".into(), |g| format!("{:.3} %", 100.0 * g)),
+            self.gap_words().unwrap_or_else(|| "unknown".into()),
             self.rounds.len(),
             self.time_s,
             self.stop_words
         )
+    }
+
+    /// The status of the certified plan: the bracket on the exact-risk optimum decides, not
+    /// the status of the MILP its trajectory came from (that MILP's optimum is of its own fit).
+    pub fn status_line(&self) -> String {
+        let gap = self.gap_words().unwrap_or_else(|| "an unknown gap".into());
+        if self.converged {
+            format!(
+                "certified: exact J within {gap} of the exact-risk optimum (tolerance {} %)",
+                100.0 * self.tolerance
+            )
+        } else {
+            format!(
+                "NOT certified to {} %: exact J within {gap} of the exact-risk optimum ({})",
+                100.0 * self.tolerance,
+                self.stop_words
+            )
+        }
     }
 }
 

@@ -34,26 +34,6 @@ fn status_line(r: &Report) -> String {
     }
 }
 
-/// The status of a certificate's plan: the bracket on the exact-risk optimum decides, not
-/// the status of the MILP its trajectory came from (that MILP's optimum is of its own fit).
-fn certificate_status_line(c: &Certificate) -> String {
-    let gap = c
-        .gap
-        .map_or("an unknown gap".into(), |g| format!("{:.3} %", 100.0 * g));
-    if c.converged {
-        format!(
-            "certified: exact J within {gap} of the exact-risk optimum (tolerance {} %)",
-            100.0 * c.tolerance
-        )
-    } else {
-        format!(
-            "NOT certified to {} %: exact J within {gap} of the exact-risk optimum ({})",
-            100.0 * c.tolerance,
-            c.stop_words
-        )
-    }
-}
-
 /// The short human summary printed on stdout; with a certificate, its status.
 pub(crate) fn summary(s: &Scenario, r: &Report, certificate: Option<&Certificate>) -> String {
     let mut out = String::new();
@@ -61,7 +41,7 @@ pub(crate) fn summary(s: &Scenario, r: &Report, certificate: Option<&Certificate
     line("scenario", solution::scenario_line(s));
     line(
         "status",
-        certificate.map_or_else(|| status_line(r), certificate_status_line),
+        certificate.map_or_else(|| status_line(r), Certificate::status_line),
     );
     if let Some(m) = &r.message {
         line("why", m.clone());
