@@ -67,6 +67,10 @@ pub struct CertifyOptions {
     /// Add heading cuts where the lower-bound trajectories fly across the radial direction
     /// ([`optimistic::heading_cut`]; without heading sectors and terrain only).
     pub heading_cuts: bool,
+    /// Plan the lower bounds with the radial bound on this many wedges
+    /// (`risk.radial_wedges`, [`crate::risk::radial`]; one radar, no terrain, no altitude
+    /// layers), where the scenario does not set it itself.
+    pub radial_wedges: Option<usize>,
 }
 
 impl CertifyOptions {
@@ -79,6 +83,7 @@ impl CertifyOptions {
             time_limit_s: 120.0,
             polish: PolishOptions::default(),
             heading_cuts: true,
+            radial_wedges: None,
         }
     }
 }
@@ -505,6 +510,12 @@ pub fn certify(
     }
     let mut s = scenario.clone();
     s.risk.fit = FitKind::Optimistic;
+    if let Some(k) = options.radial_wedges
+        && s.risk.radial_wedges.is_none()
+        && crate::risk::radial::applies(&s)
+    {
+        s.risk.radial_wedges = Some(k as u32);
+    }
     // The lower bound needs a relaxation of the exact cap: a cap on planes never above the
     // exact risk is one (every trajectory within the exact cap is within it), a cap on the
     // guaranteed planes (cap_on = "guaranteed", which never under-rate the risk) is not.

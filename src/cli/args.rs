@@ -218,6 +218,10 @@ pub(crate) struct SolveArgs {
     /// what they bring).
     #[arg(long, requires = "certify")]
     pub(crate) no_heading_cuts: bool,
+    /// Certificate lower bounds with the radial bound on K wedges of bearing round the
+    /// scenario's one radar (`risk.radial_wedges`; one radar, no terrain, no altitude layers).
+    #[arg(long, value_name = "K", requires = "certify")]
+    pub(crate) radial_wedges: Option<usize>,
     /// Solver threads; 1 (the default) is deterministic. With 2 or more the decomposed
     /// search solves two arrival steps at once, one thread each.
     #[arg(long, value_name = "N", default_value_t = 1)]

@@ -70,6 +70,7 @@ pub(super) fn certified(
     options: &PlanOptions,
     tol: f64,
     heading_cuts: bool,
+    radial_wedges: Option<usize>,
     quiet: bool,
 ) -> anyhow::Result<Certificate> {
     anyhow::ensure!(
@@ -79,6 +80,7 @@ pub(super) fn certified(
     let opts = CertifyOptions {
         time_limit_s: options.time_limit_s.unwrap_or(scenario.solver.time_limit_s),
         heading_cuts,
+        radial_wedges,
         ..CertifyOptions::new(tol)
     };
     let show = |r: &certify::CertificateRound| {

@@ -64,7 +64,18 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.write_lp {
         let detection = risk::RiskFunction::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
-        let built = model::build(&scenario, &table);
+        let built = match std::env::var("DEBUG_ARRIVAL")
+            .ok()
+            .and_then(|v| v.parse().ok())
+        {
+            Some(n) => model::build_with(
+                &scenario,
+                &table,
+                model::BuildOptions::strengthened(Some(n)),
+            )
+            .unwrap(),
+            None => model::build(&scenario, &table),
+        };
         output::write_atomic(path, built.milp.to_lp_string().as_bytes())
             .with_context(|| "--write-lp".to_string())?;
     }
@@ -95,6 +106,7 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                 &options,
                 tol,
                 !args.no_heading_cuts,
+                args.radial_wedges,
                 args.quiet,
             )?;
             let report = c.report.clone();

@@ -207,7 +207,13 @@ impl Builder<'_> {
                         tie_v[axis].push((rest, -1.0));
                     }
                 }
-                self.cell_ties(t, tie, with_velocity.then_some(tie_v), (box_x, box_y));
+                self.cell_ties(
+                    "cell_tie",
+                    t,
+                    tie,
+                    with_velocity.then_some(tie_v),
+                    (box_x, box_y),
+                );
             }
             let cells_t = layout.cell[t].clone();
             let sectors_m = heading::add_sectors(
@@ -250,6 +256,7 @@ impl Builder<'_> {
                 self.milp
                     .row(format!("exposure_lower[t={t}][plane={k}]"), rhs, row, POS);
             }
+            self.radial_rows(table, t, e);
             if cap_planes.is_some() {
                 let g = self
                     .milp
@@ -266,6 +273,134 @@ impl Builder<'_> {
         self.finish_risk(layout);
     }
 }
+
+impl Builder<'_> {
+    /// The radial bound's rows of step t (`risk::radial`, where the table has one): a binary
+    /// per wedge the step's box meets, copies of the position in the chosen wedge, a range
+    /// r_k ≤ c_k·d_k / cos(Δψ/2) and ≤ r_max, ε_k ≥ max(0, each line at r_k), all homogeneous
+    /// in the binary (a wedge not chosen has all zero), and e_t ≥ Δt·Σ_k ε_k until arrival.
+    pub(super) fn radial_rows(&mut self, table: &RiskTable, t: usize, e: Var) {
+        let Some(radial) = &table.radial else {
+            return;
+        };
+        let dt = self.dt();
+        let (box_x, box_y) = table.bounds_km();
+        let whole = (
+            Interval {
+                lo: box_x[0],
+                hi: box_x[1],
+            },
+            Interval {
+                lo: box_y[0],
+                hi: box_y[1],
+            },
+        );
+        let (bx, by) = match self.pruning_box(t) {
+            Some((x, y)) => (x.meet(whole.0), y.meet(whole.1)),
+            None => whole,
+        };
+        if bx.is_empty() || by.is_empty() {
+            return;
+        }
+        // Candidates: the wedges that meet the box shrunk by a hair. Every point of the box
+        // lies within √2 of a hair of one of them, and each wedge is widened by two hairs in
+        // its rows: a wedge meeting the box only in a sliver of the reach bounds' slack
+        // (1e-7 km) is left out, which spares HiGHS degenerate slivers it may call
+        // infeasible at its tolerance.
+        let shrink = |r: Interval| {
+            let (lo, hi) = (r.lo + WEDGE_HAIR_KM, r.hi - WEDGE_HAIR_KM);
+            if lo <= hi {
+                [lo, hi]
+            } else {
+                [(r.lo + r.hi) / 2.0; 2]
+            }
+        };
+        let wedges = radial.wedges_meeting(shrink(bx), shrink(by));
+        if wedges.is_empty() {
+            return;
+        }
+        let widen = 2.0 * WEDGE_HAIR_KM;
+        let [rx, ry] = radial.radar_km;
+        let cos_half = radial.half_width_rad().cos();
+        let mut once = Vec::new();
+        let mut tie = [vec![(self.layout.x[t], 1.0)], vec![(self.layout.y[t], 1.0)]];
+        let mut exposure = vec![(e, 1.0)];
+        for &k in &wedges {
+            let name = format!("[t={t}][wedge={k}]");
+            let z = if wedges.len() == 1 {
+                self.milp.continuous(format!("wedge{name}"), 1.0, 1.0)
+            } else {
+                self.milp.binary(format!("wedge{name}"))
+            };
+            once.push((z, 1.0));
+            let xw = cell_copy(&mut self.milp, "wedge_x", &name, bx, Some(z));
+            let yw = cell_copy(&mut self.milp, "wedge_y", &name, by, Some(z));
+            tie[0].push((xw, -1.0));
+            tie[1].push((yw, -1.0));
+            // d = (xw − x_R·z, yw − y_R·z) between the wedge's two rays, widened:
+            // cross(u_lo, d) ≥ −w·z and cross(d, u_hi) ≥ −w·z.
+            let [lo, hi, c] = radial.directions(k);
+            self.milp.row(
+                format!("wedge_side_lo{name}"),
+                0.0,
+                vec![(xw, -lo.1), (yw, lo.0), (z, lo.1 * rx - lo.0 * ry + widen)],
+                POS,
+            );
+            self.milp.row(
+                format!("wedge_side_hi{name}"),
+                0.0,
+                vec![(xw, hi.1), (yw, -hi.0), (z, hi.0 * ry - hi.1 * rx + widen)],
+                POS,
+            );
+            let r = self
+                .milp
+                .continuous(format!("wedge_range{name}"), 0.0, radial.r_max_km);
+            self.milp.row(
+                format!("wedge_range_max{name}"),
+                NEG,
+                vec![(r, 1.0), (z, -radial.r_max_km)],
+                0.0,
+            );
+            // r·cos(Δψ/2) ≤ c·d + w: a point within w of the wedge may still take r = |d|
+            // (|d|·(cos(Δψ/2) − cos α) ≤ sin(Δψ/2)·w for α past Δψ/2 by at most w/|d|).
+            self.milp.row(
+                format!("wedge_range{name}"),
+                NEG,
+                vec![
+                    (r, cos_half),
+                    (xw, -c.0),
+                    (yw, -c.1),
+                    (z, c.0 * rx + c.1 * ry - widen),
+                ],
+                0.0,
+            );
+            let eps = self
+                .milp
+                .continuous(format!("wedge_risk{name}"), 0.0, radial.at_range(0.0));
+            for (j, &[slope, at_zero]) in radial.lines.iter().enumerate() {
+                self.milp.row(
+                    format!("wedge_line{name}[line={j}]"),
+                    0.0,
+                    vec![(eps, 1.0), (r, -slope), (z, -at_zero)],
+                    POS,
+                );
+            }
+            exposure.push((eps, -dt));
+        }
+        self.milp.row(format!("wedge_once[t={t}]"), 1.0, once, 1.0);
+        self.cell_ties("wedge_tie", t, tie, None, (box_x, box_y));
+        // Once arrived the copies may sit anywhere in the box, where the least charge is at
+        // most L at the box's nearest range.
+        let m_after = dt * radial.max_over([bx.lo, bx.hi], [by.lo, by.hi]);
+        exposure.extend(self.arrived_before(t, m_after));
+        self.milp
+            .row(format!("exposure_radial[t={t}]"), 0.0, exposure, POS);
+    }
+}
+
+/// The radial bound's geometric tolerance, km ([`Builder::radial_rows`]): ten times the reach
+/// bounds' slack, far below any distance the risk changes over.
+const WEDGE_HAIR_KM: f64 = 1e-6;
 
 /// Where one candidate cell's copies of step t's state live, for the extra exposure rows.
 struct Copies {
@@ -367,9 +502,11 @@ impl Builder<'_> {
 
     /// The rows tying step t's state to the sum of its cell copies: `tie[axis]` holds r_t
     /// and −1 on each position copy, `tie_v` likewise for the velocity where the copies have
-    /// one; `bounds` is the risk box. Once arrived the position may leave the cells' boxes.
+    /// one; `bounds` is the risk box; `what` begins the rows' names. Once arrived the position
+    /// may leave the cells' boxes.
     pub(super) fn cell_ties(
         &mut self,
+        what: &str,
         t: usize,
         tie: [Vec<(Var, f64)>; 2],
         tie_v: Option<[Vec<(Var, f64)>; 2]>,
@@ -383,7 +520,7 @@ impl Builder<'_> {
             let mut up = tie[axis].clone();
             up.extend(self.arrived_before(t, -m_up));
             self.milp.row(
-                format!("cell_tie[t={t}][axis={label}][side=hi]"),
+                format!("{what}[t={t}][axis={label}][side=hi]"),
                 NEG,
                 up,
                 0.0,
@@ -391,7 +528,7 @@ impl Builder<'_> {
             let mut dn = tie[axis].clone();
             dn.extend(self.arrived_before(t, m_dn));
             self.milp.row(
-                format!("cell_tie[t={t}][axis={label}][side=lo]"),
+                format!("{what}[t={t}][axis={label}][side=lo]"),
                 0.0,
                 dn,
                 POS,
@@ -399,7 +536,7 @@ impl Builder<'_> {
         }
         for (terms, label) in tie_v.into_iter().flatten().zip(["vx", "vy"]) {
             self.milp
-                .row(format!("cell_tie[t={t}][axis={label}]"), 0.0, terms, 0.0);
+                .row(format!("{what}[t={t}][axis={label}]"), 0.0, terms, 0.0);
         }
     }
 }

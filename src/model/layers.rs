@@ -204,7 +204,13 @@ impl Builder<'_> {
             if !single {
                 self.milp.row(format!("cell_once[t={t}]"), 1.0, once, 1.0);
             }
-            self.cell_ties(t, tie, with_velocity.then_some(tie_v), (box_x, box_y));
+            self.cell_ties(
+                "cell_tie",
+                t,
+                tie,
+                with_velocity.then_some(tie_v),
+                (box_x, box_y),
+            );
             exposure.extend(self.arrived_before(t, m_exposure));
             self.milp
                 .row(format!("exposure[t={t}]"), exposure_rhs, exposure, POS);

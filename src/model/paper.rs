@@ -208,6 +208,7 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
             b.milp
                 .row(format!("exposure_lower[t={t}][plane={k}]"), 0.0, row, POS);
         }
+        b.radial_rows(table, t, e);
         if cap_column.is_some() {
             cap_row.extend(b.arrived_before(t, m_cap));
             b.milp

@@ -11,6 +11,7 @@ pub mod masked;
 pub mod optimistic;
 pub mod probability;
 pub mod radar_equation;
+pub mod radial;
 pub mod table;
 
 pub use detection::{DetectionModel, RadarSite};
@@ -132,6 +133,10 @@ pub struct RiskTable {
     /// own planes are then those of the lowest layer, and [`RiskTable::min_over`] and
     /// [`RiskTable::max_over`] bound every layer's. `None` otherwise.
     pub layers: Option<Vec<RiskTable>>,
+    /// The radial lower bound round the scenario's one radar (`risk.radial_wedges`,
+    /// [`radial`]): the MILP's exposure is at least it too, so D_L is the larger of the
+    /// cell's planes and it. `None` otherwise.
+    pub radial: Option<radial::RadialBound>,
 }
 
 impl RiskTable {
@@ -291,6 +296,34 @@ impl RiskTable {
                     .collect(),
             );
         }
+        if let (Some(k), FitKind::Optimistic, [radar], None, None) = (
+            s.risk.radial_wedges,
+            s.risk.fit,
+            &s.radars[..],
+            &s.terrain,
+            &table.layers,
+        ) {
+            let earlier_bound = earlier.and_then(|t| t.radial.clone()).filter(|r| {
+                // Same wedges, radar and risk box: the same bound (bit for bit).
+                let bits = |v: [f64; 2]| v.map(f64::to_bits);
+                r.wedges == k as usize
+                    && bits(r.radar_km) == bits(radar.position_km)
+                    && earlier.is_some_and(|t| {
+                        let (a, b) = (t.bounds_km(), table.bounds_km());
+                        bits(a.0) == bits(b.0) && bits(a.1) == bits(b.1)
+                    })
+            });
+            table.radial = Some(earlier_bound.unwrap_or_else(|| {
+                radial::RadialBound::fit(
+                    model,
+                    radar.position_km,
+                    table.bounds_km(),
+                    k as usize,
+                    floor_tol,
+                )
+                .expect(NOT_PROVABLE)
+            }));
+        }
         if let Some(k) = s.risk.heading_sectors {
             table.heading = Some(if s.risk.fit == FitKind::Optimistic {
                 optimistic::sector_offsets(model, &mut table.cells, k as usize, v_max, floor_tol)
@@ -314,9 +347,10 @@ impl RiskTable {
             .as_ref()
             .map_or(0.0, |h| h.offset(i, vx_kms, vy_kms));
         let own = self.cells[i].plane.eval(x_km, y_km, vx_kms, vy_kms) + offset;
-        self.planes_of(i)
-            .skip(1)
-            .fold(own, |m, p| m.max(p.eval(x_km, y_km, vx_kms, vy_kms)))
+        let radial = self.radial.as_ref().map_or(own, |r| r.value(x_km, y_km));
+        self.planes_of(i).skip(1).fold(own.max(radial), |m, p| {
+            m.max(p.eval(x_km, y_km, vx_kms, vy_kms))
+        })
     }
 
     /// How many extra lower planes every cell has ([`RiskTable::lower_planes`]; each cell has
@@ -395,9 +429,13 @@ impl RiskTable {
                 .map(|t| t.min_over(i, x_km, y_km, v_bound_kms))
                 .fold(f64::INFINITY, f64::min);
         }
+        let radial = self
+            .radial
+            .as_ref()
+            .map_or(f64::NEG_INFINITY, |r| r.min_over(x_km, y_km));
         self.planes_of(i)
             .map(|p| p.min_over(x_km, y_km, v_bound_kms))
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(radial, f64::max)
     }
 
     /// The largest D_L of cell i (without sector offsets) over such a box: the largest of its
@@ -409,9 +447,13 @@ impl RiskTable {
                 .map(|t| t.max_over(i, x_km, y_km, v_bound_kms))
                 .fold(f64::NEG_INFINITY, f64::max);
         }
+        let radial = self
+            .radial
+            .as_ref()
+            .map_or(f64::NEG_INFINITY, |r| r.max_over(x_km, y_km));
         self.planes_of(i)
             .map(|p| p.max_over(x_km, y_km, v_bound_kms))
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(radial, f64::max)
     }
 
     /// A table from breakpoints and a fit per cell box.
@@ -440,6 +482,7 @@ impl RiskTable {
             lower_planes: None,
             heading_cuts: None,
             layers: None,
+            radial: None,
         }
     }
 

@@ -290,6 +290,35 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
             ));
         }
     }
+    if let Some(k) = s.risk.radial_wedges {
+        if !(3..=128).contains(&k) {
+            return Err(issue("risk.radial_wedges", k, "an integer from 3 to 128"));
+        }
+        if s.risk.fit != super::FitKind::Optimistic {
+            return Err(issue(
+                "risk.radial_wedges",
+                k,
+                "the radial bound only with risk.fit = \"optimistic\" (it is a proven lower bound; \
+                 solve --certify --radial-wedges K plans the certificate's lower bounds with it)",
+            ));
+        }
+        if s.radars.len() != 1 || s.terrain.is_some() {
+            return Err(issue(
+                "risk.radial_wedges",
+                k,
+                &format!(
+                    "the radial bound only with one radar and no [terrain] (the risk is then \
+                     symmetric about the radar); the scenario has {} radar(s){}",
+                    s.radars.len(),
+                    if s.terrain.is_some() {
+                        " and [terrain]"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+    }
     if s.risk.fit == super::FitKind::Optimistic {
         // The optimistic fit's bound is proven from the closed form (`risk::optimistic`).
         if let Some(path) = &d.rcs_table {

@@ -363,6 +363,12 @@ pub struct Risk {
     /// purpose: D_L can then follow the aspect angle.
     #[serde(default)]
     pub heading_sectors: Option<u32>,
+    /// The optimistic fit's radial bound (`risk/radial.rs`): K wedges of bearing round the
+    /// scenario's one radar, chosen by binaries per step, on which the exposure follows the
+    /// best-heading risk across the radial direction. With `risk.fit = "optimistic"` (and so
+    /// in every certificate round); one radar, no terrain, no altitude layers.
+    #[serde(default)]
+    pub radial_wedges: Option<u32>,
 }
 
 fn default_cells() -> [u32; 2] {
@@ -379,6 +385,7 @@ impl Default for Risk {
             five_point_speed_kmh: None,
             five_points: None,
             heading_sectors: None,
+            radial_wedges: None,
         }
     }
 }

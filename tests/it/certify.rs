@@ -407,3 +407,90 @@ fn heading_cuts_keep_every_round_below_every_fit_and_every_polish() {
         }
     }
 }
+
+/// The radial bound (`risk.radial_wedges`) adds rows the exposure must meet besides the
+/// cells' planes, each on or below the exact risk: the bound is never below the cells' alone,
+/// and stays below the exact J of the least-squares plan, polished or not, of the conservative
+/// plan and of the cells-only bound's own trajectory; both the disaggregated and the paper's
+/// cell encoding carry it.
+#[test]
+fn the_radial_bound_lifts_the_optimistic_bound_and_stays_below_every_exact_j() {
+    let s = small(1.5, 20.0);
+    let cells_report = plan(&with_fit(&s, FitKind::Optimistic), &options()).unwrap();
+    let cells_only = lower_bound_of(&cells_report, s.solver.mip_rel_gap).expect("a bound");
+    let mut radial = with_fit(&s, FitKind::Optimistic);
+    radial.risk.radial_wedges = Some(16);
+    let report = plan(&radial, &options()).unwrap();
+    let lb = lower_bound_of(&report, s.solver.mip_rel_gap).expect("a bound");
+    assert!(
+        lb >= cells_only - 2e-6 * cells_only.abs(),
+        "radial {lb} below the cells' {cells_only}"
+    );
+    assert!(
+        lb > cells_only * 1.005,
+        "the wedges follow the risk across the radial direction: {lb} against {cells_only}"
+    );
+    let mut paper = radial.clone();
+    paper.model.formulation = uavmilp::scenario::Formulation::Paper;
+    let paper_lb =
+        lower_bound_of(&plan(&paper, &options()).unwrap(), s.solver.mip_rel_gap).expect("a bound");
+    assert!(
+        (paper_lb - lb).abs() <= 1e-4 * lb.abs(),
+        "paper encoding {paper_lb} against {lb}"
+    );
+    let ls = verified(&plan(&s, &options()).unwrap(), "least squares");
+    let polished = polish(&s, &ls, &PolishOptions::default())
+        .unwrap()
+        .trajectory;
+    let conservative = verified(
+        &plan(&with_fit(&s, FitKind::Conservative), &options()).unwrap(),
+        "conservative",
+    );
+    for (what, tr) in [
+        ("least squares", ls),
+        ("polished", polished),
+        ("conservative", conservative),
+        ("cells-only bound's", verified(&cells_report, "optimistic")),
+        ("radial bound's own", verified(&report, "radial")),
+    ] {
+        let j = exact_objective(&s, &tr);
+        assert!(lb <= j, "LB {lb} > J_exact {j} of the {what} trajectory");
+    }
+}
+
+#[test]
+fn the_radial_bound_is_refused_where_the_risk_is_not_symmetric_about_one_radar() {
+    for (extra, words) in [
+        (
+            "fit = \"least-squares\"\nradial_wedges = 8",
+            "risk.fit = \"optimistic\"",
+        ),
+        (
+            "fit = \"optimistic\"\nradial_wedges = 2",
+            "an integer from 3 to 128",
+        ),
+    ] {
+        let text =
+            small_text(1.5, 20.0).replace("cells = [4, 4]", &format!("cells = [4, 4]\n{extra}"));
+        let e = Scenario::from_toml_str(&text, "small")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("risk.radial_wedges") && e.contains(words), "{e}");
+    }
+    let two = small_text(1.5, 20.0)
+        .replace(
+            "[[radars]]",
+            "[[radars]]\nposition_km = [2.0, 2.0]\n[[radars]]",
+        )
+        .replace(
+            "cells = [4, 4]",
+            "cells = [4, 4]\nfit = \"optimistic\"\nradial_wedges = 8",
+        );
+    let e = Scenario::from_toml_str(&two, "small")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("risk.radial_wedges") && e.contains("2 radar(s)"),
+        "{e}"
+    );
+}
