@@ -153,6 +153,7 @@ fn scenario(u: &mut Unstructured<'_>) -> arbitrary::Result<Scenario> {
             five_point_speed_kmh,
             five_points: None,
             heading_sectors: None,
+            radial_wedges: None,
         },
         objective,
         solver: SolverSettings::default(),
