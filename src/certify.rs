@@ -443,6 +443,26 @@ pub fn certify(
                 .into(),
         ));
     }
+    if let Some(k) = options.radial_wedges {
+        if !(3..=128).contains(&k) {
+            return Err(crate::Error::Certify(format!(
+                "radial wedges {k}: expected an integer from 3 to 128"
+            )));
+        }
+        if !crate::risk::radial::applies(scenario) {
+            return Err(crate::Error::Certify(format!(
+                "radial wedges: the radial bound needs one radar, no [terrain] and no altitude \
+                 layers (the risk is then symmetric about the radar); the scenario has {} \
+                 radar(s){}",
+                scenario.radars.len(),
+                if scenario.terrain.is_some() {
+                    " and [terrain]"
+                } else {
+                    ""
+                }
+            )));
+        }
+    }
     let model = RiskFunction::from_scenario(scenario);
     if !optimistic::provable(&model) {
         return Err(crate::Error::Certify(optimistic::NOT_PROVABLE.into()));
@@ -512,7 +532,6 @@ pub fn certify(
     s.risk.fit = FitKind::Optimistic;
     if let Some(k) = options.radial_wedges
         && s.risk.radial_wedges.is_none()
-        && crate::risk::radial::applies(&s)
     {
         s.risk.radial_wedges = Some(k as u32);
     }

@@ -358,6 +358,12 @@ mod tests {
         RadialBound::fit(m, [0.5, -0.25], ([-6.0, 6.0], [-6.0, 6.0]), wedges, 0.0).unwrap()
     }
 
+    /// The (n + 1)² points of a box on a regular grid, its edges included.
+    fn grid(x: [f64; 2], y: [f64; 2], n: usize) -> impl Iterator<Item = (f64, f64)> {
+        let at = move |r: [f64; 2], i: usize| r[0] + (r[1] - r[0]) * i as f64 / n as f64;
+        (0..=n).flat_map(move |i| (0..=n).map(move |j| (at(x, i), at(y, j))))
+    }
+
     /// The closed form of the best-heading D at ground range ρ (nose on: cos²β = ρ²/R²).
     fn phi(h: f64, rho: f64) -> f64 {
         let r2 = rho * rho + h * h;
@@ -423,20 +429,16 @@ mod tests {
         ] {
             let (lo, hi) = (b.min_over(x, y), b.max_over(x, y));
             let wedges = b.wedges_meeting(x, y);
-            for i in 0..=20 {
-                for j in 0..=20 {
-                    let px = x[0] + (x[1] - x[0]) * i as f64 / 20.0;
-                    let py = y[0] + (y[1] - y[0]) * j as f64 / 20.0;
-                    let v = b.value(px, py);
-                    assert!(
-                        lo <= v + 1e-12 && v <= hi + 1e-12,
-                        "{v} outside [{lo}, {hi}]"
-                    );
-                    assert!(
-                        wedges.contains(&b.wedge_of(px, py)),
-                        "({px}, {py}) in an unlisted wedge"
-                    );
-                }
+            for (px, py) in grid(x, y, 20) {
+                let v = b.value(px, py);
+                assert!(
+                    lo <= v + 1e-12 && v <= hi + 1e-12,
+                    "{v} outside [{lo}, {hi}]"
+                );
+                assert!(
+                    wedges.contains(&b.wedge_of(px, py)),
+                    "({px}, {py}) in an unlisted wedge"
+                );
             }
         }
         assert_eq!(
@@ -472,16 +474,12 @@ mod tests {
             let (a, c, d, e) = (next(), next(), next(), next());
             let (x, y) = ([a.min(c), a.max(c)], [d.min(e), d.max(e)]);
             let listed = b.wedges_meeting(x, y);
-            for i in 0..=10 {
-                for j in 0..=10 {
-                    let px = x[0] + (x[1] - x[0]) * i as f64 / 10.0;
-                    let py = y[0] + (y[1] - y[0]) * j as f64 / 10.0;
-                    let k = b.wedge_of(px, py);
-                    assert!(
-                        listed.contains(&k),
-                        "{x:?} × {y:?}: ({px}, {py}) in wedge {k}, listed {listed:?}"
-                    );
-                }
+            for (px, py) in grid(x, y, 10) {
+                let k = b.wedge_of(px, py);
+                assert!(
+                    listed.contains(&k),
+                    "{x:?} × {y:?}: ({px}, {py}) in wedge {k}, listed {listed:?}"
+                );
             }
         }
     }

@@ -493,4 +493,26 @@ fn the_radial_bound_is_refused_where_the_risk_is_not_symmetric_about_one_radar()
         e.contains("risk.radial_wedges") && e.contains("2 radar(s)"),
         "{e}"
     );
+    // The certificate's option is checked before any solve.
+    let two_radars = Scenario::from_toml_str(
+        &small_text(1.5, 20.0).replace(
+            "[[radars]]",
+            "[[radars]]\nposition_km = [2.0, 2.0]\n[[radars]]",
+        ),
+        "small",
+    )
+    .unwrap();
+    for (s, k, words) in [
+        (&two_radars, 8, "one radar"),
+        (&small(1.5, 20.0), 2, "from 3 to 128"),
+    ] {
+        let opts = CertifyOptions {
+            radial_wedges: Some(k),
+            ..CertifyOptions::new(0.05)
+        };
+        let e = certify(s, &options(), &opts, &|_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("radial wedges") && e.contains(words), "{e}");
+    }
 }
