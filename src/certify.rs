@@ -449,18 +449,8 @@ pub fn certify(
                 "radial wedges {k}: expected an integer from 3 to 128"
             )));
         }
-        if !crate::risk::radial::applies(scenario) {
-            return Err(crate::Error::Certify(format!(
-                "radial wedges: the radial bound needs one radar, no [terrain] and no altitude \
-                 layers (the risk is then symmetric about the radar); the scenario has {} \
-                 radar(s){}",
-                scenario.radars.len(),
-                if scenario.terrain.is_some() {
-                    " and [terrain]"
-                } else {
-                    ""
-                }
-            )));
+        if let Some(why) = crate::risk::radial::refusal(scenario) {
+            return Err(crate::Error::Certify(format!("radial wedges: {why}")));
         }
     }
     let model = RiskFunction::from_scenario(scenario);

@@ -296,13 +296,10 @@ impl RiskTable {
                     .collect(),
             );
         }
-        if let (Some(k), FitKind::Optimistic, [radar], None, None) = (
-            s.risk.radial_wedges,
-            s.risk.fit,
-            &s.radars[..],
-            &s.terrain,
-            &table.layers,
-        ) {
+        if let (Some(k), FitKind::Optimistic, None) =
+            (s.risk.radial_wedges, s.risk.fit, radial::refusal(s))
+        {
+            let radar = &s.radars[0];
             let earlier_bound = earlier.and_then(|t| t.radial.clone()).filter(|r| {
                 // Same wedges, radar and risk box: the same bound (bit for bit).
                 let bits = |v: [f64; 2]| v.map(f64::to_bits);

@@ -58,10 +58,22 @@ const HEADINGS: usize = 72;
 /// How many pieces of [0, r_max] each line is proven on, each to its own scale.
 const PROOF_PIECES: usize = 32;
 
-/// True when the radial bound can be built for a scenario: one radar, no terrain, no altitude
-/// layers (the risk is then symmetric about the radar).
-pub fn applies(s: &crate::scenario::Scenario) -> bool {
-    s.radars.len() == 1 && s.terrain.is_none() && s.layer_count().is_none()
+/// Why the radial bound cannot be built for a scenario, where it cannot: it needs one radar
+/// and no terrain (so no altitude layers either), the risk then being symmetric about the
+/// radar.
+pub fn refusal(s: &crate::scenario::Scenario) -> Option<String> {
+    (s.radars.len() != 1 || s.terrain.is_some()).then(|| {
+        format!(
+            "the radial bound only with one radar and no [terrain] (the risk is then symmetric \
+             about the radar); the scenario has {} radar(s){}",
+            s.radars.len(),
+            if s.terrain.is_some() {
+                " and [terrain]"
+            } else {
+                ""
+            }
+        )
+    })
 }
 
 /// The radial lower bound of one radar (module docs).

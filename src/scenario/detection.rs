@@ -302,21 +302,8 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
                  solve --certify --radial-wedges K plans the certificate's lower bounds with it)",
             ));
         }
-        if s.radars.len() != 1 || s.terrain.is_some() {
-            return Err(issue(
-                "risk.radial_wedges",
-                k,
-                &format!(
-                    "the radial bound only with one radar and no [terrain] (the risk is then \
-                     symmetric about the radar); the scenario has {} radar(s){}",
-                    s.radars.len(),
-                    if s.terrain.is_some() {
-                        " and [terrain]"
-                    } else {
-                        ""
-                    }
-                ),
-            ));
+        if let Some(why) = crate::risk::radial::refusal(s) {
+            return Err(issue("risk.radial_wedges", k, &why));
         }
     }
     if s.risk.fit == super::FitKind::Optimistic {
