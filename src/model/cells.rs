@@ -3,7 +3,9 @@
 //! y; the velocity ties need no relaxation since |v_t| ≤ v̄ always holds), and the exposure
 //! e_t ≥ Δt·Σ_i (a_i x_{i,t} + b_i y_{i,t} + c_i vx_{i,t} + d_i vy_{i,t} + e_i δ_{i,t}) − M_e·A_t,
 //! e_t ≥ 0, with the heading sectors' offsets ([`super::heading`]) where the table has them.
-//! The extra lower planes and heading cuts add one row each, e_t ≥ Δt·Σ_i plane_{k,i}(copies).
+//! The extra lower planes and heading cuts add one row each, e_t ≥ Δt·Σ_i plane_{k,i}(copies);
+//! the radial bound (`risk::radial`) its own wedge choice and e_t ≥ Δt·Σ_k ε_k
+//! ([`Builder::radial_rows`]).
 //! When zero velocity terms are dropped, only the cells with velocity terms get velocity
 //! copies; the others share one copy of the rest, within the velocity box times their
 //! binaries' sum.

@@ -24,7 +24,9 @@
 //! r_k = |d|: the angle α between d and c_k is at most Δψ/2, so
 //! c_k·d / cos(Δψ/2) = |d|·cos α / cos(Δψ/2) ≥ |d|. Then ε_k = max(0, L(|d|)) ≤ φ(|d|) ≤ f at
 //! every heading: the bound never exceeds the exact risk, and the MILP stays a relaxation of
-//! the exact problem (`risk::optimistic`).
+//! the exact problem (`risk::optimistic`). The model's rows widen each wedge by a hair
+//! (2e-6 km, the range row too, so a point that far outside may still take r = |d|) and
+//! leave out wedges that meet a step's box only within a hair (`model::cells`).
 //!
 //! **Tight.** The model may take r_k up to |d|/cos(Δψ/2) and L is non-increasing, so it charges
 //! no less than L(|d|/cos(Δψ/2)): with φ ∝ (ρ² + h²)^(−2) that loses at most about
@@ -34,7 +36,8 @@
 //! # The lines
 //!
 //! φ is sampled on 513 ranges × 72 headings (and at rest), its lower convex hull taken, and
-//! [`LINES`] of the hull's edges chosen greedily for the smallest largest relative shortfall.
+//! [`LINES`] of the hull's edges chosen so that their maximum falls as little below the hull
+//! as that many lines allow (`choose_lines`).
 //! Each line is then lowered by the proven least excess of f over it on the ray from the radar
 //! ([`super::optimistic::min_excess`], by interval bounds, every heading and at rest), piece by
 //! piece of the range with each piece's own scale, so that the far ranges, where f is small,
