@@ -304,11 +304,12 @@ impl Builder<'_> {
         if bx.is_empty() || by.is_empty() {
             return;
         }
-        // Candidates: the wedges that meet the box shrunk by a hair. Every point of the box
-        // lies within √2 of a hair of one of them, and each wedge is widened by two hairs in
-        // its rows: a wedge meeting the box only in a sliver of the reach bounds' slack
-        // (1e-7 km) is left out, which spares HiGHS degenerate slivers it may call
-        // infeasible at its tolerance.
+        // Candidates: the wedges that meet the box shrunk by a hair. Every point p of the box
+        // lies within √2 hairs of a point q of one of them, wedge k, and each wedge is widened
+        // by three hairs in its rows: the side rows lose at most |p − q| from q's, and
+        // |d_p|·cos(Δψ/2) ≤ c_k·d_p + (1 + cos(Δψ/2))·|p − q|, so p may still take r = |d_p|.
+        // A wedge meeting the box only in a sliver of the reach bounds' slack (1e-7 km) is left
+        // out, which spares HiGHS degenerate slivers it may call infeasible at its tolerance.
         let shrink = |r: Interval| {
             let (lo, hi) = (r.lo + WEDGE_HAIR_KM, r.hi - WEDGE_HAIR_KM);
             if lo <= hi {
@@ -321,7 +322,7 @@ impl Builder<'_> {
         if wedges.is_empty() {
             return;
         }
-        let widen = 2.0 * WEDGE_HAIR_KM;
+        let widen = 3.0 * WEDGE_HAIR_KM;
         let [rx, ry] = radial.radar_km;
         let cos_half = radial.half_width_rad().cos();
         let mut once = Vec::new();
@@ -363,8 +364,7 @@ impl Builder<'_> {
                 vec![(r, 1.0), (z, -radial.r_max_km)],
                 0.0,
             );
-            // r·cos(Δψ/2) ≤ c·d + w: a point within w of the wedge may still take r = |d|
-            // (|d|·(cos(Δψ/2) − cos α) ≤ sin(Δψ/2)·w for α past Δψ/2 by at most w/|d|).
+            // r·cos(Δψ/2) ≤ c·d + w: a point of the box may still take r = |d| (above).
             self.milp.row(
                 format!("wedge_range{name}"),
                 NEG,

@@ -24,9 +24,10 @@
 //! r_k = |d|: the angle α between d and c_k is at most Δψ/2, so
 //! c_k·d / cos(Δψ/2) = |d|·cos α / cos(Δψ/2) ≥ |d|. Then ε_k = max(0, L(|d|)) ≤ φ(|d|) ≤ f at
 //! every heading: the bound never exceeds the exact risk, and the MILP stays a relaxation of
-//! the exact problem (`risk::optimistic`). The model's rows widen each wedge by a hair
-//! (2e-6 km, the range row too, so a point that far outside may still take r = |d|) and
-//! leave out wedges that meet a step's box only within a hair (`model::cells`).
+//! the exact problem (`risk::optimistic`). The model's rows widen each wedge by three hairs
+//! (3e-6 km, the range row too) and leave out wedges that meet a step's box only within a
+//! hair: every point of the box still lies in a widened candidate and may take r = |d| there
+//! (`model::cells`).
 //!
 //! **Tight.** The model may take r_k up to |d|/cos(Δψ/2) and L is non-increasing, so it charges
 //! no less than L(|d|/cos(Δψ/2)): with φ ∝ (ρ² + h²)^(−2) that loses at most about
