@@ -444,9 +444,12 @@ pub fn certify(
         ));
     }
     if let Some(k) = options.radial_wedges {
-        if !(3..=128).contains(&k) {
+        let counts = &crate::risk::radial::WEDGE_COUNTS;
+        if !counts.contains(&k) {
             return Err(crate::Error::Certify(format!(
-                "radial wedges {k}: expected an integer from 3 to 128"
+                "radial wedges {k}: expected an integer from {} to {}",
+                counts.start(),
+                counts.end()
             )));
         }
         if let Some(why) = crate::risk::radial::refusal(scenario) {

@@ -64,18 +64,7 @@ pub(crate) fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.write_lp {
         let detection = risk::RiskFunction::from_scenario(&scenario);
         let table = risk::RiskTable::from_scenario(&scenario, &detection);
-        let built = match std::env::var("DEBUG_ARRIVAL")
-            .ok()
-            .and_then(|v| v.parse().ok())
-        {
-            Some(n) => model::build_with(
-                &scenario,
-                &table,
-                model::BuildOptions::strengthened(Some(n)),
-            )
-            .unwrap(),
-            None => model::build(&scenario, &table),
-        };
+        let built = model::build(&scenario, &table);
         output::write_atomic(path, built.milp.to_lp_string().as_bytes())
             .with_context(|| "--write-lp".to_string())?;
     }

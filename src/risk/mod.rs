@@ -300,16 +300,16 @@ impl RiskTable {
             (s.risk.radial_wedges, s.risk.fit, radial::refusal(s))
         {
             let radar = &s.radars[0];
-            let earlier_bound = earlier.and_then(|t| t.radial.clone()).filter(|r| {
-                // Same wedges, radar and risk box: the same bound (bit for bit).
-                let bits = |v: [f64; 2]| v.map(f64::to_bits);
-                r.wedges == k as usize
-                    && bits(r.radar_km) == bits(radar.position_km)
-                    && earlier.is_some_and(|t| {
-                        let (a, b) = (t.bounds_km(), table.bounds_km());
-                        bits(a.0) == bits(b.0) && bits(a.1) == bits(b.1)
-                    })
-            });
+            // Same wedges, radar and risk box: the same bound (bit for bit).
+            let bits = |v: [f64; 2]| v.map(f64::to_bits);
+            let same_box = |t: &&RiskTable| {
+                let (a, b) = (t.bounds_km(), table.bounds_km());
+                bits(a.0) == bits(b.0) && bits(a.1) == bits(b.1)
+            };
+            let earlier_bound = earlier
+                .filter(same_box)
+                .and_then(|t| t.radial.clone())
+                .filter(|r| r.wedges == k as usize && bits(r.radar_km) == bits(radar.position_km));
             table.radial = Some(earlier_bound.unwrap_or_else(|| {
                 radial::RadialBound::fit(
                     model,

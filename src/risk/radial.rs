@@ -50,6 +50,10 @@ use super::optimistic::{Headings, min_excess};
 use super::probability::RiskModel;
 use std::f64::consts::{PI, TAU};
 
+/// How many wedges a bound may have: at least 3 (each narrower than a half-plane, which the
+/// rows need), at most 128 (finer wedges gain nothing the lines can follow).
+pub const WEDGE_COUNTS: std::ops::RangeInclusive<usize> = 3..=128;
+
 /// How many lines L has at most.
 pub const LINES: usize = 16;
 
@@ -107,7 +111,7 @@ impl RadialBound {
         wedges: usize,
         floor_tol: f64,
     ) -> Option<RadialBound> {
-        assert!(wedges >= 3, "wedges narrower than a half-plane");
+        assert!(WEDGE_COUNTS.contains(&wedges), "{wedges} wedges");
         let r_max_km = [x_km[0], x_km[1]]
             .iter()
             .flat_map(|&x| [y_km[0], y_km[1]].map(|y| (x - radar_km[0]).hypot(y - radar_km[1])))

@@ -291,8 +291,13 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
         }
     }
     if let Some(k) = s.risk.radial_wedges {
-        if !(3..=128).contains(&k) {
-            return Err(issue("risk.radial_wedges", k, "an integer from 3 to 128"));
+        let counts = &crate::risk::radial::WEDGE_COUNTS;
+        if !counts.contains(&(k as usize)) {
+            return Err(issue(
+                "risk.radial_wedges",
+                k,
+                &format!("an integer from {} to {}", counts.start(), counts.end()),
+            ));
         }
         if s.risk.fit != super::FitKind::Optimistic {
             return Err(issue(
