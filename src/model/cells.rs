@@ -15,7 +15,7 @@ use super::builder::Builder;
 use super::milp::{Milp, Var};
 use super::{RiskLayout, heading};
 use crate::analysis::reach::Interval;
-use crate::risk::RiskTable;
+use crate::risk::{RiskTable, radial};
 
 const NEG: f64 = f64::NEG_INFINITY;
 const POS: f64 = f64::INFINITY;
@@ -282,7 +282,7 @@ impl Builder<'_> {
     /// r_k ≤ c_k·d_k / cos(Δψ/2) and ≤ r_max, ε_k ≥ max(0, each line at r_k), all homogeneous
     /// in the binary (a wedge not chosen has all zero), and e_t ≥ Δt·Σ_k ε_k until arrival.
     pub(super) fn radial_rows(&mut self, table: &RiskTable, t: usize, e: Var) {
-        let Some(radial) = &table.radial else {
+        let Some(bound) = &table.radial else {
             return;
         };
         let dt = self.dt();
@@ -311,20 +311,20 @@ impl Builder<'_> {
         // A wedge meeting the box only in a sliver of the reach bounds' slack (1e-7 km) is left
         // out, which spares HiGHS degenerate slivers it may call infeasible at its tolerance.
         let shrink = |r: Interval| {
-            let (lo, hi) = (r.lo + WEDGE_HAIR_KM, r.hi - WEDGE_HAIR_KM);
+            let (lo, hi) = (r.lo + radial::HAIR_KM, r.hi - radial::HAIR_KM);
             if lo <= hi {
                 [lo, hi]
             } else {
                 [(r.lo + r.hi) / 2.0; 2]
             }
         };
-        let wedges = radial.wedges_meeting(shrink(bx), shrink(by));
+        let wedges = bound.wedges_meeting(shrink(bx), shrink(by));
         if wedges.is_empty() {
             return;
         }
-        let widen = 3.0 * WEDGE_HAIR_KM;
-        let [rx, ry] = radial.radar_km;
-        let cos_half = radial.half_width_rad().cos();
+        let widen = radial::WIDEN_KM;
+        let [rx, ry] = bound.radar_km;
+        let cos_half = bound.half_width_rad().cos();
         let mut once = Vec::new();
         let mut tie = [vec![(self.layout.x[t], 1.0)], vec![(self.layout.y[t], 1.0)]];
         let mut exposure = vec![(e, 1.0)];
@@ -342,7 +342,7 @@ impl Builder<'_> {
             tie[1].push((yw, -1.0));
             // d = (xw − x_R·z, yw − y_R·z) between the wedge's two rays, widened:
             // cross(u_lo, d) ≥ −w·z and cross(d, u_hi) ≥ −w·z.
-            let [lo, hi, c] = radial.directions(k);
+            let [lo, hi, c] = bound.directions(k);
             self.milp.row(
                 format!("wedge_side_lo{name}"),
                 0.0,
@@ -357,11 +357,11 @@ impl Builder<'_> {
             );
             let r = self
                 .milp
-                .continuous(format!("wedge_range{name}"), 0.0, radial.r_max_km);
+                .continuous(format!("wedge_range{name}"), 0.0, bound.r_max_km);
             self.milp.row(
                 format!("wedge_range_max{name}"),
                 NEG,
-                vec![(r, 1.0), (z, -radial.r_max_km)],
+                vec![(r, 1.0), (z, -bound.r_max_km)],
                 0.0,
             );
             // r·cos(Δψ/2) ≤ c·d + w: a point of the box may still take r = |d| (above).
@@ -378,8 +378,8 @@ impl Builder<'_> {
             );
             let eps = self
                 .milp
-                .continuous(format!("wedge_risk{name}"), 0.0, radial.at_range(0.0));
-            for (j, &[slope, at_zero]) in radial.lines.iter().enumerate() {
+                .continuous(format!("wedge_risk{name}"), 0.0, bound.at_range(0.0));
+            for (j, &[slope, at_zero]) in bound.lines.iter().enumerate() {
                 self.milp.row(
                     format!("wedge_line{name}[line={j}]"),
                     0.0,
@@ -393,16 +393,12 @@ impl Builder<'_> {
         self.cell_ties("wedge_tie", t, tie, None, (box_x, box_y));
         // Once arrived the copies may sit anywhere in the box, where the least charge is at
         // most L at the box's nearest range.
-        let m_after = dt * radial.max_over([bx.lo, bx.hi], [by.lo, by.hi]);
+        let m_after = dt * bound.max_over([bx.lo, bx.hi], [by.lo, by.hi]);
         exposure.extend(self.arrived_before(t, m_after));
         self.milp
             .row(format!("exposure_radial[t={t}]"), 0.0, exposure, POS);
     }
 }
-
-/// The radial bound's geometric tolerance, km ([`Builder::radial_rows`]): ten times the reach
-/// bounds' slack, far below any distance the risk changes over.
-const WEDGE_HAIR_KM: f64 = 1e-6;
 
 /// Where one candidate cell's copies of step t's state live, for the extra exposure rows.
 struct Copies {

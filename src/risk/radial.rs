@@ -54,6 +54,15 @@ use std::f64::consts::{PI, TAU};
 /// rows need), at most 128 (finer wedges gain nothing the lines can follow).
 pub const WEDGE_COUNTS: std::ops::RangeInclusive<usize> = 3..=128;
 
+/// The rows' geometric tolerance, km (`model::cells`): ten times the reach bounds' slack, far
+/// below any distance the risk changes over. A step's candidate wedges are those meeting its
+/// box shrunk by it.
+pub const HAIR_KM: f64 = 1e-6;
+
+/// How far the rows widen each wedge, km: three hairs, so that every point of a step's box,
+/// within √2 hairs of a candidate, may take r = |d| in it (`model::cells`).
+pub const WIDEN_KM: f64 = 3.0 * HAIR_KM;
+
 /// How many lines L has at most.
 pub const LINES: usize = 16;
 
@@ -187,11 +196,11 @@ impl RadialBound {
         self.at_range((c.0 * d.0 + c.1 * d.1) / self.half_width_rad().cos())
     }
 
-    /// A lower bound of [`RadialBound::value`] over a box: L at the farthest range the model
-    /// may take in it.
+    /// A lower bound of what the model may charge in a box: L at the farthest range it may
+    /// take there, (c_k·d + [`WIDEN_KM`]) / cos(Δψ/2) with c_k·d at most the farthest range.
     pub fn min_over(&self, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
         let (_, far) = self.range_span(x_km, y_km);
-        self.at_range(far / self.half_width_rad().cos())
+        self.at_range((far + WIDEN_KM) / self.half_width_rad().cos())
     }
 
     /// An upper bound of what the model may be made to charge in a box: L at its nearest
