@@ -1,5 +1,5 @@
 //! A certified gap to the exact-risk optimum (`solve --certify TOL`): a driver over
-//! [`crate::plan`] and [`crate::polish`].
+//! [`crate::plan()`] and [`crate::polish`].
 //!
 //! # What is certified
 //!

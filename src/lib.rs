@@ -7,7 +7,7 @@
 //! the model of `docs/model.md` ([`model`]) and solved by HiGHS behind a narrow interface
 //! ([`solver`]), one per arrival step or one for the whole horizon → the trajectory and its
 //! figures ([`solution`]) → an independent check ([`verify`]) → a [`Report`] and its outputs
-//! ([`output`]). [`plan`] runs the whole job; `docs/architecture.md` says which module does
+//! ([`output`]). [`plan()`] runs the whole job; `docs/architecture.md` says which module does
 //! what.
 //!
 //! ```

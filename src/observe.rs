@@ -57,13 +57,13 @@ pub struct Solved {
     pub improved: bool,
 }
 
-/// [`crate::plan`] with every MILP it solves reported to `observer`: one iteration per MILP
+/// [`crate::plan()`] with every MILP it solves reported to `observer`: one iteration per MILP
 /// (one for the canonical and paper formulations, one per arrival step that is not pruned for
 /// the decomposed search), `improved` when a MILP gives the plan a better incumbent.
 ///
 /// # Errors
 ///
-/// What [`crate::plan`] returns.
+/// What [`crate::plan()`] returns.
 pub fn plan_observed(
     scenario: &Scenario,
     options: &PlanOptions,

@@ -1,6 +1,6 @@
 //! Iterative refinement of the risk cells along the planned trajectory (`--refine TOL`).
 //!
-//! Round k plans the scenario with its current breakpoints ([`crate::plan`], unchanged), then
+//! Round k plans the scenario with its current breakpoints ([`crate::plan()`], unchanged), then
 //! looks at the largest relative error |D_L − D| / D along the trajectory (docs/model.md, "What a
 //! solution reports"). If it is at most TOL the refinement has converged. Otherwise every cell
 //! that holds a step with an error above TOL (and that a smaller cell can still improve, see

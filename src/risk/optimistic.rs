@@ -144,7 +144,7 @@ fn slope_sampling() -> Sampling {
 }
 
 /// Bounds of cos²β for one radar over a box (offsets from the radar, km), headings and heights
-/// |h| ∈ [h_km[0], h_km[1]] (cos²β = (ρ·u)²/(|ρ|² + h²) is largest at the least |h|, smallest
+/// |h| ∈ \[h_km\[0\], h_km\[1\]\] (cos²β = (ρ·u)²/(|ρ|² + h²) is largest at the least |h|, smallest
 /// at the largest): (largest cos²β, smallest cos²β, largest |ρ|²).
 fn cos_sq_bounds(
     rx: [f64; 2],

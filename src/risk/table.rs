@@ -175,7 +175,7 @@ fn increasing(axis: &[f64], name: &str, place: &str) -> Result<(), TableError> {
     Ok(())
 }
 
-/// Index i of the interval [axis[i], axis[i+1]] that holds v and the fraction within it,
+/// Index i of the interval \[axis\[i\], axis\[i+1\]\] that holds v and the fraction within it,
 /// clamped to the ends.
 fn locate(axis: &[f64], v: f64) -> (usize, f64) {
     let n = axis.len();

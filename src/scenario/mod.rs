@@ -1,7 +1,7 @@
 //! Scenario files: what the user writes, in the paper's units (km, km/h, m/s², s).
 //!
 //! Reading is two stages: [`Scenario::from_toml_str`] parses the TOML (unknown fields are
-//! errors, with the nearest known name suggested) and then [`validate`] checks every
+//! errors, with the nearest known name suggested) and then [`validate()`] checks every
 //! invariant before any model is built. Accessors such as [`Vehicle::v_max_kms`] convert
 //! to the internal units, km and s. With a [`Geo`] table, points may also be given in
 //! latitude and longitude (`start_latlon_deg` for `start_km` and so on, see `latlon.rs`);

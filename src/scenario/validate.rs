@@ -188,7 +188,7 @@ fn in_region(s: &Scenario, field: &str, p: [f64; 2]) -> Check {
 }
 
 /// Checks every invariant of a parsed scenario but its radars' detection models
-/// (`detection.rs`, checked after these by [`super::validate`]); the first failure is returned.
+/// (`detection.rs`, checked after these by [`super::validate()`]); the first failure is returned.
 pub(super) fn checks(s: &Scenario) -> Result<(), Issue> {
     let v = &s.vehicle;
     positive("vehicle.v_max_kmh", v.v_max_kmh, MAX_SPEED_KMH)?;

@@ -73,7 +73,7 @@ fn zone_from_rings(
     Ok(zone)
 }
 
-/// "features[2] (name "CTR")".
+/// "features\[2\] (name "CTR")".
 fn feature_place(index: Option<usize>, name: Option<&str>) -> String {
     let mut at = match index {
         Some(i) => format!("features[{i}]"),
