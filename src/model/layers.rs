@@ -5,8 +5,9 @@
 //! masked risk at its altitude ([`RiskTable::layers`]). Per step t ≥ 1 the pairs P_t are the
 //! (cell i, layer k) with i a candidate cell of the step and z_k at or above the floor of the
 //! cell's box (cut by the pre-arrival box when pruning), the floor being `clearance_m` over
-//! the highest ground within one step's reach L of the box ([`crate::terrain::Terrain::layer_floor_m`]); a
-//! pair below it gets no binary. Then, as in `cells.rs`,
+//! the highest ground within one step's reach L of the box
+//! ([`crate::terrain::Terrain::layer_floor_m`]); a pair below it gets no binary. Then, as in
+//! `cells.rs`,
 //!
 //! ```text
 //! Σ_{(i,k)∈P_t} δ_{ik,t} = 1,   lo_i·δ_{ik,t} ≤ x_{ik,t} ≤ hi_i·δ_{ik,t} (likewise y, vx, vy),
