@@ -444,12 +444,9 @@ pub fn certify(
         ));
     }
     if let Some(k) = options.radial_wedges {
-        let counts = &crate::risk::radial::WEDGE_COUNTS;
-        if !counts.contains(&k) {
+        if let Some(expected) = crate::risk::radial::unfit_wedge_count(k) {
             return Err(crate::Error::Certify(format!(
-                "radial wedges {k}: expected an integer from {} to {}",
-                counts.start(),
-                counts.end()
+                "radial wedges {k}: expected {expected}"
             )));
         }
         if let Some(why) = crate::risk::radial::refusal(scenario) {

@@ -54,6 +54,18 @@ use std::f64::consts::{PI, TAU};
 /// rows need), at most 128 (finer wedges gain nothing the lines can follow).
 pub const WEDGE_COUNTS: std::ops::RangeInclusive<usize> = 3..=128;
 
+/// What a wedge count must be, where `k` is not one ([`WEDGE_COUNTS`]): the scenario's check
+/// and the certificate's option say it alike.
+pub fn unfit_wedge_count(k: usize) -> Option<String> {
+    (!WEDGE_COUNTS.contains(&k)).then(|| {
+        format!(
+            "an integer from {} to {}",
+            WEDGE_COUNTS.start(),
+            WEDGE_COUNTS.end()
+        )
+    })
+}
+
 /// The rows' geometric tolerance, km (`model::cells`): ten times the reach bounds' slack, far
 /// below any distance the risk changes over. A step's candidate wedges are those meeting its
 /// box shrunk by it.

@@ -291,13 +291,8 @@ pub(crate) fn validate(s: &Scenario) -> Result<(), Issue> {
         }
     }
     if let Some(k) = s.risk.radial_wedges {
-        let counts = &crate::risk::radial::WEDGE_COUNTS;
-        if !counts.contains(&(k as usize)) {
-            return Err(issue(
-                "risk.radial_wedges",
-                k,
-                &format!("an integer from {} to {}", counts.start(), counts.end()),
-            ));
+        if let Some(expected) = crate::risk::radial::unfit_wedge_count(k as usize) {
+            return Err(issue("risk.radial_wedges", k, &expected));
         }
         if s.risk.fit != super::FitKind::Optimistic {
             return Err(issue(

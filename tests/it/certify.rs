@@ -477,15 +477,14 @@ fn the_radial_bound_is_refused_where_the_risk_is_not_symmetric_about_one_radar()
             .to_string();
         assert!(e.contains("risk.radial_wedges") && e.contains(words), "{e}");
     }
-    let two = small_text(1.5, 20.0)
-        .replace(
-            "[[radars]]",
-            "[[radars]]\nposition_km = [2.0, 2.0]\n[[radars]]",
-        )
-        .replace(
-            "cells = [4, 4]",
-            "cells = [4, 4]\nfit = \"optimistic\"\nradial_wedges = 8",
-        );
+    let two_radars_text = small_text(1.5, 20.0).replace(
+        "[[radars]]",
+        "[[radars]]\nposition_km = [2.0, 2.0]\n[[radars]]",
+    );
+    let two = two_radars_text.replace(
+        "cells = [4, 4]",
+        "cells = [4, 4]\nfit = \"optimistic\"\nradial_wedges = 8",
+    );
     let e = Scenario::from_toml_str(&two, "small")
         .unwrap_err()
         .to_string();
@@ -494,14 +493,7 @@ fn the_radial_bound_is_refused_where_the_risk_is_not_symmetric_about_one_radar()
         "{e}"
     );
     // The certificate's option is checked before any solve.
-    let two_radars = Scenario::from_toml_str(
-        &small_text(1.5, 20.0).replace(
-            "[[radars]]",
-            "[[radars]]\nposition_km = [2.0, 2.0]\n[[radars]]",
-        ),
-        "small",
-    )
-    .unwrap();
+    let two_radars = Scenario::from_toml_str(&two_radars_text, "small").unwrap();
     for (s, k, words) in [
         (&two_radars, 8, "one radar"),
         (&small(1.5, 20.0), 2, "from 3 to 128"),
