@@ -61,6 +61,14 @@ fn with_fit(s: &Scenario, fit: FitKind) -> Scenario {
     s
 }
 
+/// The plan of `s` and the lower bound it proves (`certify::lower_bound_of` at the scenario's
+/// gap).
+fn planned_bound(s: &Scenario) -> (Report, f64) {
+    let report = plan(s, &options()).unwrap();
+    let lb = lower_bound_of(&report, s.solver.mip_rel_gap).expect("a bound");
+    (report, lb)
+}
+
 fn verified(r: &Report, what: &str) -> uavmilp::Trajectory {
     assert!(r.has_verified_trajectory(), "{what}: {:?}", r.status);
     r.trajectory.clone().expect("a trajectory")
@@ -347,12 +355,10 @@ fn a_finer_grid_keeps_the_proven_planes_of_its_unsplit_cells() {
 #[test]
 fn heading_sectors_never_lower_the_optimistic_bound() {
     let s = small(1.5, 20.0);
-    let blind_report = plan(&with_fit(&s, FitKind::Optimistic), &options()).unwrap();
-    let blind = lower_bound_of(&blind_report, s.solver.mip_rel_gap).expect("a bound");
+    let (blind_report, blind) = planned_bound(&with_fit(&s, FitKind::Optimistic));
     let mut sectored = with_fit(&s, FitKind::Optimistic);
     sectored.risk.heading_sectors = Some(4);
-    let report = plan(&sectored, &options()).unwrap();
-    let lb = lower_bound_of(&report, s.solver.mip_rel_gap).expect("a bound");
+    let (_, lb) = planned_bound(&sectored);
     assert!(
         lb >= blind - 2e-6 * blind.abs(),
         "sectors {lb} below heading-blind {blind}"
@@ -416,12 +422,10 @@ fn heading_cuts_keep_every_round_below_every_fit_and_every_polish() {
 #[test]
 fn the_radial_bound_lifts_the_optimistic_bound_and_stays_below_every_exact_j() {
     let s = small(1.5, 20.0);
-    let cells_report = plan(&with_fit(&s, FitKind::Optimistic), &options()).unwrap();
-    let cells_only = lower_bound_of(&cells_report, s.solver.mip_rel_gap).expect("a bound");
+    let (cells_report, cells_only) = planned_bound(&with_fit(&s, FitKind::Optimistic));
     let mut radial = with_fit(&s, FitKind::Optimistic);
     radial.risk.radial_wedges = Some(16);
-    let report = plan(&radial, &options()).unwrap();
-    let lb = lower_bound_of(&report, s.solver.mip_rel_gap).expect("a bound");
+    let (report, lb) = planned_bound(&radial);
     assert!(
         lb >= cells_only - 2e-6 * cells_only.abs(),
         "radial {lb} below the cells' {cells_only}"
@@ -432,8 +436,7 @@ fn the_radial_bound_lifts_the_optimistic_bound_and_stays_below_every_exact_j() {
     );
     let mut paper = radial.clone();
     paper.model.formulation = uavmilp::scenario::Formulation::Paper;
-    let paper_lb =
-        lower_bound_of(&plan(&paper, &options()).unwrap(), s.solver.mip_rel_gap).expect("a bound");
+    let (_, paper_lb) = planned_bound(&paper);
     assert!(
         (paper_lb - lb).abs() <= 1e-4 * lb.abs(),
         "paper encoding {paper_lb} against {lb}"
