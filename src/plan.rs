@@ -32,6 +32,9 @@ pub struct PlanOptions {
     pub threads: usize,
     /// Print the solver's log on stderr.
     pub log: bool,
+    /// The solver's random seed (0 by default). Another seed gives another search tree to
+    /// the same optimum: for measuring a change over several trees, since one tree misleads.
+    pub random_seed: i32,
     /// Set to true from elsewhere (Ctrl-C) to stop the solve and keep its incumbent.
     pub interrupt: Option<Arc<AtomicBool>>,
     /// The encoding (overrides `model.formulation`).
@@ -39,6 +42,11 @@ pub struct PlanOptions {
     /// Leave out the grid-path exposure bounds and their inequalities in the decomposed
     /// search (an exact strengthening, on by default; off to measure what it brings).
     pub without_path_bounds: bool,
+    /// Give each model of the decomposed search split binaries on its cell choice
+    /// (`model/splits.rs`: exact; smaller trees on grids with many cells per step). Off by
+    /// default: where the exposure spans many orders of magnitude (terrain masking beside a
+    /// radar) HiGHS has proven such a model infeasible when it was not (docs/results.md).
+    pub cell_splits: bool,
     /// A trajectory feasible for the scenario to start from (a MIP start: a previous
     /// refinement or certificate round's plan, a neighbouring weight's). It settles one model
     /// at once and is the cutoff of the others, so it only saves time: the optimum is the
@@ -84,7 +92,7 @@ impl PlanOptions {
             log: self.log,
             initial_solution: None,
             interrupt: self.interrupt.clone(),
-            random_seed: 0,
+            random_seed: self.random_seed,
             objective_cutoff: None,
             shared_cutoff: None,
         }
@@ -193,7 +201,10 @@ pub fn plan_with(
             &analysis,
             &base,
             solver,
-            path_bounds_in_search,
+            search::Strengthenings {
+                path_bounds: path_bounds_in_search,
+                cell_splits: options.cell_splits,
+            },
             start,
             options.bound_target,
         )?,

@@ -267,8 +267,9 @@ pub(crate) fn start_values(
 /// and the search stops once the least such bound over t* and every later step reaches it.
 /// The exposure bounds are the least plane values in the reachable boxes, step by step
 /// ([`Analysis::least_exposure`], [`Analysis::exposure_rate_bounds`]), and, with
-/// `use_path_bounds`, the cheapest path over a grid of the free space
-/// ([`Analysis::path_bounds`]), which also gives each model its path inequalities.
+/// `with.path_bounds`, the cheapest path over a grid of the free space
+/// ([`Analysis::path_bounds`]), which also gives each model its path inequalities. With
+/// `with.cell_splits` each model gets the split binaries of `model/splits.rs` to branch on.
 ///
 /// With `base.threads` ≥ 2 and a solver that can [`fork`](MilpSolver::fork), two arrival
 /// steps are solved at a time (each solve on one thread), sharing their incumbent as it
@@ -284,7 +285,7 @@ pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
     solver: &dyn MilpSolver,
-    use_path_bounds: bool,
+    with: Strengthenings,
     start: Option<&Trajectory>,
     bound_target: Option<f64>,
 ) -> Result<Search, crate::Error> {
@@ -297,7 +298,7 @@ pub(crate) fn decomposed(
     let base = if fork.is_some() { &one_thread } else { base };
     // The options with a gap a bound target tightened (declared first: the steps borrow it).
     let tightened: SolveOptions;
-    let steps = StepSearch::new(analysis, base, use_path_bounds, start);
+    let steps = StepSearch::new(analysis, base, with, start);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut shared = Shared {
         search: Search::new(base.mip_rel_gap),
@@ -391,6 +392,16 @@ fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64
     (needed < gap && needed >= gap / 10.0).then_some(needed)
 }
 
+/// The decomposed search's exact strengthenings that can be switched (the path bounds are on
+/// by default, the split binaries off).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Strengthenings {
+    /// The grid-path floors and each model's path inequalities.
+    pub(crate) path_bounds: bool,
+    /// Each model's split binaries on its cell choice (`model/splits.rs`).
+    pub(crate) cell_splits: bool,
+}
+
 /// The arrival-step search's fixed parts: its floors, its order and how to build a step's
 /// model.
 struct StepSearch<'a> {
@@ -400,6 +411,8 @@ struct StepSearch<'a> {
     earliest: usize,
     /// The steps in the order they are taken: a start's own step first.
     order: Vec<usize>,
+    /// Whether each model gets split binaries on its cell choice.
+    cell_splits: bool,
     /// Whether `order` begins with a start's step.
     start_first: bool,
     /// The floors and path inequalities every search starts with.
@@ -509,11 +522,11 @@ impl<'a> StepSearch<'a> {
     fn new(
         analysis: &'a Analysis<'a>,
         base: &'a SolveOptions,
-        use_path_bounds: bool,
+        with: Strengthenings,
         start: Option<&Trajectory>,
     ) -> StepSearch<'a> {
         let s = analysis.scenario();
-        let path_bounds = analysis.path_bounds().filter(|_| use_path_bounds);
+        let path_bounds = analysis.path_bounds().filter(|_| with.path_bounds);
         let horizon = s.time.horizon_steps as usize;
         let earliest = analysis.earliest_arrival().max(1);
         let mut steps = StepSearch {
@@ -522,6 +535,7 @@ impl<'a> StepSearch<'a> {
             horizon,
             earliest,
             order: Vec::new(),
+            cell_splits: with.cell_splits,
             start_first: false,
             quick: Floors::new(analysis, path_bounds, None),
             fine: OnceLock::new(),
@@ -571,8 +585,8 @@ impl<'a> StepSearch<'a> {
             .is_some_and(|b| lower >= b.objective - self.base.mip_rel_gap * b.objective.abs())
     }
 
-    /// The model of arrival step t with its path inequalities; `best_objective` (J) spares
-    /// the cells whose every route is worse.
+    /// The model of arrival step t with its path inequalities and split binaries;
+    /// `best_objective` (J) spares the cells whose every route is worse.
     fn build(
         &self,
         t: usize,
@@ -588,6 +602,10 @@ impl<'a> StepSearch<'a> {
                     (wanted - o.mu_time * dt * t as f64) / o.mu_risk
                 });
                 path_cuts::add_path_cuts(&mut built, paths, t, cutoff);
+            }
+            if self.cell_splits {
+                // After the path inequalities: the splits divide only the cells they leave.
+                model::splits::add_cell_splits(&mut built, self.analysis.table());
             }
             built
         })

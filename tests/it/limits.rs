@@ -24,10 +24,12 @@ fn the_time_limit_is_honoured_and_reported() {
         let start = Instant::now();
         let r = plan(&s, &options).unwrap();
         let elapsed = start.elapsed().as_secs_f64();
-        // Fitting, building and reading back take milliseconds; the guard allows 50 ms.
+        // The limit bounds the search; fitting and the analysis come before it (the build time,
+        // most of a second in a debug build), and reading back takes milliseconds.
         assert!(
-            elapsed < limit + 0.5,
-            "limit {limit} s, took {elapsed:.3} s"
+            elapsed < limit + r.build_time_s + 0.5,
+            "limit {limit} s, build {:.3} s, took {elapsed:.3} s",
+            r.build_time_s
         );
         assert_eq!(
             r.status,

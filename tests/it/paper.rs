@@ -6,9 +6,15 @@ use uavmilp::scenario::Formulation;
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, plan};
 
 fn solve_with(s: &Scenario, formulation: Formulation) -> Report {
+    solve_with_splits(s, formulation, false)
+}
+
+/// With `cell_splits`, the decomposed search's models get split binaries on the cell choice.
+fn solve_with_splits(s: &Scenario, formulation: Formulation, cell_splits: bool) -> Report {
     let options = PlanOptions {
         time_limit_s: Some(300.0),
         formulation: Some(formulation),
+        cell_splits,
         ..PlanOptions::default()
     };
     plan(s, &options).expect("planning runs")
@@ -49,14 +55,19 @@ fn paper_scenario_is_optimal_and_verified_and_risk_never_speeds_it_up() {
 /// decomposed (per arrival step, pruned) reach the same optimum.
 fn assert_same_optimum(s: &Scenario) {
     let canonical = solve_with(s, Formulation::Canonical);
-    for other in [Formulation::Paper, Formulation::Decomposed] {
-        let r = solve_with(s, other);
-        assert_eq!(canonical.status, r.status, "{} {other:?}", s.display_name());
+    for (other, splits) in [
+        (Formulation::Paper, false),
+        (Formulation::Decomposed, false),
+        (Formulation::Decomposed, true),
+    ] {
+        let r = solve_with_splits(s, other, splits);
+        let other = format!("{other:?}{}", if splits { " with splits" } else { "" });
+        assert_eq!(canonical.status, r.status, "{} {other}", s.display_name());
         if canonical.status == PlanStatus::Optimal {
             let (a, b) = (canonical.objective.unwrap(), r.objective.unwrap());
             assert!(
                 (a - b).abs() <= 1e-6 * a.abs().max(1.0),
-                "{}: canonical {a}, {other:?} {b}",
+                "{}: canonical {a}, {other} {b}",
                 s.display_name()
             );
             assert!(canonical.has_verified_trajectory() && r.has_verified_trajectory());
