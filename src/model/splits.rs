@@ -28,14 +28,14 @@ use super::Built;
 use crate::risk::RiskTable;
 
 /// How many split binaries one step gets per axis at most (the quartiles).
-pub(crate) const SPLITS_PER_AXIS: usize = 3;
+const SPLITS_PER_AXIS: usize = 3;
 
 /// Adds the split binaries to a model whose cell choices sum to 1 over each step's
 /// candidates, before and after arrival (every encoding: `cells.rs`, `layers.rs`,
 /// `paper.rs`), for the steps with at least three live candidates (binaries not fixed to
 /// 0). Returns the number of binaries added.
 pub(crate) fn add_cell_splits(built: &mut Built, table: &RiskTable) -> usize {
-    let Some(risk) = built.layout.risk.clone() else {
+    let Some(risk) = &built.layout.risk else {
         return 0;
     };
     let mut added = 0;
