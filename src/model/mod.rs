@@ -12,7 +12,8 @@
 //! risk cells and exposure) or `paper.rs` (the paper's encoding of the same), `heading.rs`
 //! (heading sectors, for either encoding), `layers.rs` (the cells as (cell, layer) pairs with
 //! `altitude_mode = "layers"`), `path_cuts.rs` (grid-path inequalities), `splits.rs` (split
-//! binaries on the cell choice, for branching) and `terminal.rs` (the terminal cost of a receding-horizon plan).
+//! binaries on the cell choice, for branching) and `terminal.rs` (the terminal cost of a
+//! receding-horizon plan).
 //!
 //! Steps t = 0..T, Δt = `dt_s`. Columns: r_t, v_t (t = 0..T, fixed at t = 0), u_t
 //! (t < T), arrival binaries λ_t (t ≥ 1), obstacle side binaries δ^k_{j,t}, waypoint binaries
