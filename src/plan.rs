@@ -42,11 +42,10 @@ pub struct PlanOptions {
     /// Leave out the grid-path exposure bounds and their inequalities in the decomposed
     /// search (an exact strengthening, on by default; off to measure what it brings).
     pub without_path_bounds: bool,
-    /// Give each model of the decomposed search split binaries on its cell choice
-    /// (`model/splits.rs`: exact; smaller trees on grids with many cells per step). Off by
-    /// default: where the exposure spans many orders of magnitude (terrain masking beside a
-    /// radar) HiGHS has proven such a model infeasible when it was not (docs/results.md).
-    pub cell_splits: bool,
+    /// Leave out the split binaries on each step's cell choice in the decomposed search
+    /// (`model/splits.rs`: exact, on by default, smaller trees on grids with many cells per
+    /// step; off to measure what they bring).
+    pub without_cell_splits: bool,
     /// A trajectory feasible for the scenario to start from (a MIP start: a previous
     /// refinement or certificate round's plan, a neighbouring weight's). It settles one model
     /// at once and is the cutoff of the others, so it only saves time: the optimum is the
@@ -203,7 +202,7 @@ pub fn plan_with(
             solver,
             search::Strengthenings {
                 path_bounds: path_bounds_in_search,
-                cell_splits: options.cell_splits,
+                cell_splits: !options.without_cell_splits,
             },
             start,
             options.bound_target,

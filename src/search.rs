@@ -392,8 +392,7 @@ fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64
     (needed < gap && needed >= gap / 10.0).then_some(needed)
 }
 
-/// The decomposed search's exact strengthenings that can be switched (the path bounds are on
-/// by default, the split binaries off).
+/// The decomposed search's exact strengthenings that can be switched (both on by default).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Strengthenings {
     /// The grid-path floors and each model's path inequalities.
@@ -954,17 +953,22 @@ mod tests {
     }
 
     /// Started from its own optimum with a target 0.1 % below it and a 0.2 % gap, the paper
-    /// scenario is proven to 0.1 %: same optimum, the bound J·(1 − gap) at the target.
+    /// scenario is proven to 0.1 %: same optimum, the bound J·(1 − gap) at the target. (The
+    /// start is the exact optimum: from a start only within the gap of it, the search may find
+    /// a better incumbent, and the bound then stops at its J·(1 − gap), below the target.)
     #[test]
     fn a_bound_target_proves_the_steps_to_the_gap_it_needs() {
         let s = Scenario::paper_fig6();
+        let exact = PlanOptions {
+            mip_rel_gap: Some(0.0),
+            ..PlanOptions::default()
+        };
+        let first = crate::plan(&s, &exact).expect("plans");
+        let optimum = first.objective.expect("an optimum");
         let loose = PlanOptions {
             mip_rel_gap: Some(2e-3),
             ..PlanOptions::default()
         };
-        let first = crate::plan(&s, &loose).expect("plans");
-        let optimum = first.objective.expect("an optimum");
-        assert_eq!(first.solved_to_gap, Some(2e-3));
         let target = optimum * (1.0 - 1e-3);
         let aimed = crate::plan(
             &s,

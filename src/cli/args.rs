@@ -86,11 +86,10 @@ pub(crate) struct SolverArgs {
     /// for measuring what they bring).
     #[arg(long)]
     pub(crate) no_path_bounds: bool,
-    /// Decomposed search with split binaries on each step's cell choice, to branch on a side
-    /// of a grid line (exact; pays on grids with many cells per step; off by default, see
-    /// docs/results.md).
+    /// Decomposed search without the split binaries on each step's cell choice (exact either
+    /// way; for measuring what they bring, see docs/results.md).
     #[arg(long)]
-    pub(crate) cell_splits: bool,
+    pub(crate) no_cell_splits: bool,
     /// The solver's random seed (another seed, another search tree to the same optimum; for
     /// measuring a change over several trees).
     #[arg(long, value_name = "N", default_value_t = 0)]
@@ -342,7 +341,7 @@ impl SolverArgs {
             mip_rel_gap: self.gap,
             formulation: self.formulation.map(Formulation::from),
             without_path_bounds: self.no_path_bounds,
-            cell_splits: self.cell_splits,
+            without_cell_splits: self.no_cell_splits,
             random_seed: self.seed,
             without_warm_starts: self.no_warm_start,
             ..PlanOptions::default()

@@ -137,11 +137,19 @@ impl Builder<'_> {
     ///
     /// Exposure values are D × seconds: their size follows the radars' σ and range, from
     /// 1e-12 to 1e6 and beyond, and HiGHS treats matrix entries below 1e-9 as zero. So every
-    /// exposure column is taken in units of S, the largest exposure any step can have
-    /// (e_t = S·e'_t), and every row holding one is divided by S: the rows' coefficients are
-    /// then relative to the step's largest risk, whatever the scenario's scale. The cost
-    /// becomes μ2·S and the budget B/S; the optimum is unchanged.
-    pub(super) fn finish_risk(&mut self, mut layout: RiskLayout) {
+    /// exposure column is taken in units of S (e_t = S·e'_t), and every row holding one is
+    /// divided by S: the rows' coefficients are then relative to S, whatever the scenario's
+    /// scale. The cost becomes μ2·S and the budget B/S; the optimum is unchanged.
+    ///
+    /// S is the median of `cell_exposures`, the largest exposure of each step's candidate
+    /// cells: the size of a step's exposure on a typical route. Not the largest of them: beside
+    /// a radar at low altitude (and next to terrain shadows) the cells' exposures span seven
+    /// orders and more, and in units of the largest the optimum's exposures fell to 1e-6, ten
+    /// times HiGHS's feasibility tolerance, and the far cells' plane coefficients below 1e-9:
+    /// HiGHS then returned an "optimal" point 1.3 % below the model's optimum, or called a
+    /// feasible model infeasible (`tests/it/terrain_bounds.rs`, the hills scenario). The near
+    /// cells' coefficients grow instead, which HiGHS's own scaling handles.
+    pub(super) fn finish_risk(&mut self, mut layout: RiskLayout, cell_exposures: &[f64]) {
         let objective_columns: Vec<Var> = layout.exposure.iter().flatten().copied().collect();
         let cap_columns: Vec<Var> = layout.guaranteed.iter().flatten().copied().collect();
         let columns: Vec<Var> = objective_columns
@@ -149,10 +157,12 @@ impl Builder<'_> {
             .chain(&cap_columns)
             .copied()
             .collect();
-        let scale = columns
-            .iter()
-            .map(|e| self.milp.columns[e.0].upper)
-            .fold(0.0, f64::max);
+        let scale = median_positive(cell_exposures).unwrap_or_else(|| {
+            columns
+                .iter()
+                .map(|e| self.milp.columns[e.0].upper)
+                .fold(0.0, f64::max)
+        });
         if scale > 0.0 && scale.is_finite() {
             let is_exposure: std::collections::HashSet<Var> = columns.iter().copied().collect();
             for row in &mut self.milp.rows {
@@ -192,4 +202,15 @@ impl Builder<'_> {
         }
         self.layout.risk = Some(layout);
     }
+}
+
+/// The median of the positive finite values, if any.
+fn median_positive(values: &[f64]) -> Option<f64> {
+    let mut positive: Vec<f64> = values
+        .iter()
+        .copied()
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .collect();
+    positive.sort_by(f64::total_cmp);
+    positive.get(positive.len() / 2).copied()
 }

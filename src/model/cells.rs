@@ -34,6 +34,9 @@ impl Builder<'_> {
             guaranteed: vec![None; h + 1],
             exposure_unit: 1.0,
         };
+        // The largest exposure of each step's candidate cells: the unit of the exposure
+        // columns is their median (`Builder::finish_risk`).
+        let mut cell_exposures = Vec::new();
         // The cap's planes where they differ from the objective's (RiskTable::guaranteed).
         let cap_planes = table.guaranteed.as_deref();
         for t in 1..=h {
@@ -51,7 +54,9 @@ impl Builder<'_> {
                 .iter()
                 .map(|&i| {
                     let (x, y) = cell_box(i);
-                    table.max_over(i, [x.lo, x.hi], [y.lo, y.hi], v_bar)
+                    let d = table.max_over(i, [x.lo, x.hi], [y.lo, y.hi], v_bar);
+                    cell_exposures.push(dt * d);
+                    d
                 })
                 .fold(0.0, f64::max);
             let m_exposure = dt * d_max;
@@ -272,7 +277,7 @@ impl Builder<'_> {
                     .row(format!("exposure_guaranteed[t={t}]"), cap_rhs, row, POS);
             }
         }
-        self.finish_risk(layout);
+        self.finish_risk(layout, &cell_exposures);
     }
 }
 

@@ -71,6 +71,9 @@ impl Builder<'_> {
             guaranteed: vec![None; h + 1],
             exposure_unit: 1.0,
         };
+        // The largest exposure of each step's candidate cells: the unit of the exposure
+        // columns is their median (`Builder::finish_risk`).
+        let mut cell_exposures = Vec::new();
         // Per step and layer: the binaries whose sum is Λ_{k,t}, and a constant (1 where the
         // step's only pair is in layer k); an empty Vec where the step has no layer (after
         // arrival only).
@@ -143,7 +146,9 @@ impl Builder<'_> {
                 .iter()
                 .map(|&(i, k)| {
                     let (x, y) = cell_box(i);
-                    tables[k].max_over(i, [x.lo, x.hi], [y.lo, y.hi], v_bar)
+                    let d = tables[k].max_over(i, [x.lo, x.hi], [y.lo, y.hi], v_bar);
+                    cell_exposures.push(dt * d);
+                    d
                 })
                 .fold(0.0, f64::max);
             let m_exposure = dt * d_max;
@@ -249,7 +254,7 @@ impl Builder<'_> {
             }
         }
         self.layout.layers = Some(LayerLayout { alt_m: alt, at });
-        self.finish_risk(layout);
+        self.finish_risk(layout, &cell_exposures);
         Ok(())
     }
 }

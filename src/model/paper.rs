@@ -40,13 +40,13 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
         [vby[0] * dt, vby[1] * dt],
     ];
     let v_bar = b.s.vehicle.v_component_bound_kms();
-    let d_max = (0..table.cells.len())
+    let cell_exposures: Vec<f64> = (0..table.cells.len())
         .map(|i| {
             let c = &table.cells[i];
-            table.max_over(i, c.x_km, c.y_km, v_bar)
+            dt * table.max_over(i, c.x_km, c.y_km, v_bar)
         })
-        .fold(0.0, f64::max);
-    let m_exposure = dt * d_max;
+        .collect();
+    let m_exposure = cell_exposures.iter().copied().fold(0.0, f64::max);
     let mu_risk = b.s.objective.mu_risk;
     let mut layout = RiskLayout {
         cell: vec![Vec::new(); h + 1],
@@ -215,5 +215,5 @@ pub(super) fn risk(b: &mut Builder, table: &RiskTable) {
                 .row(format!("exposure_guaranteed[t={t}]"), 0.0, cap_row, POS);
         }
     }
-    b.finish_risk(layout);
+    b.finish_risk(layout, &cell_exposures);
 }

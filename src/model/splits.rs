@@ -11,9 +11,8 @@
 //! puts the step on one side of a grid line, taking away about half the cells in each child
 //! (branching on a special ordered set, which HiGHS does not offer, written as binaries).
 //! Exact: z is the sum of binaries of which exactly one is 1, so it is 0 or 1 at every
-//! feasible point and determined by the δ's; the optimum is unchanged. Off by default
-//! (`PlanOptions::cell_splits`): on a badly scaled terrain model HiGHS proved a model with
-//! them infeasible when it was not. Measured (docs/results.md): on certificate-sized grids
+//! feasible point and determined by the δ's; the optimum is unchanged. On by default
+//! (`PlanOptions::without_cell_splits` leaves them out). Measured (docs/results.md): on certificate-sized grids
 //! (32–56 cells a side) the trees are 2.4–4.2 times smaller and the solves 1.7–2.5 times faster,
 //! at 1.5 km, μ2 = 100 on 8 × 8 cells 1.4 times; models solved in a few nodes lose 0.1–0.3 s.
 //!

@@ -6,15 +6,16 @@ use uavmilp::scenario::Formulation;
 use uavmilp::{PlanOptions, PlanStatus, Report, Scenario, plan};
 
 fn solve_with(s: &Scenario, formulation: Formulation) -> Report {
-    solve_with_splits(s, formulation, false)
+    solve_with_splits(s, formulation, true)
 }
 
-/// With `cell_splits`, the decomposed search's models get split binaries on the cell choice.
+/// With `cell_splits`, the decomposed search's models get split binaries on the cell choice
+/// (the default).
 fn solve_with_splits(s: &Scenario, formulation: Formulation, cell_splits: bool) -> Report {
     let options = PlanOptions {
         time_limit_s: Some(300.0),
         formulation: Some(formulation),
-        cell_splits,
+        without_cell_splits: !cell_splits,
         ..PlanOptions::default()
     };
     plan(s, &options).expect("planning runs")
@@ -57,11 +58,11 @@ fn assert_same_optimum(s: &Scenario) {
     let canonical = solve_with(s, Formulation::Canonical);
     for (other, splits) in [
         (Formulation::Paper, false),
-        (Formulation::Decomposed, false),
         (Formulation::Decomposed, true),
+        (Formulation::Decomposed, false),
     ] {
         let r = solve_with_splits(s, other, splits);
-        let other = format!("{other:?}{}", if splits { " with splits" } else { "" });
+        let other = format!("{other:?}{}", if splits { "" } else { " without splits" });
         assert_eq!(canonical.status, r.status, "{} {other}", s.display_name());
         if canonical.status == PlanStatus::Optimal {
             let (a, b) = (canonical.objective.unwrap(), r.objective.unwrap());

@@ -297,3 +297,54 @@ fn a_terrain_certificate_with_heading_sectors_is_refused_before_any_solve() {
     .to_string();
     assert!(e.contains("risk.heading_sectors with [terrain]"), "{e}");
 }
+
+/// The reported optimum is the model's value of the reported trajectory, J = μ1·t + μ2·E on
+/// the fitted planes, with and without the split binaries. Over rolling hills beside the radar
+/// the cells' exposures span seven orders; in units of the largest, HiGHS dropped the far
+/// cells' coefficients and returned J 2.6 % below its own trajectory's value (conservative
+/// fit: 23806.4 against 24430.8), and with the splits called the model infeasible.
+#[test]
+fn the_optimum_over_terrain_shadows_is_the_value_of_its_own_trajectory() {
+    let dir = scratch("terrain-scale");
+    hills_dem(&dir);
+    let s = read(
+        &dir,
+        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
+    )
+    .expect("valid");
+    for fit in [
+        FitKind::Conservative,
+        FitKind::LeastSquares,
+        FitKind::Optimistic,
+    ] {
+        let mut q = s.clone();
+        q.risk.fit = fit;
+        let mut optima = Vec::new();
+        for without_cell_splits in [false, true] {
+            let options = PlanOptions {
+                time_limit_s: Some(60.0),
+                without_cell_splits,
+                ..PlanOptions::default()
+            };
+            let r = plan(&q, &options).expect("plans");
+            let case = format!("{fit:?}, without splits: {without_cell_splits}");
+            assert_eq!(r.status, uavmilp::PlanStatus::Optimal, "{case}");
+            let j = r.objective.unwrap();
+            let e = r.exposure.as_ref().unwrap().exposure_linear;
+            let value = q.objective.mu_time * r.arrival_time_s().unwrap() + q.objective.mu_risk * e;
+            assert!(
+                (j - value).abs() <= 1e-6 * j.abs(),
+                "{case}: J {j}, its trajectory's {value}"
+            );
+            assert!(
+                verify::verify(&q, r.trajectory.as_ref().unwrap()).passed,
+                "{case}"
+            );
+            optima.push(j);
+        }
+        assert!(
+            (optima[0] - optima[1]).abs() <= 1e-6 * optima[0].abs(),
+            "{fit:?}: {optima:?}"
+        );
+    }
+}
