@@ -52,10 +52,32 @@ fn paper_scenario_is_optimal_and_verified_and_risk_never_speeds_it_up() {
     );
 }
 
+/// The reported J is its trajectory's value on the fitted planes, μ1·t + μ2·E_L (the solver's
+/// objective can drift from it where the model is badly scaled: docs/results.md, "the exposure
+/// unit").
+fn assert_objective_is_its_trajectorys(s: &Scenario, r: &Report, what: &str) {
+    let j = r.objective.unwrap();
+    let e = r
+        .exposure
+        .as_ref()
+        .expect("a verified plan")
+        .exposure_linear;
+    let value = s.objective.mu_time * r.arrival_time_s().unwrap() + s.objective.mu_risk * e;
+    assert!(
+        (j - value).abs() <= 1e-6 * j.abs().max(1.0),
+        "{} {what}: J {j}, its trajectory's {value}",
+        s.display_name()
+    );
+}
+
 /// Canonical (one MILP, docs/model.md literally), paper (Eqn 11's McCormick encoding) and
-/// decomposed (per arrival step, pruned) reach the same optimum.
+/// decomposed (per arrival step, pruned) reach the same optimum, each the value of its own
+/// trajectory.
 fn assert_same_optimum(s: &Scenario) {
     let canonical = solve_with(s, Formulation::Canonical);
+    if canonical.status == PlanStatus::Optimal {
+        assert_objective_is_its_trajectorys(s, &canonical, "canonical");
+    }
     for (other, splits) in [
         (Formulation::Paper, false),
         (Formulation::Decomposed, true),
@@ -72,6 +94,7 @@ fn assert_same_optimum(s: &Scenario) {
                 s.display_name()
             );
             assert!(canonical.has_verified_trajectory() && r.has_verified_trajectory());
+            assert_objective_is_its_trajectorys(s, &r, &other);
         }
     }
 }
