@@ -260,6 +260,60 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
         )
     });
     report.verification = Some(verify::verify(scenario, &extracted.trajectory));
+    if let Some(doubt) = objective_doubt(scenario, analysis.table(), report, &extracted.trajectory)
+    {
+        report.message = Some(match report.message.take() {
+            Some(m) => format!("{m}; {doubt}"),
+            None => doubt,
+        });
+    }
     report.trajectory = Some(extracted.trajectory);
     report.cells = extracted.cells;
+}
+
+/// Where the solver's J is not its trajectory's value on the fitted planes, μ1·t + μ2·E_L, by
+/// more than 1e-6 of it: why, in words. The two agree on every well-scaled model (the exposure
+/// column at its least, e_t = max(0, D_L)·Δt, at any point a solver returns as a leaf's
+/// optimum); a difference means the model was too badly scaled for the solver's tolerances and
+/// its optimum is in doubt (docs/results.md, "the exposure unit"). Not with radial wedges, whose
+/// range term the model may charge at a range beyond the true one (less than E_L counts).
+fn objective_doubt(
+    s: &Scenario,
+    table: &RiskTable,
+    report: &Report,
+    trajectory: &crate::Trajectory,
+) -> Option<String> {
+    if table.radial.is_some() {
+        return None;
+    }
+    let j = report.objective?;
+    let e = report.exposure.as_ref()?.exposure_linear;
+    let value = s.objective.mu_time * trajectory.arrival_time_s() + s.objective.mu_risk * e;
+    ((j - value).abs() > 1e-6 * value.abs().max(1.0)).then(|| {
+        format!(
+            "the solver's J = {j:.6} is not its trajectory's value on the fitted planes, {value:.6} \
+             (μ1·t + μ2·E_L): the model was too badly scaled for the solver's tolerances, so the \
+             trajectory is verified but its optimality is in doubt"
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper scenario's J is its trajectory's value; a J off by 1e-4 of it is doubted.
+    #[test]
+    fn a_j_that_is_not_its_trajectorys_value_is_doubted() {
+        let s = Scenario::paper_fig6();
+        let mut r = plan(&s, &PlanOptions::default()).expect("plans");
+        assert!(r.message.is_none(), "{:?}", r.message);
+        let table = r.table.clone().expect("the fitted table");
+        let tr = r.trajectory.clone().expect("a trajectory");
+        assert_eq!(objective_doubt(&s, &table, &r, &tr), None);
+        let j = r.objective.unwrap();
+        r.objective = Some(j * (1.0 - 1e-4));
+        let doubt = objective_doubt(&s, &table, &r, &tr).expect("doubted");
+        assert!(doubt.contains("optimality is in doubt"), "{doubt}");
+    }
 }

@@ -250,7 +250,8 @@ pub fn verify_with(scenario: &Scenario, trajectory: &Trajectory, tol: &Tolerance
 }
 
 /// Relative slack on a cap: the solver meets the budget row only up to its feasibility
-/// tolerance (about 1e-7 of the largest step exposure, `Builder::finish_risk`).
+/// tolerance (about 1e-7 of the exposure unit, the median candidate cell's exposure,
+/// `Builder::finish_risk`).
 const CAP_REL_TOL: f64 = 1e-6;
 
 /// The exact figures against the stated cap, where they exceed it: the exposure against
