@@ -94,7 +94,8 @@ pub struct Report {
     pub formulation: Formulation,
     /// How it ended.
     pub status: PlanStatus,
-    /// Why, in words, where the status needs it (infeasibility causes, solver failures).
+    /// Why, in words, where the status needs it (infeasibility causes, solver failures, a J
+    /// that is not its trajectory's value on the fitted planes).
     pub message: Option<String>,
     /// Objective J of the trajectory, where there is one.
     pub objective: Option<f64>,
