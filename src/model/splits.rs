@@ -12,9 +12,10 @@
 //! (branching on a special ordered set, which HiGHS does not offer, written as binaries).
 //! Exact: z is the sum of binaries of which exactly one is 1, so it is 0 or 1 at every
 //! feasible point and determined by the δ's; the optimum is unchanged. On by default
-//! (`PlanOptions::without_cell_splits` leaves them out). Measured (docs/results.md): on certificate-sized grids
-//! (32–56 cells a side) the trees are 2.4–4.2 times smaller and the solves 1.7–2.5 times faster,
-//! at 1.5 km, μ2 = 100 on 8 × 8 cells 1.4 times; models solved in a few nodes lose 0.1–0.3 s.
+//! (`PlanOptions::without_cell_splits` leaves them out). Measured (docs/results.md): on
+//! certificate-sized grids (32–56 cells a side) the trees are 2.4–4.2 times smaller and the
+//! solves 1.7–2.5 times faster, at 1.5 km, μ2 = 100 on 8 × 8 cells 1.4–1.5 times; models solved
+//! in a few nodes lose 0.1–1 s at the root.
 //!
 //! The heading sectors' choice is the same kind of choice (Σ_k σ_{k,t} = 1), but binaries on
 //! its two half-planes of headings did not pay (measured over four seeds, docs/results.md).

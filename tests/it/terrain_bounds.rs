@@ -23,6 +23,19 @@ fn bowl_dem(dir: &Path) {
     });
 }
 
+/// Terrain following at 60 m over the rolling hills (the radar 0.45 km below the route), in
+/// scratch folder `name` (kept while the folder lives: the scenario reads its DEM there).
+fn hills_at_60_m_agl(name: &str) -> (crate::common::Scratch, Scenario) {
+    let dir = scratch(name);
+    hills_dem(&dir);
+    let s = read(
+        &dir,
+        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
+    )
+    .expect("valid");
+    (dir, s)
+}
+
 fn optimistic(text: String) -> String {
     text.replace("cells = [10, 4]", "cells = [10, 4]\nfit = \"optimistic\"")
 }
@@ -143,13 +156,7 @@ fn a_cell_straddling_a_shadow_gets_the_floor_for_that_radar() {
 
 #[test]
 fn a_terrain_certificate_stays_below_the_exact_masked_j_of_other_fits() {
-    let dir = scratch("terrain-certify");
-    hills_dem(&dir);
-    let s = read(
-        &dir,
-        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
-    )
-    .expect("valid");
+    let (_dir, s) = hills_at_60_m_agl("terrain-certify");
     let options = PlanOptions {
         time_limit_s: Some(30.0),
         ..PlanOptions::default()
@@ -305,13 +312,7 @@ fn a_terrain_certificate_with_heading_sectors_is_refused_before_any_solve() {
 /// fit: 23806.4 against 24430.8), and with the splits called the model infeasible.
 #[test]
 fn the_optimum_over_terrain_shadows_is_the_value_of_its_own_trajectory() {
-    let dir = scratch("terrain-scale");
-    hills_dem(&dir);
-    let s = read(
-        &dir,
-        &agl(&scenario_text("hills.asc", "clearance_m = 60.0")),
-    )
-    .expect("valid");
+    let (_dir, s) = hills_at_60_m_agl("terrain-scale");
     for fit in [
         FitKind::Conservative,
         FitKind::LeastSquares,
