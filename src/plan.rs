@@ -275,8 +275,10 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
 /// more than 1e-6 of it: why, in words. The two agree on every well-scaled model (the exposure
 /// column at its least, e_t = max(0, D_L)·Δt, at any point a solver returns as a leaf's
 /// optimum); a difference means the model was too badly scaled for the solver's tolerances and
-/// its optimum is in doubt (docs/results.md, "the exposure unit"). Not with radial wedges, whose
-/// range term the model may charge at a range beyond the true one (less than E_L counts).
+/// its optimum is in doubt (docs/results.md, "the exposure unit"). A J above the value only
+/// counts for an optimal plan: an incumbent left at a time limit may keep slack in e_t. Not with
+/// radial wedges, whose range term the model may charge at a range beyond the true one (less
+/// than E_L counts).
 fn objective_doubt(
     s: &Scenario,
     table: &RiskTable,
@@ -289,7 +291,9 @@ fn objective_doubt(
     let j = report.objective?;
     let e = report.exposure.as_ref()?.exposure_linear;
     let value = s.objective.mu_time * trajectory.arrival_time_s() + s.objective.mu_risk * e;
-    ((j - value).abs() > 1e-6 * value.abs().max(1.0)).then(|| {
+    let tol = 1e-6 * value.abs().max(1.0);
+    let doubted = j < value - tol || (report.status == PlanStatus::Optimal && j > value + tol);
+    doubted.then(|| {
         format!(
             "the solver's J = {j:.6} is not its trajectory's value on the fitted planes, {value:.6} \
              (μ1·t + μ2·E_L): the model was too badly scaled for the solver's tolerances, so the \
@@ -302,7 +306,8 @@ fn objective_doubt(
 mod tests {
     use super::*;
 
-    /// The paper scenario's J is its trajectory's value; a J off by 1e-4 of it is doubted.
+    /// The paper scenario's J is its trajectory's value; a J 1e-4 below it is doubted, one
+    /// above it only for an optimal plan.
     #[test]
     fn a_j_that_is_not_its_trajectorys_value_is_doubted() {
         let s = Scenario::paper_fig6();
@@ -315,5 +320,10 @@ mod tests {
         r.objective = Some(j * (1.0 - 1e-4));
         let doubt = objective_doubt(&s, &table, &r, &tr).expect("doubted");
         assert!(doubt.contains("optimality is in doubt"), "{doubt}");
+        // Above the value: doubted when optimal, not for an incumbent left at a limit.
+        r.objective = Some(j * (1.0 + 1e-4));
+        assert!(objective_doubt(&s, &table, &r, &tr).is_some());
+        r.status = PlanStatus::TimeLimit;
+        assert_eq!(objective_doubt(&s, &table, &r, &tr), None);
     }
 }
