@@ -260,37 +260,31 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
         )
     });
     report.verification = Some(verify::verify(scenario, &extracted.trajectory));
-    if let Some(doubt) = objective_doubt(scenario, analysis.table(), report, &extracted.trajectory)
-    {
+    report.trajectory = Some(extracted.trajectory);
+    report.cells = extracted.cells;
+    if let Some(doubt) = objective_doubt(scenario, analysis.table(), report) {
         report.message = Some(match report.message.take() {
             Some(m) => format!("{m}; {doubt}"),
             None => doubt,
         });
     }
-    report.trajectory = Some(extracted.trajectory);
-    report.cells = extracted.cells;
 }
 
 /// Where the solver's J is not its trajectory's value on the fitted planes, μ1·t + μ2·E_L, by
-/// more than 1e-6 of it: why, in words. The two agree on every well-scaled model (the exposure
+/// more than 1e-6 of it (of 1 below 1): why, in words. The two agree on every well-scaled model (the exposure
 /// column at its least, e_t = max(0, D_L)·Δt, at any point a solver returns as a leaf's
 /// optimum); a difference means the model was too badly scaled for the solver's tolerances and
 /// its optimum is in doubt (docs/results.md, "the exposure unit"). A J above the value only
 /// counts for an optimal plan: an incumbent left at a time limit may keep slack in e_t. Not with
 /// radial wedges, whose range term the model may charge at a range beyond the true one (less
 /// than E_L counts).
-fn objective_doubt(
-    s: &Scenario,
-    table: &RiskTable,
-    report: &Report,
-    trajectory: &crate::Trajectory,
-) -> Option<String> {
+fn objective_doubt(s: &Scenario, table: &RiskTable, report: &Report) -> Option<String> {
     if table.radial.is_some() {
         return None;
     }
     let j = report.objective?;
-    let e = report.exposure.as_ref()?.exposure_linear;
-    let value = s.objective.mu_time * trajectory.arrival_time_s() + s.objective.mu_risk * e;
+    let value =
+        solution::linear_objective(s, report.trajectory.as_ref()?, report.exposure.as_ref()?);
     let tol = 1e-6 * value.abs().max(1.0);
     let doubted = j < value - tol || (report.status == PlanStatus::Optimal && j > value + tol);
     doubted.then(|| {
@@ -314,16 +308,15 @@ mod tests {
         let mut r = plan(&s, &PlanOptions::default()).expect("plans");
         assert!(r.message.is_none(), "{:?}", r.message);
         let table = r.table.clone().expect("the fitted table");
-        let tr = r.trajectory.clone().expect("a trajectory");
-        assert_eq!(objective_doubt(&s, &table, &r, &tr), None);
+        assert_eq!(objective_doubt(&s, &table, &r), None);
         let j = r.objective.unwrap();
         r.objective = Some(j * (1.0 - 1e-4));
-        let doubt = objective_doubt(&s, &table, &r, &tr).expect("doubted");
+        let doubt = objective_doubt(&s, &table, &r).expect("doubted");
         assert!(doubt.contains("optimality is in doubt"), "{doubt}");
         // Above the value: doubted when optimal, not for an incumbent left at a limit.
         r.objective = Some(j * (1.0 + 1e-4));
-        assert!(objective_doubt(&s, &table, &r, &tr).is_some());
+        assert!(objective_doubt(&s, &table, &r).is_some());
         r.status = PlanStatus::TimeLimit;
-        assert_eq!(objective_doubt(&s, &table, &r, &tr), None);
+        assert_eq!(objective_doubt(&s, &table, &r), None);
     }
 }

@@ -676,10 +676,7 @@ pub fn plan_receding_with(
         (None, st) => st.word().to_string(),
     });
     if trajectory.states.len() > 1 {
-        report.objective = Some(
-            s.objective.mu_time * trajectory.arrival_time_s()
-                + s.objective.mu_risk * exposure.exposure_linear,
-        );
+        report.objective = Some(solution::linear_objective(s, &trajectory, &exposure));
         report.exposure = Some(exposure);
         report.verification = Some(verify::verify(s, &trajectory));
         report.cells = cells;
