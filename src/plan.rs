@@ -271,9 +271,9 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
 }
 
 /// Where the solver's J is not its trajectory's value on the fitted planes, μ1·t + μ2·E_L, by
-/// more than 1e-6 of it (of 1 below 1): why, in words. The two agree on every well-scaled model (the exposure
-/// column at its least, e_t = max(0, D_L)·Δt, at any point a solver returns as a leaf's
-/// optimum); a difference means the model was too badly scaled for the solver's tolerances and
+/// more than 1e-6 of it (1e-6 absolute below 1): why, in words. The two agree on every
+/// well-scaled model (the exposure column at its least, e_t = max(0, D_L)·Δt, at any point a
+/// solver returns as a leaf's optimum); a difference means the model was too badly scaled for the solver's tolerances and
 /// its optimum is in doubt (docs/results.md, "the exposure unit"). A J above the value only
 /// counts for an optimal plan: an incumbent left at a time limit may keep slack in e_t. Not with
 /// radial wedges, whose range term the model may charge at a range beyond the true one (less

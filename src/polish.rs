@@ -129,8 +129,10 @@ pub fn unpolished(s: &Scenario, trajectory: &Trajectory, why: &str) -> Polished 
 
 /// Exact J = μ1·t_arrival + μ2·Σ f·Δt of a trajectory.
 pub fn exact_objective(s: &Scenario, trajectory: &Trajectory) -> f64 {
-    s.objective.mu_time * trajectory.arrival_time_s()
-        + s.objective.mu_risk * verify::true_exposure(s, trajectory)
+    s.objective.j(
+        trajectory.arrival_time_s(),
+        verify::true_exposure(s, trajectory),
+    )
 }
 
 /// The gradient of the risk function with respect to (x, y, vx, vy) (v in km/s).

@@ -437,6 +437,14 @@ impl CapOn {
     }
 }
 
+impl Objective {
+    /// J = μ1·t_arrival + μ2·exposure (Eqn 6), with the exposure in D·s on whichever risk
+    /// the caller measures it (the fitted planes or the exact risk).
+    pub fn j(&self, arrival_time_s: f64, exposure_ds: f64) -> f64 {
+        self.mu_time * arrival_time_s + self.mu_risk * exposure_ds
+    }
+}
+
 impl Default for Objective {
     fn default() -> Self {
         Objective {

@@ -221,8 +221,8 @@ pub fn exposure_figures<M: RiskModel + ?Sized>(
 /// J on the fitted planes at a trajectory, μ1·t_arrival + μ2·E_L (`exposure` its figures):
 /// the model's objective there.
 pub fn linear_objective(s: &Scenario, trajectory: &Trajectory, exposure: &ExposureFigures) -> f64 {
-    s.objective.mu_time * trajectory.arrival_time_s()
-        + s.objective.mu_risk * exposure.exposure_linear
+    s.objective
+        .j(trajectory.arrival_time_s(), exposure.exposure_linear)
 }
 
 /// The scenario's display name and a short description of its size, for summaries.
