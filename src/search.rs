@@ -6,12 +6,14 @@
 
 use std::time::Instant;
 
+use crate::analysis::path_bounds::PathBounds;
 use crate::analysis::{Analysis, diagnose};
 use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
 use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
 use crate::solver::{MilpSolver, Outcome, SharedCutoff, SolveOptions, SolveResult};
 use crate::trajectory::Trajectory;
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
 /// The best point found so far, in the model it belongs to.
@@ -423,8 +425,10 @@ struct StepSearch<'a> {
 
 /// After this many branch-and-bound nodes over the steps solved so far, the search moves to
 /// the grid-path bounds of the finer grid ([`Analysis::fine_path_bounds`]) for the steps
-/// left: their floors prune more steps, their inequalities lift each model's root bound and
-/// fix more cells to 0. Counting nodes, not seconds, keeps a one-thread search reproducible.
+/// left, and with an incumbent on to those of its corridor on a grid twice as fine again
+/// ([`PathBounds::finer_within`]): their floors prune more steps, their inequalities lift
+/// each model's root bound and fix more cells to 0. Counting nodes, not seconds, keeps a
+/// one-thread search reproducible.
 /// The paper scenario takes about 120 nodes in all and never pays for the finer grid; on the
 /// paper's geometry at 1.5 km with μ2 = 100 the move comes after step 15 and the search
 /// takes a quarter of the time.
@@ -432,7 +436,8 @@ const FINE_BOUNDS_AFTER_NODES: u64 = 200;
 
 /// Lower bounds on each arrival step and the path inequalities they come from.
 struct Floors<'a> {
-    path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
+    /// The analysis's grid-path bounds, or the search's own corridor on a finer grid.
+    path_bounds: Option<Cow<'a, PathBounds>>,
     /// Per step, a lower bound on the exposure of an arrival then (`None`: no arrival).
     exposure_floor: Vec<Option<f64>>,
     /// Per step, the least objective floor of an arrival at that step or later.
@@ -444,13 +449,15 @@ impl<'a> Floors<'a> {
     /// below `at_least` (another valid floor per step, from a coarser grid).
     fn new(
         analysis: &Analysis,
-        path_bounds: Option<&'a crate::analysis::path_bounds::PathBounds>,
+        path_bounds: Option<Cow<'a, PathBounds>>,
         at_least: Option<&[Option<f64>]>,
     ) -> Floors<'a> {
         let s = analysis.scenario();
         let horizon = s.time.horizon_steps as usize;
         let rates = analysis.exposure_rate_bounds(analysis.reach());
-        let paths = path_bounds.map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
+        let paths = path_bounds
+            .as_ref()
+            .map_or_else(|| vec![Some(0.0); horizon + 1], |p| p.by_arrival());
         // Per arrival step, a lower bound on its exposure from the forward boxes and from
         // the cheapest grid path (None: no arrival then); and from those, per step, the least
         // objective any arrival at that step or later can have.
@@ -536,7 +543,7 @@ impl<'a> StepSearch<'a> {
             order: Vec::new(),
             cell_splits: with.cell_splits,
             start_first: false,
-            quick: Floors::new(analysis, path_bounds, None),
+            quick: Floors::new(analysis, path_bounds.map(Cow::Borrowed), None),
             fine: OnceLock::new(),
         };
         // A start's own arrival step goes first, its point being the first incumbent; then
@@ -562,16 +569,51 @@ impl<'a> StepSearch<'a> {
     }
 
     /// Moves to the finer grid's floors when the search has proven hard (at most once;
-    /// a worker arriving while the other computes them waits for them).
-    fn refine_floors(&self, nodes_so_far: u64) {
+    /// a worker arriving while the other computes them waits for them), and with an
+    /// incumbent `best_objective` on to those of the corridor it leaves on a grid finer
+    /// still ([`PathBounds::finer_within`]): they bound only the points better than the
+    /// incumbent by more than the gap, which is all the search asks of its floors (every
+    /// later incumbent, and so every later cutoff, is lower).
+    fn refine_floors(&self, nodes_so_far: u64, best_objective: Option<f64>) {
         // Without path bounds (switched off, or too large a grid) there is nothing to refine.
         if self.quick.path_bounds.is_some() && nodes_so_far >= FINE_BOUNDS_AFTER_NODES {
             self.fine.get_or_init(|| {
-                self.analysis.fine_path_bounds().map(|fine| {
-                    Floors::new(self.analysis, Some(fine), Some(&self.quick.exposure_floor))
-                })
+                let analysis = self.analysis;
+                let fine = analysis.fine_path_bounds()?;
+                let floors = Floors::new(
+                    analysis,
+                    Some(Cow::Borrowed(fine)),
+                    Some(&self.quick.exposure_floor),
+                );
+                let s = analysis.scenario();
+                let cutoffs = best_objective.and_then(|b| {
+                    (0..=self.horizon)
+                        .map(|t| self.exposure_cutoff(b, t))
+                        .collect::<Option<Vec<f64>>>()
+                });
+                let finer = cutoffs
+                    .and_then(|c| fine.finer_within(s, analysis.table(), analysis.reach(), &c));
+                match finer {
+                    Some(finer) => Some(Floors::new(
+                        analysis,
+                        Some(Cow::Owned(finer)),
+                        Some(&floors.exposure_floor),
+                    )),
+                    None => Some(floors),
+                }
             });
         }
+    }
+
+    /// Per arrival step, the exposure (D·s) below which a trajectory arriving then beats
+    /// `best_objective` by more than the gap; `None` without a risk weight.
+    fn exposure_cutoff(&self, best_objective: f64, t: usize) -> Option<f64> {
+        let s = self.analysis.scenario();
+        let o = &s.objective;
+        (o.mu_risk > 0.0).then(|| {
+            let wanted = best_objective - self.base.mip_rel_gap * best_objective.abs();
+            (wanted - o.mu_time * s.time.dt_s * t as f64) / o.mu_risk
+        })
     }
 
     fn objective_floor(&self, t: usize) -> Option<f64> {
@@ -591,15 +633,10 @@ impl<'a> StepSearch<'a> {
         t: usize,
         best_objective: Option<f64>,
     ) -> Result<model::Built, ProvenInfeasible> {
-        let o = &self.analysis.scenario().objective;
-        let dt = self.analysis.scenario().time.dt_s;
         model::build_from(self.analysis, BuildOptions::strengthened(Some(t))).map(|mut built| {
-            if let Some(paths) = self.floors().path_bounds {
+            if let Some(paths) = self.floors().path_bounds.as_deref() {
                 // Only points better than the incumbent (by more than the gap) matter.
-                let cutoff = best_objective.filter(|_| o.mu_risk > 0.0).map(|b| {
-                    let wanted = b - self.base.mip_rel_gap * b.abs();
-                    (wanted - o.mu_time * dt * t as f64) / o.mu_risk
-                });
+                let cutoff = best_objective.and_then(|b| self.exposure_cutoff(b, t));
                 path_cuts::add_path_cuts(&mut built, paths, t, cutoff);
             }
             if self.cell_splits {
@@ -704,18 +741,23 @@ impl<'a> StepSearch<'a> {
                 return Ok(());
             };
             let result = solver.solve(&built.milp, &options)?;
-            let (go_on, nodes_so_far) = locked.with(|shared| {
+            let (go_on, nodes_so_far, best) = locked.with(|shared| {
                 let (go_on, bounded) = shared.search.record(built, Some(t), result);
                 shared.settled[t] = bounded;
-                if let (Some(c), Some(best)) = (shared_cutoff, &shared.search.best) {
-                    c.offer(best.objective);
+                let best = shared.search.best.as_ref().map(|b| b.objective);
+                if let (Some(c), Some(best)) = (shared_cutoff, best) {
+                    c.offer(best);
                 }
-                (go_on, shared.search.nodes)
+                (go_on, shared.search.nodes, best)
             });
             if !go_on {
                 return Ok(());
             }
-            self.refine_floors(nodes_so_far);
+            // The finer floors are part of building the models that follow.
+            let refine_start = Instant::now();
+            self.refine_floors(nodes_so_far, best);
+            let refine_time_s = refine_start.elapsed().as_secs_f64();
+            locked.with(|shared| shared.search.build_time_s += refine_time_s);
         }
     }
 
@@ -876,6 +918,42 @@ mod tests {
         assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
         assert_eq!(tightened_gap(None, Some(1000.0), gap), None);
         assert_eq!(tightened_gap(Some(999.0), None, gap), None);
+    }
+
+    /// Once hard, a search with an incumbent moves to the floors of its corridor, on a grid
+    /// twice as fine as the finer grid's. With an incumbent 1 % worse than the paper
+    /// optimum, the optimum is one of the points the floors must bound: its step's floor
+    /// stays at or below its objective, and never below the quick floor.
+    #[test]
+    fn a_hard_search_with_an_incumbent_moves_to_its_corridor() {
+        let s = Scenario::paper_fig6();
+        let report = crate::plan(&s, &PlanOptions::default()).expect("plans");
+        let (j, arrival) = (report.objective.unwrap(), report.arrival_step().unwrap());
+        let detection = crate::risk::DetectionModel::from_scenario(&s);
+        let table = crate::risk::RiskTable::from_scenario(&s, &detection);
+        let analysis = Analysis::of(&s, &table);
+        let base = SolveOptions::default();
+        let with = Strengthenings {
+            path_bounds: true,
+            cell_splits: true,
+        };
+        let steps = StepSearch::new(&analysis, &base, with, None);
+        let incumbent = 1.01 * j;
+        steps.refine_floors(FINE_BOUNDS_AFTER_NODES - 1, Some(incumbent));
+        assert!(steps.fine.get().is_none(), "not hard yet");
+        steps.refine_floors(FINE_BOUNDS_AFTER_NODES, Some(incumbent));
+        let fine = analysis.fine_path_bounds().expect("a finer grid");
+        let corridor = steps.floors().path_bounds.as_deref().expect("path bounds");
+        assert!((corridor.cells_per_step() - 2.0 * fine.cells_per_step()).abs() < 1e-12);
+        let floor = steps
+            .objective_floor(arrival)
+            .expect("a floor at the optimum's step");
+        let quick = steps.quick.objective_floor(&s, arrival).unwrap();
+        assert!(
+            floor <= j * (1.0 + 1e-9),
+            "floor {floor} above the optimum {j}"
+        );
+        assert!(floor >= quick, "floor {floor} below the quick {quick}");
     }
 
     /// A backend that solves the first `real` models with HiGHS, then reports every other as

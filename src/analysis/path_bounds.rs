@@ -40,6 +40,16 @@
 //! target and min over w of F + H through a cell. Without the layers a route had to pay only
 //! for the straight line past the radar and not for its detour to a waypoint near it
 //! (`scenarios/heading-low-altitude.toml`: a root bound 62 % below the optimum).
+//!
+//! **Corridors.** A search with an incumbent wants only the points better than it: per
+//! arrival t, trajectories of exposure below a cutoff. Such a trajectory is, at every step
+//! k, in a cell where F_k + H_{t−k} is below that cutoff — on the low-altitude scenarios
+//! 0.1–6 % of the (cell, step) pairs with a path. [`PathBounds::finer_within`] runs both
+//! programmes on a grid twice as fine through those cells only (the fine cells meeting
+//! them, +∞ elsewhere), so the finer floors cost about what the coarse ones did; they
+//! bound every trajectory below its cutoff and say nothing of the others, which is all the
+//! search's pruning and path inequalities ask. Each step's table is kept over the box of
+//! its finite values only ([`StepTable`]), a few % of the grid in a corridor.
 
 use super::free_space::{FreeSpace, span};
 use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
@@ -82,11 +92,14 @@ pub struct PathBounds {
     /// Grid cells per step length.
     cells_per_step: f64,
     /// F_k^w(c), k = 0..=T, at index w·n + c (n grid cells, one layer per waypoint count).
-    forward: Vec<Vec<f64>>,
+    forward: Vec<StepTable>,
     /// H_m^w(c), m = 0..=T, laid out as `forward`.
-    to_go: Vec<Vec<f64>>,
+    to_go: Vec<StepTable>,
     /// Grid cells per layer.
     grid_cells: usize,
+    /// The grid's column and row breaks (km), for a finer grid's corridor.
+    x_breaks: Vec<f64>,
+    y_breaks: Vec<f64>,
     /// Per risk cell, the grid cells that meet it.
     grid_cells_of: Vec<Vec<usize>>,
     /// Per arrival step, min F over the target's cells in the last layer (∞: no path).
@@ -175,7 +188,7 @@ impl PathBounds {
         })
         .map(|per_step| {
             let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
-            PathBounds::on(space, per_step, s, table, reach)
+            PathBounds::on(space, per_step, s, table, reach, None)
         })
     }
 
@@ -184,12 +197,62 @@ impl PathBounds {
         self.cells_per_step
     }
 
+    /// The bounds on a grid twice as fine as this one's, for the trajectories that arrive
+    /// at some step t with a linearised exposure at most `below[t]` (D·s; a missing entry:
+    /// none wanted), which is all a search with an incumbent asks of its floors: the
+    /// programmes run only through the corridor of this grid's cells where F + H is at
+    /// most some arrival's cutoff ([`Corridor`]), a few % of the grid on the low-altitude
+    /// scenarios, so the finer grid costs about what this one did. For such a trajectory
+    /// every floor (by arrival, through a cell) is at or below its exposure, as on a full
+    /// grid; for any other trajectory they say nothing, and an arrival with no path (`None`)
+    /// has no trajectory below its cutoff. `None` when the finer grid would exceed
+    /// [`CORRIDOR_WORK`] or be no finer.
+    pub fn finer_within(
+        &self,
+        s: &Scenario,
+        table: &RiskTable,
+        reach: &Reach,
+        below: &[f64],
+    ) -> Option<PathBounds> {
+        let per_step = 2.0 * self.cells_per_step;
+        let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+        let layers = (s.mission.waypoints.len() + 1) as f64;
+        let steps = f64::from(s.time.horizon_steps.max(1));
+        let finer = nx * ny > self.grid_cells;
+        if !finer || (nx * ny) as f64 * layers * steps > CORRIDOR_WORK {
+            return None;
+        }
+        let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+        let corridor = Corridor::of(self, below, &space);
+        // A loose cutoff (an incumbent far from the optimum) leaves a wide corridor, whose
+        // dilations on the finer grid cost several times this grid's.
+        let paths: usize = (self.forward.iter())
+            .map(|f| f.values.iter().filter(|v| v.is_finite()).count())
+            .sum();
+        if corridor.forward_cells as f64 > MAX_CORRIDOR_SHARE * paths as f64 {
+            return None;
+        }
+        let mut finer = PathBounds::on(space, per_step, s, table, reach, Some(&corridor));
+        // The corridor is the union over the arrivals: an arrival with no trajectory wanted
+        // (its cutoff below this grid's floor) can still find paths in the others' part.
+        for (t, floor) in finer.arrival_floor.iter_mut().enumerate() {
+            if !below
+                .get(t)
+                .is_some_and(|&cut| cut >= self.arrival_floor[t])
+            {
+                *floor = f64::INFINITY;
+            }
+        }
+        Some(finer)
+    }
+
     fn on(
         space: FreeSpace,
         cells_per_step: f64,
         s: &Scenario,
         table: &RiskTable,
         reach: &Reach,
+        corridor: Option<&Corridor>,
     ) -> PathBounds {
         let horizon = s.time.horizon_steps as usize;
         let cost = cell_costs(&space, s, table);
@@ -207,8 +270,8 @@ impl PathBounds {
         }
         // The two programmes are independent: one thread each.
         let (forward, to_go) = rayon::join(
-            || forward_from_start(&space, s, reach, &kernel, &cost, &layers),
-            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon, &layers),
+            || forward_from_start(&space, s, reach, &kernel, &cost, &layers, corridor),
+            || backward_from_target(&space, &kernel, &cost, &is_goal, horizon, &layers, corridor),
         );
         let grid_cells_of = table
             .cells
@@ -220,7 +283,7 @@ impl PathBounds {
             .iter()
             .map(|f| {
                 goal.iter()
-                    .map(|&c| f[last + c])
+                    .map(|&c| f.get(last + c))
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
@@ -229,6 +292,8 @@ impl PathBounds {
             forward,
             to_go,
             grid_cells: n,
+            x_breaks: space.x_breaks,
+            y_breaks: space.y_breaks,
             grid_cells_of,
             arrival_floor,
         }
@@ -254,9 +319,9 @@ impl PathBounds {
         }
         let (f, h) = (&self.forward[step], &self.to_go[arrival - step]);
         let n = self.grid_cells;
-        let through = (0..f.len() / n)
+        let through = (0..f.layers)
             .flat_map(|w| self.grid_cells_of[cell].iter().map(move |&c| w * n + c))
-            .map(|i| f[i] + h[i])
+            .map(|i| f.get(i) + h.get(i))
             .fold(f64::INFINITY, f64::min);
         through.max(self.arrival_floor[arrival])
     }
@@ -271,7 +336,8 @@ fn forward_from_start(
     kernel: &HopKernel,
     cost: &[f64],
     layers: &Layers,
-) -> Vec<Vec<f64>> {
+    corridor: Option<&Corridor>,
+) -> Vec<StepTable> {
     let horizon = s.time.horizon_steps as usize;
     let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
     // F: forward from the start. A blocked cell gets a value (an arrival may end there)
@@ -280,16 +346,13 @@ fn forward_from_start(
     // from the start point itself. Every step's cells also meet the reachable set.
     // The cells meeting step k's reachable set, with 1 mm of slack: the solver holds the
     // model's bounds to its feasibility tolerance.
-    let in_reach = |k: usize| -> Vec<bool> {
+    // Asked only where a path arrives: on a fine grid most cells have none.
+    let in_reach = |k: usize, c: usize| -> bool {
         let slack = 1e-6;
-        (0..n)
-            .map(|c| {
-                let (i, j) = (c % nx, c / nx);
-                let x = [space.x_breaks[i], space.x_breaks[i + 1]];
-                let y = [space.y_breaks[j], space.y_breaks[j + 1]];
-                reach.meets_box(k, x, y, slack)
-            })
-            .collect()
+        let (i, j) = (c % nx, c / nx);
+        let x = [space.x_breaks[i], space.x_breaks[i + 1]];
+        let y = [space.y_breaks[j], space.y_breaks[j + 1]];
+        reach.meets_box(k, x, y, slack)
     };
     let mut forward = Vec::with_capacity(horizon + 1);
     // Layer 0 only at the start: the model's visits are at steps 1..t*.
@@ -297,7 +360,10 @@ fn forward_from_start(
     for c in space.cells_meeting(s.mission.start_km, 0.0) {
         here[c] = 0.0;
     }
-    forward.push(here.clone());
+    if let Some(corridor) = corridor {
+        corridor.keep(&corridor.forward[0], &mut here);
+    }
+    forward.push(StepTable::of(&here, nx, n));
     let v0 = s.mission.start_velocity_kms();
     let (dt, start) = (s.time.dt_s, s.mission.start_km);
     let first_hop: Vec<(f64, f64)> = hop_polygon(s)
@@ -319,7 +385,6 @@ fn forward_from_start(
         })
         .collect();
     for k in 1..=horizon {
-        let inside = in_reach(k);
         let mut next = Vec::with_capacity(here.len());
         for (w, layer) in here.chunks(n).enumerate() {
             let moved = if k == 1 {
@@ -336,12 +401,21 @@ fn forward_from_start(
                 moved
                     .into_iter()
                     .zip(cost)
-                    .zip(&inside)
-                    .map(|((v, cost), &inside)| if inside { v + cost } else { f64::INFINITY }),
+                    .enumerate()
+                    .map(|(c, (v, cost))| {
+                        if v.is_finite() && in_reach(k, c) {
+                            v + cost
+                        } else {
+                            f64::INFINITY
+                        }
+                    }),
             );
         }
         layers.visit_forward(&mut next);
-        forward.push(next.clone());
+        if let Some(corridor) = corridor {
+            corridor.keep(&corridor.forward[k], &mut next);
+        }
+        forward.push(StepTable::of(&next, nx, n));
         for (c, v) in next.iter_mut().enumerate() {
             if space.blocked[c % n] {
                 *v = f64::INFINITY;
@@ -361,7 +435,8 @@ fn backward_from_target(
     is_goal: &[bool],
     horizon: usize,
     layers: &Layers,
-) -> Vec<Vec<f64>> {
+    corridor: Option<&Corridor>,
+) -> Vec<StepTable> {
     let (n, nx, ny) = (space.blocked.len(), space.nx(), space.ny());
     let last = layers.count() - 1;
     // H: backward from the target. H_m^w(c) = min over a move c → c' of cost(c') +
@@ -372,9 +447,12 @@ fn backward_from_target(
     for c in (0..n).filter(|&c| is_goal[c]) {
         zero[last * n + c] = 0.0;
     }
-    to_go.push(zero);
+    if let Some(corridor) = corridor {
+        corridor.keep(&corridor.to_go[0], &mut zero);
+    }
+    to_go.push(StepTable::of(&zero, nx, n));
+    let mut previous = zero;
     for m in 1..=horizon {
-        let mut previous = to_go[m - 1].clone();
         layers.visit_backward(&mut previous);
         let mut next = Vec::with_capacity(previous.len());
         for layer in previous.chunks(n) {
@@ -392,9 +470,196 @@ fn backward_from_target(
             // The kernel is symmetric: the cells c' one hop after c are those one hop before.
             next.extend(kernel.dilate(&arriving, nx, ny));
         }
-        to_go.push(next);
+        if let Some(corridor) = corridor {
+            corridor.keep(&corridor.to_go[m], &mut next);
+        }
+        to_go.push(StepTable::of(&next, nx, n));
+        previous = next;
     }
     to_go
+}
+
+/// One step's table (F_k or H_m, every layer), kept over the box of grid cells that hold a
+/// finite value in some layer, +∞ outside it: on a grid confined to a corridor
+/// ([`PathBounds::finer_within`]) that box is a few % of the grid.
+#[derive(Debug, Clone)]
+struct StepTable {
+    /// The box's grid columns [i0, i1) and rows [j0, j1) (empty: no finite value).
+    columns: (usize, usize),
+    rows: (usize, usize),
+    /// Grid cells per row and per layer, and the layers.
+    nx: usize,
+    n: usize,
+    layers: usize,
+    /// Layer by layer, the box row by row.
+    values: Vec<f64>,
+}
+
+impl StepTable {
+    /// The table of `values` (index w·n + c) on a grid of `nx` columns and `n` cells.
+    fn of(values: &[f64], nx: usize, n: usize) -> StepTable {
+        let layers = values.len() / n;
+        let (mut columns, mut rows) = ((usize::MAX, 0), (usize::MAX, 0));
+        for (index, v) in values.iter().enumerate() {
+            if v.is_finite() {
+                let c = index % n;
+                let (i, j) = (c % nx, c / nx);
+                columns = (columns.0.min(i), columns.1.max(i + 1));
+                rows = (rows.0.min(j), rows.1.max(j + 1));
+            }
+        }
+        if columns.0 >= columns.1 {
+            (columns, rows) = ((0, 0), (0, 0));
+        }
+        let mut kept = Vec::with_capacity(layers * (rows.1 - rows.0) * (columns.1 - columns.0));
+        for w in 0..layers {
+            for j in rows.0..rows.1 {
+                let row = w * n + j * nx;
+                kept.extend_from_slice(&values[row + columns.0..row + columns.1]);
+            }
+        }
+        StepTable {
+            columns,
+            rows,
+            nx,
+            n,
+            layers,
+            values: kept,
+        }
+    }
+
+    /// The value at index w·n + c.
+    fn get(&self, index: usize) -> f64 {
+        let (w, c) = (index / self.n, index % self.n);
+        let (i, j) = (c % self.nx, c / self.nx);
+        let ((i0, i1), (j0, j1)) = (self.columns, self.rows);
+        if i < i0 || i >= i1 || j < j0 || j >= j1 {
+            return f64::INFINITY;
+        }
+        self.values[(w * (j1 - j0) + j - j0) * (i1 - i0) + i - i0]
+    }
+}
+
+/// The most work (grid cells × layers × steps) a corridor's finer grid may take: its
+/// programmes pass over every cell once per step (reach, costs, the corridor), though they
+/// dilate only inside the corridor.
+pub const CORRIDOR_WORK: f64 = 5.0e7;
+
+/// The largest share of a grid's (cell, step) pairs with a forward path that a corridor may
+/// hold for the finer grid to be computed (on the low-altitude scenarios a cutoff at the
+/// incumbent after 200 nodes holds 0.1–6 % of them, 33–44 % where that incumbent is still
+/// 7–29 % above its bound, when the finer grid costs 4 s rather than under 1).
+const MAX_CORRIDOR_SHARE: f64 = 0.125;
+
+/// Where a trajectory can be whose exposure is at most its arrival's cutoff, from a coarser
+/// grid's bounds: per step k from the start (and per m steps to go), the coarse cells, per
+/// layer, through which F_k + H_{t−k} is at most the cutoff of some arrival t. Such a
+/// trajectory is in one of them at every step (the coarse floor through the cell it is in
+/// is at or below its exposure), so on a finer grid it stays in the fine cells meeting
+/// them, and the programmes there lose none of its paths when they drop the others.
+struct Corridor {
+    /// The coarse (cell, step) pairs of `forward` that are in.
+    forward_cells: usize,
+    coarse_nx: usize,
+    coarse_n: usize,
+    /// Per k (per m), whether each coarse index w·n + c is in.
+    forward: Vec<Vec<bool>>,
+    to_go: Vec<Vec<bool>>,
+    /// Per fine column (row), the coarse columns (rows) meeting it, first and last.
+    columns: Vec<(usize, usize)>,
+    rows: Vec<(usize, usize)>,
+    fine_nx: usize,
+    fine_n: usize,
+}
+
+impl Corridor {
+    /// The corridor of `coarse` for the cutoffs `below` (per arrival step), on the grid `fine`.
+    fn of(coarse: &PathBounds, below: &[f64], fine: &FreeSpace) -> Corridor {
+        let horizon = coarse.forward.len() - 1;
+        let (n, nx) = (coarse.grid_cells, coarse.x_breaks.len() - 1);
+        let ny = coarse.y_breaks.len() - 1;
+        let size = n * coarse.forward[0].layers;
+        let (mut forward, mut to_go) = (
+            vec![vec![false; size]; horizon + 1],
+            vec![vec![false; size]; horizon + 1],
+        );
+        for (t, &cut) in below.iter().enumerate().take(horizon + 1) {
+            // An arrival whose floor is above its cutoff has no trajectory wanted.
+            if cut < coarse.arrival_floor[t] || cut.is_nan() {
+                continue;
+            }
+            for k in 0..=t {
+                let (f, h) = (&coarse.forward[k], &coarse.to_go[t - k]);
+                let columns = f.columns.0.max(h.columns.0)..f.columns.1.min(h.columns.1);
+                let rows = f.rows.0.max(h.rows.0)..f.rows.1.min(h.rows.1);
+                for w in 0..f.layers {
+                    for j in rows.clone() {
+                        for i in columns.clone() {
+                            let index = w * n + j * nx + i;
+                            if f.get(index) + h.get(index) <= cut {
+                                forward[k][index] = true;
+                                to_go[t - k][index] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Every coarse column meets the fine ones inside the region; all of them, should
+        // round-off leave one without (a wider corridor stays valid).
+        let meeting = |breaks: &[f64], lo: f64, hi: f64, last: usize| {
+            span(breaks, lo, hi).unwrap_or((0, last))
+        };
+        let columns = (0..fine.nx())
+            .map(|i| {
+                meeting(
+                    &coarse.x_breaks,
+                    fine.x_breaks[i],
+                    fine.x_breaks[i + 1],
+                    nx - 1,
+                )
+            })
+            .collect();
+        let rows = (0..fine.ny())
+            .map(|j| {
+                meeting(
+                    &coarse.y_breaks,
+                    fine.y_breaks[j],
+                    fine.y_breaks[j + 1],
+                    ny - 1,
+                )
+            })
+            .collect();
+        Corridor {
+            forward_cells: forward.iter().flatten().filter(|&&inside| inside).count(),
+            coarse_nx: nx,
+            coarse_n: n,
+            forward,
+            to_go,
+            columns,
+            rows,
+            fine_nx: fine.nx(),
+            fine_n: fine.blocked.len(),
+        }
+    }
+
+    /// Sets to +∞ the values of the fine grid (index w·n + c) outside the coarse cells
+    /// `inside` holds.
+    fn keep(&self, inside: &[bool], values: &mut [f64]) {
+        for (index, v) in values.iter_mut().enumerate() {
+            if v.is_finite() {
+                let (w, c) = (index / self.fine_n, index % self.fine_n);
+                let ((i0, i1), (j0, j1)) =
+                    (self.columns[c % self.fine_nx], self.rows[c / self.fine_nx]);
+                let base = w * self.coarse_n;
+                let within =
+                    (j0..=j1).any(|j| (i0..=i1).any(|i| inside[base + j * self.coarse_nx + i]));
+                if !within {
+                    *v = f64::INFINITY;
+                }
+            }
+        }
+    }
 }
 
 /// The polygon of displacements one step can make: Δt times the speed polygon (apothem
@@ -604,6 +869,96 @@ mod tests {
             "{f} above the optimum's {optimum_exposure}"
         );
         assert!(f > q + 0.03, "fine {f} against quick {q}");
+    }
+
+    /// The corridor of a cutoff just above the paper optimum's exposure at its arrival (the
+    /// narrowest that must still hold it), 5 % above it at the other arrivals, and
+    /// just below the coarse floor one step later (no trajectory wanted there): on the grid
+    /// twice as fine, the floors stay at or below the exposure along the optimum, never
+    /// below the full finer grid's (the corridor only drops paths), above the coarse grid's
+    /// at the optimum's arrival, and the arrival with no trajectory wanted has no path.
+    #[test]
+    fn a_corridor_keeps_the_floors_of_the_trajectories_below_its_cutoff() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let reach = Reach::of(&s);
+        let report = paper_optimum();
+        let arrival = report.arrival_step().expect("a trajectory");
+        let exposure = report.exposure.as_ref().unwrap().exposure_linear;
+        let coarse = PathBounds::of(&s, &t, &reach, GridLimits::QUICK).expect("a grid");
+        let coarse_floors = coarse.by_arrival();
+        let later = coarse_floors[arrival + 1].expect("a later arrival has a path");
+        let below: Vec<f64> = (0..coarse_floors.len())
+            .map(|u| match u {
+                _ if u == arrival => exposure * (1.0 + 1e-9),
+                _ if u == arrival + 1 => later * (1.0 - 1e-9),
+                _ => 1.05 * exposure,
+            })
+            .collect();
+        let finer = coarse
+            .finer_within(&s, &t, &reach, &below)
+            .expect("a finer grid within the limits");
+        assert!((finer.cells_per_step() - 2.0 * coarse.cells_per_step()).abs() < 1e-12);
+        assert_eq!(assert_floors_hold_along(&finer, report), arrival);
+        assert_eq!(finer.by_arrival()[arrival + 1], None);
+        let (f, c) = (
+            finer.by_arrival()[arrival].unwrap(),
+            coarse_floors[arrival].unwrap(),
+        );
+        assert!(f > c, "corridor floor {f} against the coarse {c}");
+        let space = FreeSpace::with_resolution(&s, finer.cells_per_step(), MAX_PATH_CELLS_PER_AXIS);
+        let full = PathBounds::on(space, finer.cells_per_step(), &s, &t, &reach, None);
+        for (u, (corridor, full)) in finer.by_arrival().iter().zip(full.by_arrival()).enumerate() {
+            if let Some(corridor) = corridor {
+                let full = full.expect("a corridor path is a path of the full grid");
+                assert!(*corridor >= full, "arrival {u}: {corridor} < {full}");
+            }
+        }
+        for k in 1..arrival {
+            let cell = report.cells[k].expect("a cell per step");
+            let (corridor, full) = (
+                finer.through_cell(cell, k, arrival),
+                full.through_cell(cell, k, arrival),
+            );
+            assert!(corridor >= full, "step {k}: {corridor} < {full}");
+        }
+    }
+
+    /// Cutoffs below every coarse floor leave no corridor: no arrival has a path.
+    #[test]
+    fn cutoffs_below_every_floor_leave_no_path() {
+        let s = Scenario::paper_fig6();
+        let t = table(&s);
+        let reach = Reach::of(&s);
+        let coarse = PathBounds::of(&s, &t, &reach, GridLimits::QUICK).expect("a grid");
+        let below: Vec<f64> = coarse
+            .by_arrival()
+            .iter()
+            .map(|f| f.map_or(0.0, |f| f * (1.0 - 1e-6)))
+            .collect();
+        let finer = coarse
+            .finer_within(&s, &t, &reach, &below)
+            .expect("a finer grid");
+        assert!(finer.by_arrival().iter().all(Option::is_none));
+    }
+
+    /// A step's table kept over the box of its finite values reads back every value.
+    #[test]
+    fn a_step_table_reads_back_its_values() {
+        let (nx, n) = (5, 20);
+        let mut values = vec![f64::INFINITY; 2 * n];
+        values[7] = 1.0; // layer 0, (2, 1)
+        values[n + 13] = 2.5; // layer 1, (3, 2)
+        values[n + 6] = 0.0; // layer 1, (1, 1)
+        let table = StepTable::of(&values, nx, n);
+        assert_eq!((table.columns, table.rows), ((1, 4), (1, 3)));
+        assert_eq!(table.values.len(), 2 * 3 * 2);
+        for (i, v) in values.iter().enumerate() {
+            assert_eq!(table.get(i).to_bits(), v.to_bits(), "index {i}");
+        }
+        let empty = StepTable::of(&vec![f64::INFINITY; n], nx, n);
+        assert!(empty.values.is_empty());
+        assert!((0..n).all(|i| empty.get(i) == f64::INFINITY));
     }
 
     /// The floor of a planned optimum's arrival step, and the floor through every cell it
