@@ -43,8 +43,8 @@
 //!
 //! **Corridors.** A search with an incumbent wants only the points better than it: per
 //! arrival t, trajectories of exposure below a cutoff. Such a trajectory is, at every step
-//! k, in a cell where F_k + H_{t−k} is below that cutoff — on the low-altitude scenarios
-//! 0.1–6 % of the (cell, step) pairs with a path. [`PathBounds::finer_within`] runs both
+//! k, in a cell where F_k + H_{t−k} is below that cutoff — on the benchmark scenarios
+//! measured, 0.07–3.3 % of the grid's (cell, step) pairs. [`PathBounds::finer_within`] runs both
 //! programmes on a grid twice as fine through those cells only (the fine cells meeting
 //! them, +∞ elsewhere), so the finer floors cost about what the coarse ones did; they
 //! bound every trajectory below its cutoff and say nothing of the others, which is all the
@@ -226,10 +226,8 @@ impl PathBounds {
         let corridor = Corridor::of(self, below, &space);
         // A loose cutoff (an incumbent far from the optimum) leaves a wide corridor, whose
         // dilations on the finer grid cost several times this grid's.
-        let paths: usize = (self.forward.iter())
-            .map(|f| f.values.iter().filter(|v| v.is_finite()).count())
-            .sum();
-        if corridor.forward_cells as f64 > MAX_CORRIDOR_SHARE * paths as f64 {
+        let cell_steps = self.grid_cells * self.forward[0].layers * self.forward.len();
+        if corridor.forward_cells as f64 > MAX_CORRIDOR_SHARE * cell_steps as f64 {
             return None;
         }
         let mut finer = PathBounds::on(space, per_step, s, table, reach, Some(&corridor));
@@ -545,10 +543,10 @@ impl StepTable {
 /// dilate only inside the corridor.
 pub const CORRIDOR_WORK: f64 = 5.0e7;
 
-/// The largest share of a grid's (cell, step) pairs with a forward path that a corridor may
-/// hold for the finer grid to be computed (on the low-altitude scenarios a cutoff at the
-/// incumbent after 200 nodes holds 0.1–6 % of them, 33–44 % where that incumbent is still
-/// 7–29 % above its bound, when the finer grid costs 4 s rather than under 1).
+/// The largest share of a grid's (cell, step) pairs that a corridor may hold for the finer
+/// grid to be computed (a cutoff at the incumbent after 200 nodes holds 0.07–3.3 % of them
+/// on the benchmark scenarios measured, 19–27 % where that incumbent is still 7–29 % above
+/// its bound, when the finer grid costs about 4 s rather than under 1).
 const MAX_CORRIDOR_SHARE: f64 = 0.125;
 
 /// Where a trajectory can be whose exposure is at most its arrival's cutoff, from a coarser
@@ -558,7 +556,7 @@ const MAX_CORRIDOR_SHARE: f64 = 0.125;
 /// is at or below its exposure), so on a finer grid it stays in the fine cells meeting
 /// them, and the programmes there lose none of its paths when they drop the others.
 struct Corridor {
-    /// The coarse (cell, step) pairs of `forward` that are in.
+    /// The coarse (cell, step) pairs of `forward` that are in (per layer).
     forward_cells: usize,
     coarse_nx: usize,
     coarse_n: usize,
