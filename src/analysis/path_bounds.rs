@@ -539,9 +539,19 @@ impl StepTable {
 }
 
 /// The most work (grid cells × layers × steps) a corridor's finer grid may take: its
-/// programmes pass over every cell once per step (reach, costs, the corridor), though they
-/// dilate only inside the corridor.
+/// programmes pass over every cell a few times per step (the corridor test, the tables'
+/// boxes), though they dilate only inside the corridor.
 pub const CORRIDOR_WORK: f64 = 5.0e7;
+
+/// Per interval between the `fine` breaks, the first and last interval between the
+/// `coarse` ones meeting it (all of them, should round-off leave one without: a wider
+/// corridor stays valid).
+fn meeting(coarse: &[f64], fine: &[f64]) -> Vec<(usize, usize)> {
+    let last = coarse.len() - 2;
+    fine.windows(2)
+        .map(|w| span(coarse, w[0], w[1]).unwrap_or((0, last)))
+        .collect()
+}
 
 /// The largest share of a grid's (cell, step) pairs that a corridor may hold for the finer
 /// grid to be computed (a cutoff at the incumbent after 200 nodes holds 0.07–3.3 % of them
@@ -575,7 +585,6 @@ impl Corridor {
     fn of(coarse: &PathBounds, below: &[f64], fine: &FreeSpace) -> Corridor {
         let horizon = coarse.forward.len() - 1;
         let (n, nx) = (coarse.grid_cells, coarse.x_breaks.len() - 1);
-        let ny = coarse.y_breaks.len() - 1;
         let size = n * coarse.forward[0].layers;
         let (mut forward, mut to_go) = (
             vec![vec![false; size]; horizon + 1],
@@ -603,31 +612,10 @@ impl Corridor {
                 }
             }
         }
-        // Every coarse column meets the fine ones inside the region; all of them, should
-        // round-off leave one without (a wider corridor stays valid).
-        let meeting = |breaks: &[f64], lo: f64, hi: f64, last: usize| {
-            span(breaks, lo, hi).unwrap_or((0, last))
-        };
-        let columns = (0..fine.nx())
-            .map(|i| {
-                meeting(
-                    &coarse.x_breaks,
-                    fine.x_breaks[i],
-                    fine.x_breaks[i + 1],
-                    nx - 1,
-                )
-            })
-            .collect();
-        let rows = (0..fine.ny())
-            .map(|j| {
-                meeting(
-                    &coarse.y_breaks,
-                    fine.y_breaks[j],
-                    fine.y_breaks[j + 1],
-                    ny - 1,
-                )
-            })
-            .collect();
+        let (columns, rows) = (
+            meeting(&coarse.x_breaks, &fine.x_breaks),
+            meeting(&coarse.y_breaks, &fine.y_breaks),
+        );
         Corridor {
             forward_cells: forward.iter().flatten().filter(|&&inside| inside).count(),
             coarse_nx: nx,
