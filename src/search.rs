@@ -753,11 +753,14 @@ impl<'a> StepSearch<'a> {
             if !go_on {
                 return Ok(());
             }
-            // The finer floors are part of building the models that follow.
-            let refine_start = Instant::now();
-            self.refine_floors(nodes_so_far, best);
-            let refine_time_s = refine_start.elapsed().as_secs_f64();
-            locked.with(|shared| shared.search.build_time_s += refine_time_s);
+            // The finer floors are part of building the models that follow; once they are
+            // in place, the solve loop neither times nor locks for them.
+            if self.fine.get().is_none() {
+                let refine_start = Instant::now();
+                self.refine_floors(nodes_so_far, best);
+                let refine_time_s = refine_start.elapsed().as_secs_f64();
+                locked.with(|shared| shared.search.build_time_s += refine_time_s);
+            }
         }
     }
 

@@ -573,11 +573,10 @@ struct Corridor {
     /// Per k (per m), whether each coarse index w·n + c is in.
     forward: Vec<Vec<bool>>,
     to_go: Vec<Vec<bool>>,
-    /// Per fine column (row), the coarse columns (rows) meeting it, first and last.
+    /// Per fine column (row), the coarse columns (rows) meeting it, first and last (their
+    /// counts are the fine grid's).
     columns: Vec<(usize, usize)>,
     rows: Vec<(usize, usize)>,
-    fine_nx: usize,
-    fine_n: usize,
 }
 
 impl Corridor {
@@ -624,19 +623,17 @@ impl Corridor {
             to_go,
             columns,
             rows,
-            fine_nx: fine.nx(),
-            fine_n: fine.blocked.len(),
         }
     }
 
     /// Sets to +∞ the values of the fine grid (index w·n + c) outside the coarse cells
     /// `inside` holds.
     fn keep(&self, inside: &[bool], values: &mut [f64]) {
+        let (fine_nx, fine_n) = (self.columns.len(), self.columns.len() * self.rows.len());
         for (index, v) in values.iter_mut().enumerate() {
             if v.is_finite() {
-                let (w, c) = (index / self.fine_n, index % self.fine_n);
-                let ((i0, i1), (j0, j1)) =
-                    (self.columns[c % self.fine_nx], self.rows[c / self.fine_nx]);
+                let (w, c) = (index / fine_n, index % fine_n);
+                let ((i0, i1), (j0, j1)) = (self.columns[c % fine_nx], self.rows[c / fine_nx]);
                 let base = w * self.coarse_n;
                 let within =
                     (j0..=j1).any(|j| (i0..=i1).any(|i| inside[base + j * self.coarse_nx + i]));
