@@ -565,6 +565,9 @@ pub fn certify(
                 bound_target: best
                     .as_ref()
                     .map(|b| (1.0 - 0.999 * options.tolerance) * b.0),
+                // Floors on the exact risk where it lies above the planes: still a
+                // relaxation of the exact problem, and a much tighter one at low altitude.
+                exact_floors: true,
                 ..plan_options.starting_from(start)
             },
         )?;

@@ -69,6 +69,13 @@ pub struct PlanOptions {
     /// up (but not ten times less), the decomposed search proves its steps to the smaller
     /// gap that reaches it ([`Report::solved_to_gap`]): the same optimum, a tighter bound.
     pub bound_target: Option<f64>,
+    /// With the optimistic fit, let the grid-path floors charge each grid cell the exact
+    /// risk's proven least value where it lies above the planes' ([`RiskTable::floor_risk`]):
+    /// the MILP is then a relaxation of the exact-risk problem, not of its own planes, and its
+    /// optimum a tighter lower bound on the exact one (the certificate's rounds). Its objective
+    /// may then exceed the planes' J of its trajectory. Ignored with other fits, terrain (no
+    /// proven bound) and altitude layers.
+    pub exact_floors: bool,
 }
 
 impl PlanOptions {
@@ -142,11 +149,15 @@ pub fn plan_with(
             crate::risk::optimistic::NOT_PROVABLE.into(),
         ));
     }
-    let table = Arc::new(RiskTable::from_scenario_reusing(
-        scenario,
-        &detection,
-        options.earlier_table.as_deref(),
-    ));
+    let mut table =
+        RiskTable::from_scenario_reusing(scenario, &detection, options.earlier_table.as_deref());
+    if options.exact_floors
+        && scenario.risk.fit == crate::scenario::FitKind::Optimistic
+        && table.layers.is_none()
+    {
+        table.floor_risk = Some(detection.clone());
+    }
+    let table = Arc::new(table);
     let fit_error = table.fit_error(&detection, scenario.vehicle.v_max_kms(), 7, 16);
     report.build_time_s = fit_start.elapsed().as_secs_f64();
     report.fit_max_rel_error = fit_error.max_rel_error;

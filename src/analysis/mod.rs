@@ -82,6 +82,7 @@ impl<'a> Analysis<'a> {
                 lower_planes: None,
                 heading_cuts: None,
                 layers: None,
+                floor_risk: None,
                 ..table.clone()
             }),
             cap_path_bounds: OnceLock::new(),

@@ -41,6 +41,15 @@
 //! for the straight line past the radar and not for its detour to a waypoint near it
 //! (`scenarios/heading-low-altitude.toml`: a root bound 62 % below the optimum).
 //!
+//! **Exact floors.** Where the table carries the exact risk function
+//! ([`RiskTable::floor_risk`]: the certificate's optimistic rounds), a cell costs the larger of
+//! that and Δt times a proven lower bound of the exact risk over the cell at every heading and
+//! speed and at rest. The floors then bound the exact exposure of every exact-feasible
+//! trajectory, not the planes' exposure (which may be less): what a relaxation of the exact
+//! problem needs, and tighter at low altitude, where the optimistic planes lie well below the
+//! risk across most of a cell. [`PathBounds::above_planes`] tells a model to let its exposure
+//! columns rise to them.
+//!
 //! **Corridors.** A search with an incumbent wants only the points better than it: per
 //! arrival t, trajectories of exposure below a cutoff. Such a trajectory is, at every step
 //! k, in a cell where F_k + H_{t−k} is below that cutoff — on the benchmark scenarios
@@ -54,7 +63,8 @@
 use super::free_space::{FreeSpace, span};
 use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
 use super::reach::Reach;
-use crate::risk::RiskTable;
+use crate::risk::optimistic::Headings;
+use crate::risk::{RiskFunction, RiskModel, RiskTable};
 use crate::scenario::Scenario;
 
 /// How fine a grid the programmes may take: the work (grid cells × steps; each cell and step
@@ -104,6 +114,10 @@ pub struct PathBounds {
     grid_cells_of: Vec<Vec<usize>>,
     /// Per arrival step, min F over the target's cells in the last layer (∞: no path).
     arrival_floor: Vec<f64>,
+    /// Whether the costs took the exact risk's bound where it is higher than the planes'
+    /// ([`RiskTable::floor_risk`]): the floors may then ask more of a step than its planes
+    /// charge ([`PathBounds::above_planes`]).
+    above_planes: bool,
 }
 
 /// The waypoint layers of the programmes: per waypoint, the grid cells meeting its box.
@@ -294,7 +308,16 @@ impl PathBounds {
             y_breaks: space.y_breaks,
             grid_cells_of,
             arrival_floor,
+            above_planes: table.floor_risk.is_some(),
         }
+    }
+
+    /// True when the floors come from the exact risk where it lies above the planes
+    /// ([`RiskTable::floor_risk`]): they bound the exact exposure, which a step's planes may
+    /// under-charge, so a model taking them must let each step's exposure column rise above
+    /// its planes' largest value.
+    pub fn above_planes(&self) -> bool {
+        self.above_planes
     }
 
     /// Per step t = 0..=T, a lower bound on the linearised exposure Σ_{k=1..t} e_k of every
@@ -659,7 +682,9 @@ fn hop_polygon(s: &Scenario) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Δt·max(0, least plane value) on every grid cell, over the risk cells it meets.
+/// Δt·max(0, least plane value) on every grid cell, over the risk cells it meets, or the
+/// proven least value of the table's exact risk function on the cell where it has one and
+/// that is higher ([`RiskTable::floor_risk`]).
 fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
     let dt = s.time.dt_s;
     let v_bar = s.vehicle.v_component_bound_kms();
@@ -689,11 +714,26 @@ fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
                 }
             }
             if least.is_finite() {
-                cost[j * nx + i] = dt * least.max(0.0);
+                let exact = table
+                    .floor_risk
+                    .as_ref()
+                    .map_or(0.0, |f| least_exact_value(f, gx, gy));
+                cost[j * nx + i] = dt * least.max(exact).max(0.0);
             }
         }
     }
     cost
+}
+
+/// A proven lower bound of the risk function over a closed box of positions, every heading
+/// and speed and at rest (0 where it has none: no bound is then claimed).
+fn least_exact_value(f: &RiskFunction, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
+    let moving = f.lower_bound(x_km, y_km, Headings::Within([0.0, std::f64::consts::TAU]));
+    let at_rest = f.lower_bound(x_km, y_km, Headings::Rest);
+    match (moving, at_rest) {
+        (Some(a), Some(b)) => a.min(b),
+        _ => 0.0,
+    }
 }
 
 #[cfg(test)]
@@ -1039,5 +1079,68 @@ mod tests {
         // The paper scenario itself fits.
         let p = Scenario::paper_fig6();
         assert!(PathBounds::of(&p, &table(&p), &Reach::of(&p), GridLimits::QUICK).is_some());
+    }
+
+    /// With the exact risk as the floors' function, every grid cell's cost lies at or below
+    /// Δt·D at random positions of the cell, headings and speeds (at rest included), never
+    /// below the planes' cost, and close to the sampled least value; the floors rise with it.
+    #[test]
+    fn exact_floor_costs_stay_below_the_risk_in_their_cells_and_lift_the_floors() {
+        let mut s = Scenario::paper_fig6();
+        s.vehicle.altitude_km = 1.5;
+        let model = DetectionModel::from_scenario(&s);
+        // Planes at zero lie below D everywhere: the costs are then the exact bound's alone.
+        let zero = RiskTable::build(s.x_breaks_km(), s.y_breaks_km(), |_, _| {
+            crate::risk::fit::Plane::default()
+        });
+        let with_risk = RiskTable {
+            floor_risk: Some(crate::risk::RiskFunction::Ellipsoid(model.clone())),
+            ..zero.clone()
+        };
+        let space = FreeSpace::with_resolution(&s, 4.0, MAX_PATH_CELLS_PER_AXIS);
+        let planes_only = cell_costs(&space, &s, &zero);
+        let exact = cell_costs(&space, &s, &with_risk);
+        let (nx, dt, v_max) = (space.nx(), s.time.dt_s, s.vehicle.v_max_kms());
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut tight = 0;
+        for (c, (&cost, &below)) in exact.iter().zip(&planes_only).enumerate() {
+            assert!(cost >= below, "cell {c}: {cost} < {below}");
+            let (i, j) = (c % nx, c / nx);
+            let (x, y) = (&space.x_breaks[i..=i + 1], &space.y_breaks[j..=j + 1]);
+            let mut least = f64::INFINITY;
+            for k in 0..64 {
+                let px = x[0] + (x[1] - x[0]) * uniform();
+                let py = y[0] + (y[1] - y[0]) * uniform();
+                let speed = if k == 0 { 0.0 } else { v_max * uniform() };
+                let heading = std::f64::consts::TAU * uniform();
+                let d = model.d(px, py, speed * heading.cos(), speed * heading.sin());
+                assert!(
+                    cost <= dt * d,
+                    "cell {c}: cost {cost} above Δt·D = {}",
+                    dt * d
+                );
+                least = least.min(dt * d);
+            }
+            if cost >= 0.8 * least {
+                tight += 1;
+            }
+        }
+        assert!(
+            tight * 10 >= 9 * exact.len(),
+            "{tight} of {} cells near the samples",
+            exact.len()
+        );
+        let reach = Reach::of(&s);
+        let floors = |t: &RiskTable| PathBounds::of(&s, t, &reach, GridLimits::QUICK).unwrap();
+        let (low, high) = (floors(&zero).by_arrival(), floors(&with_risk).by_arrival());
+        assert!(low.iter().flatten().all(|&f| f == 0.0));
+        assert!(high.iter().flatten().all(|&f| f > 0.0), "{high:?}");
+        assert!(floors(&with_risk).above_planes() && !floors(&zero).above_planes());
     }
 }

@@ -6,6 +6,12 @@
 //!
 //! valid for every feasible point, so the optimum is unchanged; a cell with LB = ∞ (no path)
 //! or, with a cutoff, LB at or above it gets its binary fixed to 0.
+//!
+//! With floors on the exact risk ([`PathBounds::above_planes`], the certificate's rounds)
+//! the rows bound the exact exposure instead, which may lie above the planes: the optimum
+//! can then rise above the planes' (that is the point), every exact-feasible trajectory
+//! stays feasible with e_t its exact exposure, and the exposure columns lose the planes'
+//! upper bound so that it does.
 
 use super::{Built, Var};
 use crate::analysis::path_bounds::PathBounds;
@@ -28,6 +34,13 @@ pub(crate) fn add_path_cuts(
     let exposure: Vec<(Var, f64)> = risk.exposure.iter().flatten().map(|&e| (e, 1.0)).collect();
     if exposure.is_empty() || unit.is_nan() || unit <= 0.0 {
         return 0;
+    }
+    if bounds.above_planes() {
+        // The planes' largest value bounds a step's column (cells.rs); the exact exposure the
+        // floors bound may be more, and a relaxation of the exact problem must hold it.
+        for &(e, _) in &exposure {
+            built.milp.columns[e.0].upper = f64::INFINITY;
+        }
     }
     let mut added = 0;
     let mut floor = 0.0f64;

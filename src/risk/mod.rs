@@ -137,6 +137,12 @@ pub struct RiskTable {
     /// [`radial`]): the MILP's exposure is at least it too, so D_L is the larger of the
     /// cell's planes and it. `None` otherwise.
     pub radial: Option<radial::RadialBound>,
+    /// The exact risk function, where the grid-path floors ([`crate::analysis`]) may charge
+    /// each grid cell its proven least value (any heading, at rest included) when that lies
+    /// above the planes' least value there: set by the certificate's rounds
+    /// ([`crate::plan::PlanOptions::exact_floors`]), whose MILP must only be a relaxation of
+    /// the exact problem, not of its own planes. `None` otherwise.
+    pub floor_risk: Option<RiskFunction>,
 }
 
 impl RiskTable {
@@ -480,6 +486,7 @@ impl RiskTable {
             heading_cuts: None,
             layers: None,
             radial: None,
+            floor_risk: None,
         }
     }
 

@@ -414,6 +414,58 @@ fn heading_cuts_keep_every_round_below_every_fit_and_every_polish() {
     }
 }
 
+/// Floors on the exact risk (`PlanOptions::exact_floors`, the certificate's rounds) make the
+/// optimistic MILP a relaxation of the exact problem rather than of its planes: its bound is
+/// never below the planes' own, rises above it where the route must pass the radar, and
+/// stays below the exact J of every other fit's plan, polished or not, of the planes-only
+/// bound's trajectory and of its own. Its objective may exceed the planes' J of its
+/// trajectory, never the exact one.
+#[test]
+fn exact_floors_lift_the_optimistic_bound_and_stay_below_every_exact_j() {
+    let mut lifted = 0;
+    for (h, mu) in [(1.5, 20.0), (1.0, 5.0), (1.5, 100.0)] {
+        let s = small(h, mu);
+        let optimistic = with_fit(&s, FitKind::Optimistic);
+        let (planes_report, planes_only) = planned_bound(&optimistic);
+        let floored = plan(
+            &optimistic,
+            &PlanOptions {
+                exact_floors: true,
+                ..options()
+            },
+        )
+        .unwrap();
+        let lb = lower_bound_of(&floored, s.solver.mip_rel_gap).expect("a bound");
+        assert!(
+            lb >= planes_only - 1e-6 * planes_only.abs(),
+            "h {h}, μ2 {mu}: {lb} < {planes_only}"
+        );
+        if lb > planes_only * (1.0 + 1e-4) {
+            lifted += 1;
+        }
+        let mut trajectories = vec![
+            verified(&planes_report, "planes only"),
+            verified(&floored, "exact floors"),
+        ];
+        for fit in [FitKind::LeastSquares, FitKind::Conservative] {
+            trajectories.push(verified(
+                &plan(&with_fit(&s, fit), &options()).unwrap(),
+                "fit",
+            ));
+        }
+        for tr in trajectories {
+            let before = exact_objective(&s, &tr);
+            let after = polish(&s, &tr, &PolishOptions::default())
+                .unwrap()
+                .objective_after;
+            for j in [before, after] {
+                assert!(lb <= j, "h {h}, μ2 {mu}: LB {lb} > J_exact {j}");
+            }
+        }
+    }
+    assert!(lifted >= 1, "the exact floors lifted no bound");
+}
+
 /// The radial bound (`risk.radial_wedges`) adds rows the exposure must meet besides the
 /// cells' planes, each on or below the exact risk: the bound is never below the cells' alone,
 /// and stays below the exact J of the least-squares plan, polished or not, of the conservative
