@@ -151,8 +151,10 @@ pub fn plan_with(
     }
     let mut table =
         RiskTable::from_scenario_reusing(scenario, &detection, options.earlier_table.as_deref());
+    // With terrain the masked risk has no box bound (`RiskModel::lower_bound`): nothing to add.
     if options.exact_floors
         && scenario.risk.fit == crate::scenario::FitKind::Optimistic
+        && scenario.terrain.is_none()
         && table.layers.is_none()
     {
         table.floor_risk = Some(detection.clone());
