@@ -65,6 +65,16 @@ pub(crate) struct BenchArgs {
     /// Write the rows as JSON here.
     #[arg(long, value_name = "PATH")]
     pub(crate) json: Option<PathBuf>,
+    /// Certify each named scenario to the relative gap TOL instead (`solve --certify TOL`,
+    /// one after the other): a table of LB, UB, gap, rounds and time. --time-limit is each
+    /// certificate's; --formulations and --repeats do not apply.
+    #[arg(
+        long,
+        value_name = "TOL",
+        allow_negative_numbers = true,
+        conflicts_with_all = ["formulations", "repeats"]
+    )]
+    pub(crate) certify: Option<f64>,
 }
 
 /// Options shared by every command that solves.

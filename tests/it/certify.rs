@@ -273,6 +273,87 @@ fn the_cli_prints_the_certificate_line_and_writes_its_json() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `bench --certify TOL FILES`: one certificate per file; the table names each scenario and
+/// the JSON rows parse back with a bracket (LB ≤ UB, the gap theirs) that agrees with the
+/// `solve --certify` library call; named nothing, it says what to name.
+#[test]
+fn bench_certify_writes_a_row_per_scenario_that_parses_back() {
+    let dir = std::env::temp_dir().join(format!("uavmilp-bench-certify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for (h, mu) in [(1.5, 20.0), (1.0, 5.0)] {
+        let path = dir.join(format!("small-{h}-{mu}.toml"));
+        let text = small_text(h, mu).replace(
+            "name = \"small-low-altitude\"",
+            &format!("name = \"small-{h}-{mu}\""),
+        );
+        std::fs::write(&path, text).unwrap();
+        files.push(path);
+    }
+    let (md, json) = (dir.join("c.md"), dir.join("c.json"));
+    let out = crate::common::command()
+        .args(["bench", "--certify", "0.2", "--time-limit", "60"])
+        .args(files.iter().map(|f| f.to_str().unwrap()))
+        .args([
+            "--out",
+            md.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let table = std::fs::read_to_string(&md).unwrap();
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(rows.len(), 2);
+    for (row, (h, mu)) in rows.iter().zip([(1.5, 20.0), (1.0, 5.0)]) {
+        let name = format!("small-{h}-{mu}");
+        assert_eq!(row["scenario"], name.as_str());
+        assert!(
+            table.contains(&format!("| {name} | {mu} | 20 % |")),
+            "{table}"
+        );
+        let (lb, ub) = (
+            row["lower_bound"].as_f64().unwrap(),
+            row["upper_bound"].as_f64().unwrap(),
+        );
+        let gap = row["gap"].as_f64().unwrap();
+        assert!(lb <= ub && ((ub - lb) / ub - gap).abs() < 1e-9, "{row}");
+        assert_eq!(row["converged"].as_bool().unwrap(), gap <= 0.2, "{row}");
+        assert!(row["rounds"].as_u64().unwrap() >= 1);
+        assert!(row["first_lower_bound"].as_f64().unwrap() <= lb + 1e-9);
+        let c = certify(
+            &small(h, mu),
+            &PlanOptions {
+                threads: 1,
+                ..PlanOptions::default()
+            },
+            &CertifyOptions {
+                time_limit_s: 60.0,
+                ..CertifyOptions::new(0.2)
+            },
+            &|_| {},
+        )
+        .unwrap();
+        // The first round is the same model in both runs.
+        let first = c.rounds[0].lower_bound.unwrap();
+        let bench_first = row["first_lower_bound"].as_f64().unwrap();
+        assert!(
+            (first - bench_first).abs() <= 1e-6 * first.abs(),
+            "{first} against {bench_first}"
+        );
+    }
+    let out = crate::common::command()
+        .args(["bench", "--certify", "0.05"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("name the scenario files"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The optimistic model charges each step the largest of its cell's planes (the cell's own
 /// and its extra lower planes, `RiskTable::lower_planes`): the MILP's optimum is then exactly
 /// μ1·t + μ2·(the linearised exposure the report recomputes from the table) in every

@@ -1,6 +1,8 @@
 //! `uavmilp bench`: every formulation on every scenario, interleaved, as a Markdown table
-//! and JSON rows; exit 1 when the formulations disagree on an optimum.
+//! and JSON rows; exit 1 when the formulations disagree on an optimum. With `--certify TOL`,
+//! each named scenario's certificate instead ([`certificates`]).
 
+mod certificates;
 mod harness;
 
 use std::path::Path;
@@ -30,6 +32,9 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     outputs.add("--out", args.out.as_ref(), Kind::Text);
     outputs.add("--json", args.json.as_ref(), Kind::Text);
     outputs.check()?;
+    if let Some(tolerance) = args.certify {
+        return run_certificates(&args, tolerance);
+    }
     let files = if args.scenarios.is_empty() {
         harness::scenario_files(Path::new(SUITE)).map_err(|e| {
             let cwd = std::env::current_dir()
@@ -73,4 +78,44 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         tellln!("uavmilp: formulations disagree: {d}");
     }
     Ok(exit_code(disagreements.is_empty()))
+}
+
+/// `bench --certify TOL FILES...`: the certificates, their table and JSON.
+fn run_certificates(args: &BenchArgs, tolerance: f64) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        tolerance.is_finite() && (0.0..1.0).contains(&tolerance),
+        "--certify {tolerance}: expected a relative gap in [0, 1), such as 0.05"
+    );
+    anyhow::ensure!(
+        !args.scenarios.is_empty(),
+        "--certify: name the scenario files to certify (`uavmilp bench --certify 0.05 \
+         path/to/*.toml`); the suite in {SUITE}/ is for comparing formulations"
+    );
+    let scenarios = args
+        .scenarios
+        .iter()
+        .map(|f| Scenario::from_file(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let rows = certificates::run(&scenarios, tolerance, args.time_limit, args.threads, &|r| {
+        tellln!(
+            "certificate {}: gap {} after {} round(s), {:.1} s; {}",
+            r.scenario,
+            r.gap
+                .map_or_else(|| "none".into(), |g| format!("{:.3} %", 100.0 * g)),
+            r.rounds,
+            r.time_s,
+            r.error.as_deref().unwrap_or(&r.stop)
+        );
+    });
+    let table = certificates::markdown(&rows, args.time_limit, args.threads);
+    say!("{table}");
+    let mut written = Vec::new();
+    if let Some(path) = &args.out {
+        written.push((path.clone(), table.clone().into_bytes()));
+    }
+    if let Some(path) = &args.json {
+        written.push((path.clone(), certificates::json(&rows).into_bytes()));
+    }
+    outputs::write(written)?;
+    Ok(exit_code(rows.iter().all(|r| r.error.is_none())))
 }
