@@ -64,15 +64,7 @@ pub(crate) fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     };
     let rows = harness::run(&scenarios, &options, &progress::Lines);
     let table = harness::markdown(&rows, &options);
-    say!("{table}");
-    let mut written = Vec::new();
-    if let Some(path) = &args.out {
-        written.push((path.clone(), table.clone().into_bytes()));
-    }
-    if let Some(path) = &args.json {
-        written.push((path.clone(), harness::json(&rows).into_bytes()));
-    }
-    outputs::write(written)?;
+    print_and_write(&args, &table, || harness::json(&rows))?;
     let disagreements = harness::check_agreement(&rows);
     for d in &disagreements {
         tellln!("uavmilp: formulations disagree: {d}");
@@ -108,14 +100,24 @@ fn run_certificates(args: &BenchArgs, tolerance: f64) -> anyhow::Result<ExitCode
         );
     });
     let table = certificates::markdown(&rows, args.time_limit, args.threads);
+    print_and_write(args, &table, || certificates::json(&rows))?;
+    Ok(exit_code(rows.iter().all(|r| r.error.is_none())))
+}
+
+/// Prints the Markdown table and writes it to `--out` and the JSON rows to `--json`.
+fn print_and_write(
+    args: &BenchArgs,
+    table: &str,
+    json: impl FnOnce() -> String,
+) -> anyhow::Result<()> {
     say!("{table}");
     let mut written = Vec::new();
     if let Some(path) = &args.out {
-        written.push((path.clone(), table.clone().into_bytes()));
+        written.push((path.clone(), table.as_bytes().to_vec()));
     }
     if let Some(path) = &args.json {
-        written.push((path.clone(), certificates::json(&rows).into_bytes()));
+        written.push((path.clone(), json().into_bytes()));
     }
     outputs::write(written)?;
-    Ok(exit_code(rows.iter().all(|r| r.error.is_none())))
+    Ok(())
 }
