@@ -129,7 +129,7 @@ pub fn markdown(rows: &[CertificateRow], time_limit_s: f64, threads: usize) -> S
     for r in rows {
         let gap = r
             .gap
-            .map_or_else(|| "—".into(), |g| format!("{:.2} %", 100.0 * g));
+            .map_or_else(|| "—".into(), |g| format!("{:.3} %", 100.0 * g));
         let gap = if r.converged {
             format!("**{gap}**")
         } else {
