@@ -337,7 +337,8 @@ fn bench_certify_writes_a_row_per_scenario_that_parses_back() {
             &|_| {},
         )
         .unwrap();
-        // The first round is the same model in both runs.
+        // The first round has the same cells and start in both runs (the small scenario's
+        // own plan ends well within its share of the time).
         let first = c.rounds[0].lower_bound.unwrap();
         let bench_first = row["first_lower_bound"].as_f64().unwrap();
         assert!(

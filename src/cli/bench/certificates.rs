@@ -1,8 +1,8 @@
 //! `uavmilp bench --certify TOL`: the certificate of every scenario (`solve --certify`), one
 //! after the other, as a Markdown table and JSON rows: the bracket on the exact-risk optimum,
-//! how it ended, its rounds and its time, and its first round apart (the same start and
-//! cells in every run, so the figure to compare builds by; later rounds follow their
-//! predecessors' cuts and splits, which move with a 1 % bound).
+//! how it ended, its rounds and its time, and its first round apart (the same cells in every
+//! run, so the figure to compare builds by; later rounds follow their predecessors' cuts and
+//! splits, which move with each round's bound).
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -115,10 +115,11 @@ pub fn markdown(rows: &[CertificateRow], time_limit_s: f64, threads: usize) -> S
         "{} scenario(s), one certificate each (`solve --certify TOL`), one after the other; \
          time limit {time_limit_s} s per certificate (fits, rounds and polishes); {threads} \
          solver thread(s). LB: the best bound of the optimistic MILPs, UB: the exact J of the \
-         best polished trajectory, gap (UB − LB)/UB. Round 0 is the same model in every run \
-         (its start and cells do not depend on timing): its bound and solve time are the \
-         figures to compare builds by; the later rounds follow the earlier ones' cuts and \
-         splits, which move with each round's 1 % bound (at TOL = 5 %).\n",
+         best polished trajectory, gap (UB − LB)/UB. Round 0 has the same cells in every run \
+         and its bound moves at most within the rounds' gap (it was the same in every run \
+         measured): its bound and solve time are the figures to compare builds by; the later \
+         rounds follow the earlier ones' cuts and splits, which move with each round's bound \
+         (1 % at TOL = 5 %).\n",
         rows.len()
     );
     let _ = writeln!(
