@@ -60,11 +60,26 @@ pub fn run(
             let clock = Instant::now();
             let result = certify(s, &plan_options, &options, &|_| {});
             let time_s = clock.elapsed().as_secs_f64();
+            // What a certificate that could not run reports: its name, weight and time.
+            let unrun = CertificateRow {
+                scenario: name,
+                mu_risk: s.objective.mu_risk,
+                tolerance,
+                lower_bound: None,
+                upper_bound: None,
+                gap: None,
+                converged: false,
+                stop: "error".into(),
+                rounds: 0,
+                last_cells: None,
+                last_binaries: None,
+                first_lower_bound: None,
+                first_solve_s: None,
+                time_s,
+                error: None,
+            };
             let row = match result {
                 Ok(c) => CertificateRow {
-                    scenario: name,
-                    mu_risk: s.objective.mu_risk,
-                    tolerance,
                     lower_bound: c.lower_bound,
                     upper_bound: c.upper_bound,
                     gap: c.gap,
@@ -75,25 +90,11 @@ pub fn run(
                     last_binaries: c.rounds.last().map(|r| r.binaries),
                     first_lower_bound: c.rounds.first().and_then(|r| r.lower_bound),
                     first_solve_s: c.rounds.first().map(|r| r.solve_time_s),
-                    time_s,
-                    error: None,
+                    ..unrun
                 },
                 Err(e) => CertificateRow {
-                    scenario: name,
-                    mu_risk: s.objective.mu_risk,
-                    tolerance,
-                    lower_bound: None,
-                    upper_bound: None,
-                    gap: None,
-                    converged: false,
-                    stop: "error".into(),
-                    rounds: 0,
-                    last_cells: None,
-                    last_binaries: None,
-                    first_lower_bound: None,
-                    first_solve_s: None,
-                    time_s,
                     error: Some(e.to_string()),
+                    ..unrun
                 },
             };
             tell(&row);
