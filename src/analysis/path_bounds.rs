@@ -63,8 +63,7 @@
 use super::free_space::{FreeSpace, span};
 use super::hop_kernel::{HopKernel, box_meets_polygon, hop_set};
 use super::reach::Reach;
-use crate::risk::optimistic::Headings;
-use crate::risk::{RiskFunction, RiskModel, RiskTable};
+use crate::risk::{RiskTable, optimistic};
 use crate::scenario::Scenario;
 
 /// How fine a grid the programmes may take: the work (grid cells × steps; each cell and step
@@ -717,23 +716,13 @@ fn cell_costs(space: &FreeSpace, s: &Scenario, table: &RiskTable) -> Vec<f64> {
                 let exact = table
                     .floor_risk
                     .as_ref()
-                    .map_or(0.0, |f| least_exact_value(f, gx, gy));
+                    .and_then(|f| optimistic::lower_bound_at_any_velocity(f, gx, gy))
+                    .unwrap_or(0.0);
                 cost[j * nx + i] = dt * least.max(exact).max(0.0);
             }
         }
     }
     cost
-}
-
-/// A proven lower bound of the risk function over a closed box of positions, every heading
-/// and speed and at rest (0 where it has none: no bound is then claimed).
-fn least_exact_value(f: &RiskFunction, x_km: [f64; 2], y_km: [f64; 2]) -> f64 {
-    let moving = f.lower_bound(x_km, y_km, Headings::Within([0.0, std::f64::consts::TAU]));
-    let at_rest = f.lower_bound(x_km, y_km, Headings::Rest);
-    match (moving, at_rest) {
-        (Some(a), Some(b)) => a.min(b),
-        _ => 0.0,
-    }
 }
 
 #[cfg(test)]
@@ -1138,9 +1127,13 @@ mod tests {
         );
         let reach = Reach::of(&s);
         let floors = |t: &RiskTable| PathBounds::of(&s, t, &reach, GridLimits::QUICK).unwrap();
-        let (low, high) = (floors(&zero).by_arrival(), floors(&with_risk).by_arrival());
-        assert!(low.iter().flatten().all(|&f| f == 0.0));
-        assert!(high.iter().flatten().all(|&f| f > 0.0), "{high:?}");
-        assert!(floors(&with_risk).above_planes() && !floors(&zero).above_planes());
+        let (low, high) = (floors(&zero), floors(&with_risk));
+        let (low_floors, high_floors) = (low.by_arrival(), high.by_arrival());
+        assert!(low_floors.iter().flatten().all(|&f| f == 0.0));
+        assert!(
+            high_floors.iter().flatten().all(|&f| f > 0.0),
+            "{high_floors:?}"
+        );
+        assert!(high.above_planes() && !low.above_planes());
     }
 }

@@ -261,6 +261,17 @@ pub(crate) fn look_lower_bound(
     -(-pd.min(PD_CAP)).ln_1p()
 }
 
+/// A proven lower bound of the risk over a closed box of positions (km) at every velocity:
+/// every heading and speed, and at rest; `None` where the model proves none.
+pub fn lower_bound_at_any_velocity<M: RiskModel + ?Sized>(
+    model: &M,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+) -> Option<f64> {
+    let moving = model.lower_bound(x_km, y_km, Headings::Within([0.0, TAU]))?;
+    Some(moving.min(model.lower_bound(x_km, y_km, Headings::Rest)?))
+}
+
 /// A proven lower bound of D over a box of positions (km) × headings (module docs).
 pub fn detection_lower_bound(
     m: &DetectionModel,

@@ -60,8 +60,9 @@ pub fn run(
             let clock = Instant::now();
             let result = certify(s, &plan_options, &options, &|_| {});
             let time_s = clock.elapsed().as_secs_f64();
-            // What a certificate that could not run reports: its name, weight and time.
-            let unrun = CertificateRow {
+            // The scenario's own fields; a certificate that could not run reports only these
+            // and its error.
+            let base = CertificateRow {
                 scenario: name,
                 mu_risk: s.objective.mu_risk,
                 tolerance,
@@ -90,11 +91,11 @@ pub fn run(
                     last_binaries: c.rounds.last().map(|r| r.binaries),
                     first_lower_bound: c.rounds.first().and_then(|r| r.lower_bound),
                     first_solve_s: c.rounds.first().map(|r| r.solve_time_s),
-                    ..unrun
+                    ..base
                 },
                 Err(e) => CertificateRow {
                     error: Some(e.to_string()),
-                    ..unrun
+                    ..base
                 },
             };
             tell(&row);
