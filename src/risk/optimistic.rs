@@ -865,6 +865,61 @@ pub fn heading_cut<M: RiskModel + ?Sized>(
 /// The proofs of heading cuts stop within this share of f's scale on the cell.
 const CUT_REL_TOL: f64 = 1e-2;
 
+/// Headings at which [`box_planes`] anchors its heading cuts.
+pub const BOX_PLANE_HEADINGS: usize = 16;
+
+/// Planes on or below f over a small box of positions and every velocity of speed at most
+/// `speed_kms` (v = 0 included): the proven least value of f on the box at any velocity (a
+/// constant), and the heading cuts ([`heading_cut`]) through its centre at
+/// [`BOX_PLANE_HEADINGS`] headings flown at `anchor_speed_kms`. Where a step's position is known
+/// to lie in a box much smaller than its cell (the target, at the arrival step), these bound
+/// the exact risk there far more closely than the cell's planes, which must hold on the whole
+/// cell. Empty when the model has no proven bound.
+pub fn box_planes<M: RiskModel + ?Sized>(
+    model: &M,
+    x_km: [f64; 2],
+    y_km: [f64; 2],
+    anchor_speed_kms: f64,
+    speed_kms: f64,
+    floor_tol: f64,
+) -> Vec<Plane> {
+    // A box of at least a metre a side: the samples and the proofs want an interior, and a
+    // plane below f on the larger box is below it on the smaller.
+    let pad = |r: [f64; 2]| {
+        let half = ((r[1] - r[0]) / 2.0).max(5e-4);
+        let mid = (r[0] + r[1]) / 2.0;
+        [mid - half, mid + half]
+    };
+    let (x_km, y_km) = (pad(x_km), pad(y_km));
+    let Some(least) = lower_bound_at_any_velocity(model, x_km, y_km) else {
+        return Vec::new();
+    };
+    let constant = Plane {
+        a: 0.0,
+        b: 0.0,
+        c: 0.0,
+        d: 0.0,
+        e: least,
+    };
+    let centre = ((x_km[0] + x_km[1]) / 2.0, (y_km[0] + y_km[1]) / 2.0);
+    let mut planes = vec![constant];
+    for k in 0..BOX_PLANE_HEADINGS {
+        let th = TAU * k as f64 / BOX_PLANE_HEADINGS as f64;
+        let velocity = (anchor_speed_kms * th.cos(), anchor_speed_kms * th.sin());
+        // What the planes so far give at this velocity: a cut must beat them all.
+        let current = planes
+            .iter()
+            .map(|p| p.eval(centre.0, centre.1, velocity.0, velocity.1))
+            .fold(0.0, f64::max);
+        if let Some(cut) = heading_cut(
+            model, x_km, y_km, centre, velocity, speed_kms, floor_tol, current,
+        ) {
+            planes.push(cut);
+        }
+    }
+    planes
+}
+
 /// The optimistic sector offsets of every cell (module docs): each cell's plane is lowered by
 /// its least offset so that every Δ ≥ 0; `None` when the model has no proven lower bound.
 pub fn sector_offsets<M: RiskModel + ?Sized>(
@@ -1061,6 +1116,49 @@ mod tests {
                         "{case}: cut {here}, planes {current}, envelope {envelope}, D {f}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn box_planes_stay_below_d_on_their_box_and_follow_it_at_every_heading() {
+        let speed = 0.05;
+        for ratio in [0.5, 1.6] {
+            let m = radar(1.5, ratio);
+            // A point (a target with no tolerance) and a box of 200 m × 100 m, both 1.3 km
+            // from the radar's ground point.
+            for (b, cell) in [([1.1, 1.1], [0.9, 0.9]), ([1.0, 1.2], [0.85, 0.95])]
+                .into_iter()
+                .enumerate()
+            {
+                let case = format!("k = {ratio}, box {cell:?}");
+                let planes = box_planes(&m, cell.0, cell.1, 0.04, speed, 0.0);
+                assert!(planes.len() > 1, "{case}: {} planes", planes.len());
+                for (k, p) in planes.iter().enumerate() {
+                    let (worst, _) = worst_excess(&m, p, cell, 0xb0c5 + (4 * b + k) as u64);
+                    assert!(worst <= 0.0, "{case}, plane {k}: above D by {worst:e}");
+                    let rest = m.value(cell.0[0], cell.1[0], 0.0, 0.0);
+                    assert!(
+                        p.eval(cell.0[0], cell.1[0], 0.0, 0.0) <= rest,
+                        "{case}: rest"
+                    );
+                }
+                // At the centre, flown at the anchors' speed, their largest value follows D
+                // at every heading, between the anchors too.
+                let (x, y) = ((cell.0[0] + cell.0[1]) / 2.0, (cell.1[0] + cell.1[1]) / 2.0);
+                let mut least_share = f64::INFINITY;
+                for k in 0..360 {
+                    let th = TAU * f64::from(k) / 360.0;
+                    let (vx, vy) = (0.04 * th.cos(), 0.04 * th.sin());
+                    let best = planes
+                        .iter()
+                        .map(|p| p.eval(x, y, vx, vy))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    least_share = least_share.min(best / m.value(x, y, vx, vy));
+                }
+                // Measured: 0.91 at the point and 0.89 on the box (k = 0.5, the worst heading
+                // lies between two anchors).
+                assert!(least_share > 0.85, "{case}: {least_share}");
             }
         }
     }

@@ -498,6 +498,7 @@ fn heading_cuts_keep_every_round_below_every_fit_and_every_polish() {
 
 /// Floors on the exact risk (`PlanOptions::exact_floors`, the certificate's rounds) make the
 /// optimistic MILP a relaxation of the exact problem rather than of its planes: its bound is
+/// (with the arrival step's planes on the target box, `optimistic::box_planes`)
 /// never below the planes' own, rises above it where the route must pass the radar, and
 /// stays below the exact J of every other fit's plan, polished or not, of the planes-only
 /// bound's trajectory and of its own. Its objective may exceed the planes' J of its
@@ -525,6 +526,15 @@ fn exact_floors_lift_the_optimistic_bound_and_stay_below_every_exact_j() {
         if lb > planes_only * (1.0 + 1e-4) {
             lifted += 1;
         }
+        // Every row the exposure meets (the cells' planes, the floors, the arrival step's
+        // planes on the target box) lies below the exact risk, so at its own trajectory the
+        // MILP's objective is at most that trajectory's exact J.
+        let own = exact_objective(&s, &verified(&floored, "exact floors"));
+        let objective = floored.objective.expect("an objective");
+        assert!(
+            objective <= own * (1.0 + 1e-6),
+            "h {h}, μ2 {mu}: MILP objective {objective} > its trajectory's exact J {own}"
+        );
         let mut trajectories = vec![
             verified(&planes_report, "planes only"),
             verified(&floored, "exact floors"),
