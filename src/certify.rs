@@ -130,6 +130,9 @@ pub struct CertificateRound {
     pub binaries: usize,
     /// Heading cuts of the round's table (all cells).
     pub heading_cuts: usize,
+    /// True for a round that re-solved the previous round's model, unchanged, to the tighter
+    /// gap the tolerance needed (that round's optimum lay just above the target).
+    pub proof_only: bool,
     /// How the optimistic MILP ended.
     pub status: PlanStatus,
     /// This round's lower bound.
@@ -536,6 +539,8 @@ pub fn certify(
     // build will take: the last round's per cell, times this round's cells.
     let mut polish_estimate_s: f64 = 1.0;
     let mut build_per_cell_s = 0.0;
+    // Whether this round re-solves the last round's model to a tighter gap.
+    let mut proof_only = false;
     let (stop, words) = loop {
         // The round's plan (fit, build and MILP) may run until what its polish needs is left;
         // it starts only if its fit leaves the MILP at least a second (a fit is not stopped
@@ -587,6 +592,7 @@ pub fn certify(
             cells: [s.x_breaks_km().len() - 1, s.y_breaks_km().len() - 1],
             binaries: report.model.binaries,
             heading_cuts: report.table.as_ref().map_or(0, |t| t.heading_cut_count()),
+            proof_only,
             status: report.status,
             lower_bound: lb,
             upper_bound: best.as_ref().map(|b| b.0),
@@ -644,9 +650,26 @@ pub fn certify(
                 format!("round limit of {}", options.max_rounds),
             );
         }
+        let this_report = last_report.as_ref().expect("this round's report");
+        // A round whose optimum lies just above the bound the tolerance needs, by less than
+        // the rounds' gap gives up, is solved once more as it is, from its own trajectory: the
+        // search then proves every step to the smaller gap that reaches the target
+        // (`PlanOptions::bound_target`), which certifies unless a better point turns up.
+        // Refining instead would cost a larger model for what a tighter proof gives.
+        let target = best
+            .as_ref()
+            .map(|b| (1.0 - 0.999 * options.tolerance) * b.0);
+        let round_gap = this_report.solved_to_gap.unwrap_or(mip_gap);
+        if !proof_only
+            && status == PlanStatus::Optimal
+            && crate::search::tightened_gap(target, this_report.objective, round_gap).is_some()
+        {
+            proof_only = true;
+            continue;
+        }
+        proof_only = false;
         // Heading cuts where the trajectory flew across the radial; the deficits that decide
         // the splits are then those the cuts leave.
-        let this_report = last_report.as_ref().expect("this round's report");
         let cuts = if cut_headings {
             heading_cuts(&s, &table, &model, this_report)
         } else {

@@ -388,7 +388,7 @@ pub(crate) fn decomposed(
 /// The gap that takes the bound to `target` if the incumbent stays at `seed`: the relative
 /// distance between them, where it is below `gap` (the gap gives up more) and at least a
 /// tenth of it (a much tighter proof would rarely pay for its time); `None` otherwise.
-fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64> {
+pub(crate) fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64> {
     let (target, seed) = (target?, seed?);
     let needed = (seed - target) / seed.abs().max(1e-12);
     (needed < gap && needed >= gap / 10.0).then_some(needed)

@@ -89,12 +89,17 @@ pub(super) fn certified(
         }
         let num = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.6}"));
         println!(
-            "round {:<5} {} × {} cells, {} binaries, {} heading cuts, {}: LB {}, UB {} (its trajectory exact {}, polished {}), solve {:.2} s",
+            "round {:<5} {} × {} cells, {} binaries, {} heading cuts{}, {}: LB {}, UB {} (its trajectory exact {}, polished {}), solve {:.2} s",
             r.round,
             r.cells[0],
             r.cells[1],
             r.binaries,
             r.heading_cuts,
+            if r.proof_only {
+                ", the last model proved further"
+            } else {
+                ""
+            },
             r.status.word(),
             num(r.lower_bound),
             num(r.upper_bound),

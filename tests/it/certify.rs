@@ -130,6 +130,47 @@ fn the_polish_lowers_the_exact_j_of_a_least_squares_plan_at_low_altitude() {
     );
 }
 
+/// A round whose optimum lies just above the bound the tolerance needs is solved once more as
+/// it is (same cells and cuts) to the tighter gap that reaches it, never twice in a row; on
+/// this case (measured) the certificate converges on such a round, its bound still below the
+/// exact J of the UB trajectory.
+#[test]
+fn a_round_just_above_the_target_is_proved_further_on_the_same_model() {
+    let s = small(1.0, 5.0);
+    let opts = CertifyOptions {
+        time_limit_s: 60.0,
+        ..CertifyOptions::new(0.05)
+    };
+    let c = certify(&s, &options(), &opts, &|_| {}).unwrap();
+    let (lb, ub) = (c.lower_bound.unwrap(), c.upper_bound.unwrap());
+    assert!(lb <= ub, "{lb} > {ub}");
+    assert!(c.converged, "{}", c.stop_words);
+    assert!(
+        c.rounds.iter().any(|r| r.proof_only),
+        "no round proved further"
+    );
+    for pair in c.rounds.windows(2) {
+        let (before, this) = (&pair[0], &pair[1]);
+        if this.proof_only {
+            assert!(!before.proof_only, "two rounds in a row on one model");
+            assert_eq!(this.cells, before.cells);
+            assert_eq!(this.heading_cuts, before.heading_cuts);
+        }
+    }
+    let last = c.rounds.last().unwrap();
+    assert!(last.proof_only, "converged on round {}", last.round);
+    assert!(
+        last.lower_bound.unwrap() >= (1.0 - 0.05) * ub,
+        "{:?}",
+        last.lower_bound
+    );
+    let json: serde_json::Value = serde_json::from_str(&c.to_json()).unwrap();
+    assert_eq!(
+        json["certificate"]["rounds"][last.round]["proof_only"],
+        serde_json::Value::Bool(true)
+    );
+}
+
 #[test]
 fn a_certificate_brackets_the_exact_optimum_and_reports_its_rounds() {
     let s = small(1.5, 20.0);
