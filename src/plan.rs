@@ -127,6 +127,28 @@ fn with_effective_budget(scenario: &Scenario) -> std::borrow::Cow<'_, Scenario> 
     }
 }
 
+/// Planes on or below the exact risk over the target box (padded to a metre a side) and
+/// every velocity the MILP may take (the speed polygon's corners, with room for the solver's
+/// tolerances, as the heading cuts have it): [`crate::risk::optimistic::box_planes`].
+fn arrival_planes(
+    s: &Scenario,
+    detection: &RiskFunction,
+    table: &RiskTable,
+) -> Vec<crate::risk::fit::Plane> {
+    use crate::risk::optimistic;
+    let ([x, y], tol) = (s.mission.target_km, s.mission.target_tolerance_km);
+    let (rx, ry) = table.bounds_km();
+    let floor_tol = optimistic::REGION_REL_TOL * optimistic::region_scale(detection, rx, ry);
+    optimistic::box_planes(
+        detection,
+        [x - tol, x + tol],
+        [y - tol, y + tol],
+        s.vehicle.v_max_kms(),
+        s.vehicle.v_component_bound_kms() * (1.0 + 1e-6),
+        floor_tol,
+    )
+}
+
 /// Plans a validated scenario with a given solver.
 pub fn plan_with(
     scenario: &Scenario,
@@ -157,6 +179,7 @@ pub fn plan_with(
         && scenario.terrain.is_none()
         && table.layers.is_none()
     {
+        table.arrival_planes = arrival_planes(scenario, &detection, &table);
         table.floor_risk = Some(detection.clone());
     }
     let table = Arc::new(table);

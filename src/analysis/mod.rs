@@ -83,6 +83,7 @@ impl<'a> Analysis<'a> {
                 heading_cuts: None,
                 layers: None,
                 floor_risk: None,
+                arrival_planes: Vec::new(),
                 ..table.clone()
             }),
             cap_path_bounds: OnceLock::new(),

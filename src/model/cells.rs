@@ -15,7 +15,8 @@ use super::builder::Builder;
 use super::milp::{Milp, Var};
 use super::{RiskLayout, heading};
 use crate::analysis::reach::Interval;
-use crate::risk::{RiskTable, optimistic, radial};
+use crate::risk::fit::Plane;
+use crate::risk::{RiskTable, radial};
 
 const NEG: f64 = f64::NEG_INFINITY;
 const POS: f64 = f64::INFINITY;
@@ -61,14 +62,18 @@ impl Builder<'_> {
                 .fold(0.0, f64::max);
             // At a fixed arrival the position lies in the target box: where the table has the
             // exact risk (a certificate's round), planes proven below it on that box bound the
-            // step far more closely than the cells' planes (`optimistic::box_planes`).
-            let arrival_planes = self.arrival_planes(table, t);
+            // step far more closely than the cells' planes (`RiskTable::arrival_planes`). The
+            // MILP stays a relaxation of the exact-risk problem.
+            let at_arrival = self.fixed() && !self.opts.free_end && t == h;
+            let arrival_planes: &[Plane] = if at_arrival {
+                &table.arrival_planes
+            } else {
+                &[]
+            };
+            let ([tx, ty], tol) = (self.s.mission.target_km, self.s.mission.target_tolerance_km);
             let m_exposure = arrival_planes
                 .iter()
-                .map(|p| {
-                    let (x, y) = self.pruning_box(t).expect("arrival planes need the box");
-                    dt * p.max_over([x.lo, x.hi], [y.lo, y.hi], v_bar)
-                })
+                .map(|p| dt * p.max_over([tx - tol, tx + tol], [ty - tol, ty + tol], v_bar))
                 .fold(dt * d_max, f64::max);
             // Largest guaranteed exposure of the step over the candidate cells: its column's
             // bound and the M that voids its row after arrival (the copies stay in their cell).
@@ -497,38 +502,6 @@ pub(super) fn cell_box(
 impl Builder<'_> {
     /// The pre-arrival box of step t when pruning (`None` otherwise): what cell copies are
     /// cut by ([`cell_box`]).
-    /// Planes on or below the table's exact risk ([`RiskTable::floor_risk`]) over the target
-    /// box and every velocity, for the arrival step of a fixed-arrival model
-    /// ([`optimistic::box_planes`]); empty at other steps, in free-end models and without
-    /// the exact risk. The MILP stays a relaxation of the exact-risk problem: its arrival
-    /// state lies in that box.
-    fn arrival_planes(&self, table: &RiskTable, t: usize) -> Vec<crate::risk::fit::Plane> {
-        let (Some(f), Some((bx, by))) = (table.floor_risk.as_ref(), self.pruning_box(t)) else {
-            return Vec::new();
-        };
-        if !self.fixed()
-            || self.opts.free_end
-            || t != self.horizon
-            || bx.is_empty()
-            || by.is_empty()
-        {
-            return Vec::new();
-        }
-        let (rx, ry) = table.bounds_km();
-        let floor_tol = optimistic::REGION_REL_TOL * optimistic::region_scale(f, rx, ry);
-        // Every velocity the MILP may take (the speed polygon's corners), with room for the
-        // solver's tolerances, as the heading cuts have it.
-        let speed = self.s.vehicle.v_component_bound_kms() * (1.0 + 1e-6);
-        optimistic::box_planes(
-            f,
-            [bx.lo, bx.hi],
-            [by.lo, by.hi],
-            self.s.vehicle.v_max_kms(),
-            speed,
-            floor_tol,
-        )
-    }
-
     pub(super) fn pruning_box(&self, t: usize) -> Option<(Interval, Interval)> {
         self.opts
             .prune

@@ -143,6 +143,10 @@ pub struct RiskTable {
     /// ([`crate::plan::PlanOptions::exact_floors`]), whose MILP must only be a relaxation of
     /// the exact problem, not of its own planes. `None` otherwise.
     pub floor_risk: Option<RiskFunction>,
+    /// Planes on or below [`RiskTable::floor_risk`] over the target box and every velocity the
+    /// vehicle can fly ([`optimistic::box_planes`]), which the arrival step's exposure of a
+    /// fixed-arrival model must also meet: set with `floor_risk`, empty otherwise.
+    pub arrival_planes: Vec<Plane>,
 }
 
 impl RiskTable {
@@ -487,6 +491,7 @@ impl RiskTable {
             layers: None,
             radial: None,
             floor_risk: None,
+            arrival_planes: Vec::new(),
         }
     }
 
