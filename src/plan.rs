@@ -127,16 +127,18 @@ fn with_effective_budget(scenario: &Scenario) -> std::borrow::Cow<'_, Scenario> 
     }
 }
 
-/// Planes on or below the exact risk over the target box (padded to a metre a side) and
-/// every velocity the MILP may take (the speed polygon's corners, with room for the solver's
-/// tolerances, as the heading cuts have it): [`crate::risk::optimistic::box_planes`].
-fn arrival_planes(
+/// Planes on or below the exact risk over the box `centre` ± `tol` (the target's or a
+/// waypoint's; padded to a metre a side) and every velocity the MILP may take (the speed
+/// polygon's corners, with room for the solver's tolerances, as the heading cuts have it):
+/// [`crate::risk::optimistic::box_planes`].
+fn box_planes(
     s: &Scenario,
     detection: &RiskFunction,
     table: &RiskTable,
+    [x, y]: [f64; 2],
+    tol: f64,
 ) -> Vec<crate::risk::fit::Plane> {
     use crate::risk::optimistic;
-    let ([x, y], tol) = (s.mission.target_km, s.mission.target_tolerance_km);
     let (rx, ry) = table.bounds_km();
     let floor_tol = optimistic::REGION_REL_TOL * optimistic::region_scale(detection, rx, ry);
     optimistic::box_planes(
@@ -179,7 +181,19 @@ pub fn plan_with(
         && scenario.terrain.is_none()
         && table.layers.is_none()
     {
-        table.arrival_planes = arrival_planes(scenario, &detection, &table);
+        table.arrival_planes = box_planes(
+            scenario,
+            &detection,
+            &table,
+            scenario.mission.target_km,
+            scenario.mission.target_tolerance_km,
+        );
+        table.waypoint_planes = scenario
+            .mission
+            .waypoints
+            .iter()
+            .map(|w| box_planes(scenario, &detection, &table, w.position_km, w.tolerance_km))
+            .collect();
         table.floor_risk = Some(detection.clone());
     }
     let table = Arc::new(table);

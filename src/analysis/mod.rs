@@ -84,6 +84,7 @@ impl<'a> Analysis<'a> {
                 layers: None,
                 floor_risk: None,
                 arrival_planes: Vec::new(),
+                waypoint_planes: Vec::new(),
                 ..table.clone()
             }),
             cap_path_bounds: OnceLock::new(),

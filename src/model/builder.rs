@@ -73,6 +73,8 @@ pub(super) struct Builder<'a> {
     pub(super) milp: Milp,
     pub(super) layout: Layout,
     pub(super) objective_offset: f64,
+    /// The waypoint visit binaries (waypoint, step, ω_{w,t}), as `mission.rs` adds them.
+    pub(super) visits: Vec<(usize, usize, Var)>,
 }
 
 impl Builder<'_> {

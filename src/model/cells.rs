@@ -6,6 +6,10 @@
 //! The extra lower planes and heading cuts add one row each, e_t ≥ Δt·Σ_i plane_{k,i}(copies);
 //! the radial bound (`risk::radial`) its own wedge choice and e_t ≥ Δt·Σ_k ε_k
 //! ([`Builder::radial_rows`]).
+//! Where the table has the exact risk (a certificate's round), the arrival step of a
+//! fixed-arrival model also meets e_T ≥ Δt·p(r_T, v_T) for each of
+//! [`RiskTable::arrival_planes`], and a step that may visit waypoint w meets
+//! e_t ≥ Δt·p(r_t, v_t) − M(1 − ω_{w,t}) for each of [`RiskTable::waypoint_planes`].
 //! When zero velocity terms are dropped, only the cells with velocity terms get velocity
 //! copies; the others share one copy of the rest, within the velocity box times their
 //! binaries' sum.
@@ -71,9 +75,27 @@ impl Builder<'_> {
                 &[]
             };
             let ([tx, ty], tol) = (self.s.mission.target_km, self.s.mission.target_tolerance_km);
+            // Likewise a waypoint's planes at a step that may visit it, relaxed by M(1 − ω).
+            let visits: Vec<(usize, Var)> = self
+                .visits
+                .iter()
+                .filter(|&&(w, at, _)| {
+                    at == t && table.waypoint_planes.get(w).is_some_and(|p| !p.is_empty())
+                })
+                .map(|&(w, _, omega)| (w, omega))
+                .collect();
+            let box_of =
+                |p: [f64; 2], tol: f64| ([p[0] - tol, p[0] + tol], [p[1] - tol, p[1] + tol]);
             let m_exposure = arrival_planes
                 .iter()
                 .map(|p| dt * p.max_over([tx - tol, tx + tol], [ty - tol, ty + tol], v_bar))
+                .chain(visits.iter().flat_map(|&(w, _)| {
+                    let wp = &self.s.mission.waypoints[w];
+                    let (bx, by) = box_of(wp.position_km, wp.tolerance_km);
+                    table.waypoint_planes[w]
+                        .iter()
+                        .map(move |p| dt * p.max_over(bx, by, v_bar))
+                }))
                 .fold(dt * d_max, f64::max);
             // Largest guaranteed exposure of the step over the candidate cells: its column's
             // bound and the M that voids its row after arrival (the copies stay in their cell).
@@ -292,6 +314,27 @@ impl Builder<'_> {
                     ],
                     POS,
                 );
+            }
+            for &(w, omega) in &visits {
+                let (rx, ry) = (self.reach_pos(0, t), self.reach_pos(1, t));
+                for (k, p) in table.waypoint_planes[w].iter().enumerate() {
+                    // e_t ≥ Δt·p(r_t, v_t) − M(1 − ω): M the plane's largest value wherever
+                    // the step can be, so that the row is void when the step does not visit.
+                    let m = dt * p.max_over([rx.lo, rx.hi], [ry.lo, ry.hi], v_bar).max(0.0);
+                    self.milp.row(
+                        format!("exposure_waypoint[waypoint={w}][t={t}][plane={k}]"),
+                        dt * p.e - m,
+                        vec![
+                            (e, 1.0),
+                            (self.layout.x[t], -dt * p.a),
+                            (self.layout.y[t], -dt * p.b),
+                            (self.layout.vx[t], -p.c),
+                            (self.layout.vy[t], -p.d),
+                            (omega, -m),
+                        ],
+                        POS,
+                    );
+                }
             }
             self.radial_rows(table, t, e);
             if cap_planes.is_some() {

@@ -293,6 +293,7 @@ impl Builder<'_> {
                 );
                 once.push((omega, 1.0));
                 steps.push((omega, t as f64));
+                self.visits.push((w, t, omega));
             }
             if once.is_empty() {
                 return Err(ProvenInfeasible(format!(

@@ -256,6 +256,7 @@ fn assemble(analysis: &Analysis, opts: BuildOptions) -> Result<Built, ProvenInfe
         milp: Milp::default(),
         layout: Layout::default(),
         objective_offset: 0.0,
+        visits: Vec::new(),
     };
     b.states_and_dynamics();
     b.limits();

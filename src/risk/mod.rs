@@ -147,6 +147,10 @@ pub struct RiskTable {
     /// vehicle can fly ([`optimistic::box_planes`]), which the arrival step's exposure of a
     /// fixed-arrival model must also meet: set with `floor_risk`, empty otherwise.
     pub arrival_planes: Vec<Plane>,
+    /// Per waypoint, planes on or below [`RiskTable::floor_risk`] over its visit box and
+    /// every velocity ([`optimistic::box_planes`]), which the exposure of the step that visits
+    /// it must also meet: set with `floor_risk`, empty otherwise.
+    pub waypoint_planes: Vec<Vec<Plane>>,
 }
 
 impl RiskTable {
@@ -492,6 +496,7 @@ impl RiskTable {
             radial: None,
             floor_risk: None,
             arrival_planes: Vec::new(),
+            waypoint_planes: Vec::new(),
         }
     }
 

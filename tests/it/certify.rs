@@ -599,6 +599,62 @@ fn exact_floors_lift_the_optimistic_bound_and_stay_below_every_exact_j() {
     assert!(lifted >= 1, "the exact floors lifted no bound");
 }
 
+/// A waypoint with no tolerance near the radar: in the certificate's rounds the step that
+/// visits it must expose at least planes proven below the exact risk on its box
+/// (`RiskTable::waypoint_planes`, relaxed by M(1 − ω) at the steps that may visit it). The
+/// bound stays below the exact J of the other fits' plans, polished or not, and of its own
+/// trajectory, and at that trajectory the MILP's objective is at most its exact J (checked to
+/// fail with the waypoint's planes scaled by 1.3, and with the sign of their M·ω flipped); the
+/// floored bound rises above the planes-only one.
+#[test]
+fn waypoint_planes_keep_the_bound_below_every_exact_j() {
+    let mut s = small(1.5, 20.0);
+    s.mission.waypoints = vec![uavmilp::scenario::Waypoint {
+        position_km: [0.4, 0.0],
+        tolerance_km: 0.0,
+    }];
+    // A round radar cross-section and finer cells: the planes follow f closely away from
+    // the waypoint, so the MILP's objective at its own trajectory lies near that trajectory's
+    // exact J and a visit row above f would show.
+    s.vehicle.rcs_axis_ratio = 1.0;
+    s.risk.cells = [8, 8];
+    let optimistic = with_fit(&s, FitKind::Optimistic);
+    let (planes_report, planes_only) = planned_bound(&optimistic);
+    let floored = plan(
+        &optimistic,
+        &PlanOptions {
+            exact_floors: true,
+            ..options()
+        },
+    )
+    .unwrap();
+    let lb = lower_bound_of(&floored, s.solver.mip_rel_gap).expect("a bound");
+    assert!(lb > planes_only * 1.01, "{lb} against {planes_only}");
+    let own = verified(&floored, "exact floors");
+    let objective = floored.objective.expect("an objective");
+    let own_exact = exact_objective(&s, &own);
+    assert!(
+        objective <= own_exact * (1.0 + 1e-6),
+        "MILP objective {objective} > its trajectory's exact J {own_exact}"
+    );
+    let mut trajectories = vec![verified(&planes_report, "planes only"), own];
+    for fit in [FitKind::LeastSquares, FitKind::Conservative] {
+        trajectories.push(verified(
+            &plan(&with_fit(&s, fit), &options()).unwrap(),
+            "fit",
+        ));
+    }
+    for tr in trajectories {
+        let before = exact_objective(&s, &tr);
+        let after = polish(&s, &tr, &PolishOptions::default())
+            .unwrap()
+            .objective_after;
+        for j in [before, after] {
+            assert!(lb <= j, "LB {lb} > J_exact {j}");
+        }
+    }
+}
+
 /// The radial bound (`risk.radial_wedges`) adds rows the exposure must meet besides the
 /// cells' planes, each on or below the exact risk: the bound is never below the cells' alone,
 /// and stays below the exact J of the least-squares plan, polished or not, of the conservative
