@@ -74,7 +74,7 @@ impl Builder<'_> {
             } else {
                 &[]
             };
-            let ([tx, ty], tol) = (self.s.mission.target_km, self.s.mission.target_tolerance_km);
+
             // Likewise a waypoint's planes at a step that may visit it, relaxed by M(1 − ω).
             let visits: Vec<(usize, Var)> = self
                 .visits
@@ -86,12 +86,16 @@ impl Builder<'_> {
                 .collect();
             let box_of =
                 |p: [f64; 2], tol: f64| ([p[0] - tol, p[0] + tol], [p[1] - tol, p[1] + tol]);
+            let mission = &self.s.mission;
+            let (tx, ty) = box_of(mission.target_km, mission.target_tolerance_km);
             let m_exposure = arrival_planes
                 .iter()
-                .map(|p| dt * p.max_over([tx - tol, tx + tol], [ty - tol, ty + tol], v_bar))
+                .map(|p| dt * p.max_over(tx, ty, v_bar))
                 .chain(visits.iter().flat_map(|&(w, _)| {
-                    let wp = &self.s.mission.waypoints[w];
-                    let (bx, by) = box_of(wp.position_km, wp.tolerance_km);
+                    let (bx, by) = box_of(
+                        mission.waypoints[w].position_km,
+                        mission.waypoints[w].tolerance_km,
+                    );
                     table.waypoint_planes[w]
                         .iter()
                         .map(move |p| dt * p.max_over(bx, by, v_bar))
@@ -301,39 +305,22 @@ impl Builder<'_> {
                     .row(format!("exposure_lower[t={t}][plane={k}]"), rhs, row, POS);
             }
             for (k, p) in arrival_planes.iter().enumerate() {
-                // e_t ≥ Δt·(a·x + b·y + e) + c·(vx·Δt) + d·(vy·Δt) on r_t, v_t themselves.
-                self.milp.row(
+                self.exposure_at_least(
                     format!("exposure_arrival[t={t}][plane={k}]"),
-                    dt * p.e,
-                    vec![
-                        (e, 1.0),
-                        (self.layout.x[t], -dt * p.a),
-                        (self.layout.y[t], -dt * p.b),
-                        (self.layout.vx[t], -p.c),
-                        (self.layout.vy[t], -p.d),
-                    ],
-                    POS,
+                    t,
+                    e,
+                    p,
+                    None,
                 );
             }
             for &(w, omega) in &visits {
                 let (rx, ry) = (self.reach_pos(0, t), self.reach_pos(1, t));
                 for (k, p) in table.waypoint_planes[w].iter().enumerate() {
-                    // e_t ≥ Δt·p(r_t, v_t) − M(1 − ω): M the plane's largest value wherever
-                    // the step can be, so that the row is void when the step does not visit.
+                    // M: the plane's largest value wherever the step can be, so that the row
+                    // is void when the step does not visit.
                     let m = dt * p.max_over([rx.lo, rx.hi], [ry.lo, ry.hi], v_bar).max(0.0);
-                    self.milp.row(
-                        format!("exposure_waypoint[waypoint={w}][t={t}][plane={k}]"),
-                        dt * p.e - m,
-                        vec![
-                            (e, 1.0),
-                            (self.layout.x[t], -dt * p.a),
-                            (self.layout.y[t], -dt * p.b),
-                            (self.layout.vx[t], -p.c),
-                            (self.layout.vy[t], -p.d),
-                            (omega, -m),
-                        ],
-                        POS,
-                    );
+                    let name = format!("exposure_waypoint[waypoint={w}][t={t}][plane={k}]");
+                    self.exposure_at_least(name, t, e, p, Some((omega, m)));
                 }
             }
             self.radial_rows(table, t, e);
@@ -355,6 +342,33 @@ impl Builder<'_> {
 }
 
 impl Builder<'_> {
+    /// The row e_t ≥ Δt·p(r_t, v_t), on r_t and v_t themselves (Δt·c·vx = c·(vx·Δt): the
+    /// velocity columns hold km per step), or with `relaxed` = (ω, M) the row
+    /// e_t ≥ Δt·p(r_t, v_t) − M(1 − ω).
+    fn exposure_at_least(
+        &mut self,
+        name: String,
+        t: usize,
+        e: Var,
+        p: &Plane,
+        relaxed: Option<(Var, f64)>,
+    ) {
+        let dt = self.dt();
+        let mut row = vec![
+            (e, 1.0),
+            (self.layout.x[t], -dt * p.a),
+            (self.layout.y[t], -dt * p.b),
+            (self.layout.vx[t], -p.c),
+            (self.layout.vy[t], -p.d),
+        ];
+        let mut rhs = dt * p.e;
+        if let Some((omega, m)) = relaxed {
+            row.push((omega, -m));
+            rhs -= m;
+        }
+        self.milp.row(name, rhs, row, POS);
+    }
+
     /// The radial bound's rows of step t (`risk::radial`, where the table has one): a binary
     /// per wedge the step's box meets, copies of the position in the chosen wedge, a range
     /// r_k ≤ c_k·d_k / cos(Δψ/2) and ≤ r_max, ε_k ≥ max(0, each line at r_k), all homogeneous

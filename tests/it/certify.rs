@@ -570,31 +570,20 @@ fn exact_floors_lift_the_optimistic_bound_and_stay_below_every_exact_j() {
         // Every row the exposure meets (the cells' planes, the floors, the arrival step's
         // planes on the target box) lies below the exact risk, so at its own trajectory the
         // MILP's objective is at most that trajectory's exact J.
-        let own = exact_objective(&s, &verified(&floored, "exact floors"));
+        let own = verified(&floored, "exact floors");
+        let own_exact = exact_objective(&s, &own);
         let objective = floored.objective.expect("an objective");
         assert!(
-            objective <= own * (1.0 + 1e-6),
-            "h {h}, μ2 {mu}: MILP objective {objective} > its trajectory's exact J {own}"
+            objective <= own_exact * (1.0 + 1e-6),
+            "h {h}, μ2 {mu}: MILP objective {objective} > its trajectory's exact J {own_exact}"
         );
-        let mut trajectories = vec![
-            verified(&planes_report, "planes only"),
-            verified(&floored, "exact floors"),
-        ];
-        for fit in [FitKind::LeastSquares, FitKind::Conservative] {
-            trajectories.push(verified(
-                &plan(&with_fit(&s, fit), &options()).unwrap(),
-                "fit",
-            ));
-        }
-        for tr in trajectories {
-            let before = exact_objective(&s, &tr);
-            let after = polish(&s, &tr, &PolishOptions::default())
-                .unwrap()
-                .objective_after;
-            for j in [before, after] {
-                assert!(lb <= j, "h {h}, μ2 {mu}: LB {lb} > J_exact {j}");
-            }
-        }
+        let case = format!("h {h}, μ2 {mu}");
+        below_every_exact_j(
+            &s,
+            lb,
+            &case,
+            vec![verified(&planes_report, "planes only"), own],
+        );
     }
     assert!(lifted >= 1, "the exact floors lifted no bound");
 }
@@ -637,20 +626,35 @@ fn waypoint_planes_keep_the_bound_below_every_exact_j() {
         objective <= own_exact * (1.0 + 1e-6),
         "MILP objective {objective} > its trajectory's exact J {own_exact}"
     );
-    let mut trajectories = vec![verified(&planes_report, "planes only"), own];
+    below_every_exact_j(
+        &s,
+        lb,
+        "waypoint",
+        vec![verified(&planes_report, "planes only"), own],
+    );
+}
+
+/// Asserts `lb` ≤ the exact J of each trajectory given and of the least-squares and
+/// conservative plans of `s`, each before and after its polish.
+fn below_every_exact_j(
+    s: &Scenario,
+    lb: f64,
+    case: &str,
+    mut trajectories: Vec<uavmilp::Trajectory>,
+) {
     for fit in [FitKind::LeastSquares, FitKind::Conservative] {
         trajectories.push(verified(
-            &plan(&with_fit(&s, fit), &options()).unwrap(),
+            &plan(&with_fit(s, fit), &options()).unwrap(),
             "fit",
         ));
     }
     for tr in trajectories {
-        let before = exact_objective(&s, &tr);
-        let after = polish(&s, &tr, &PolishOptions::default())
+        let before = exact_objective(s, &tr);
+        let after = polish(s, &tr, &PolishOptions::default())
             .unwrap()
             .objective_after;
         for j in [before, after] {
-            assert!(lb <= j, "LB {lb} > J_exact {j}");
+            assert!(lb <= j, "{case}: LB {lb} > J_exact {j}");
         }
     }
 }
