@@ -551,33 +551,15 @@ fn exact_floors_lift_the_optimistic_bound_and_stay_below_every_exact_j() {
         let s = small(h, mu);
         let optimistic = with_fit(&s, FitKind::Optimistic);
         let (planes_report, planes_only) = planned_bound(&optimistic);
-        let floored = plan(
-            &optimistic,
-            &PlanOptions {
-                exact_floors: true,
-                ..options()
-            },
-        )
-        .unwrap();
-        let lb = lower_bound_of(&floored, s.solver.mip_rel_gap).expect("a bound");
+        let case = format!("h {h}, μ2 {mu}");
+        let (own, lb) = floored_bound(&s, &optimistic, &case);
         assert!(
             lb >= planes_only - 1e-6 * planes_only.abs(),
-            "h {h}, μ2 {mu}: {lb} < {planes_only}"
+            "{case}: {lb} < {planes_only}"
         );
         if lb > planes_only * (1.0 + 1e-4) {
             lifted += 1;
         }
-        // Every row the exposure meets (the cells' planes, the floors, the arrival step's
-        // planes on the target box) lies below the exact risk, so at its own trajectory the
-        // MILP's objective is at most that trajectory's exact J.
-        let own = verified(&floored, "exact floors");
-        let own_exact = exact_objective(&s, &own);
-        let objective = floored.objective.expect("an objective");
-        assert!(
-            objective <= own_exact * (1.0 + 1e-6),
-            "h {h}, μ2 {mu}: MILP objective {objective} > its trajectory's exact J {own_exact}"
-        );
-        let case = format!("h {h}, μ2 {mu}");
         below_every_exact_j(
             &s,
             lb,
@@ -609,8 +591,23 @@ fn waypoint_planes_keep_the_bound_below_every_exact_j() {
     s.risk.cells = [8, 8];
     let optimistic = with_fit(&s, FitKind::Optimistic);
     let (planes_report, planes_only) = planned_bound(&optimistic);
+    let (own, lb) = floored_bound(&s, &optimistic, "waypoint");
+    assert!(lb > planes_only * 1.01, "{lb} against {planes_only}");
+    below_every_exact_j(
+        &s,
+        lb,
+        "waypoint",
+        vec![verified(&planes_report, "planes only"), own],
+    );
+}
+
+/// The bound of `optimistic` (the optimistic fit of `s`) planned with the exact floors, and
+/// its verified trajectory. Every row the exposure meets (the cells' planes, the floors, the
+/// arrival step's and the waypoints' planes on their boxes) lies below the exact risk, so at
+/// that trajectory the MILP's objective is asserted to be at most its exact J.
+fn floored_bound(s: &Scenario, optimistic: &Scenario, case: &str) -> (uavmilp::Trajectory, f64) {
     let floored = plan(
-        &optimistic,
+        optimistic,
         &PlanOptions {
             exact_floors: true,
             ..options()
@@ -618,20 +615,14 @@ fn waypoint_planes_keep_the_bound_below_every_exact_j() {
     )
     .unwrap();
     let lb = lower_bound_of(&floored, s.solver.mip_rel_gap).expect("a bound");
-    assert!(lb > planes_only * 1.01, "{lb} against {planes_only}");
     let own = verified(&floored, "exact floors");
+    let own_exact = exact_objective(s, &own);
     let objective = floored.objective.expect("an objective");
-    let own_exact = exact_objective(&s, &own);
     assert!(
         objective <= own_exact * (1.0 + 1e-6),
-        "MILP objective {objective} > its trajectory's exact J {own_exact}"
+        "{case}: MILP objective {objective} > its trajectory's exact J {own_exact}"
     );
-    below_every_exact_j(
-        &s,
-        lb,
-        "waypoint",
-        vec![verified(&planes_report, "planes only"), own],
-    );
+    (own, lb)
 }
 
 /// Asserts `lb` ≤ the exact J of each trajectory given and of the least-squares and
