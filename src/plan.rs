@@ -325,7 +325,9 @@ fn record_best(report: &mut Report, best: Best, analysis: &Analysis, detection: 
 /// well-scaled model (the exposure column at its least, e_t = max(0, D_L)·Δt, at any point a
 /// solver returns as a leaf's optimum); a difference means the model was too badly scaled for the solver's tolerances and
 /// its optimum is in doubt (docs/results.md, "the exposure unit"). A J above the value only
-/// counts for an optimal plan: an incumbent left at a time limit may keep slack in e_t. Not with
+/// counts for an optimal plan: an incumbent left at a time limit may keep slack in e_t, and a
+/// certificate round's exact floors (`RiskTable::floor_risk`: the arrival and waypoint planes,
+/// the path rows on the exact risk) lift the exposure above the planes by design. Not with
 /// radial wedges, whose range term the model may charge at a range beyond the true one (less
 /// than E_L counts).
 fn objective_doubt(s: &Scenario, table: &RiskTable, report: &Report) -> Option<String> {
@@ -336,7 +338,8 @@ fn objective_doubt(s: &Scenario, table: &RiskTable, report: &Report) -> Option<S
     let value =
         solution::linear_objective(s, report.trajectory.as_ref()?, report.exposure.as_ref()?);
     let tol = 1e-6 * value.abs().max(1.0);
-    let doubted = j < value - tol || (report.status == PlanStatus::Optimal && j > value + tol);
+    let above_counts = report.status == PlanStatus::Optimal && table.floor_risk.is_none();
+    let doubted = j < value - tol || (above_counts && j > value + tol);
     doubted.then(|| {
         format!(
             "the solver's J = {j:.6} is not its trajectory's value on the fitted planes, {value:.6} \
@@ -366,6 +369,14 @@ mod tests {
         // Above the value: doubted when optimal, not for an incumbent left at a limit.
         r.objective = Some(j * (1.0 + 1e-4));
         assert!(objective_doubt(&s, &table, &r).is_some());
+        // With the exact floors (a certificate's round) the exposure may lie above the planes
+        // by design: above is no doubt, below still is.
+        let mut floored = (*table).clone();
+        floored.floor_risk = Some(RiskFunction::from_scenario(&s));
+        assert_eq!(objective_doubt(&s, &floored, &r), None);
+        r.objective = Some(j * (1.0 - 1e-4));
+        assert!(objective_doubt(&s, &floored, &r).is_some());
+        r.objective = Some(j * (1.0 + 1e-4));
         r.status = PlanStatus::TimeLimit;
         assert_eq!(objective_doubt(&s, &table, &r), None);
     }

@@ -618,6 +618,8 @@ fn floored_bound(s: &Scenario, optimistic: &Scenario, case: &str) -> (uavmilp::T
     let own = verified(&floored, "exact floors");
     let own_exact = exact_objective(s, &own);
     let objective = floored.objective.expect("an objective");
+    // The exact floors lift the exposure above the planes by design: no doubt about scaling.
+    assert!(floored.message.is_none(), "{case}: {:?}", floored.message);
     assert!(
         objective <= own_exact * (1.0 + 1e-6),
         "{case}: MILP objective {objective} > its trajectory's exact J {own_exact}"
