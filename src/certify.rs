@@ -662,7 +662,7 @@ pub fn certify(
         let round_gap = this_report.solved_to_gap.unwrap_or(mip_gap);
         if !proof_only
             && status == PlanStatus::Optimal
-            && crate::search::tightened_gap(target, this_report.objective, round_gap).is_some()
+            && crate::solver::tightened_gap(target, this_report.objective, round_gap).is_some()
         {
             proof_only = true;
             continue;

@@ -11,7 +11,9 @@ use crate::analysis::{Analysis, diagnose};
 use crate::model::{self, BuildOptions, ProvenInfeasible, path_cuts};
 use crate::report::{PlanStatus, Report, Subproblem, SubproblemStatus};
 use crate::solution::ModelSize;
-use crate::solver::{MilpSolver, Outcome, SharedCutoff, SolveOptions, SolveResult};
+use crate::solver::{
+    MilpSolver, Outcome, SharedCutoff, SolveOptions, SolveResult, settling_gap, settling_level,
+};
 use crate::trajectory::Trajectory;
 use std::borrow::Cow;
 use std::sync::OnceLock;
@@ -36,15 +38,18 @@ pub(crate) struct Search {
     pub(crate) solve_time_s: f64,
     pub(crate) build_time_s: f64,
     pub(crate) subproblems: Vec<Subproblem>,
-    /// The relative gap the solves were run to.
+    /// The relative gap the solves were run to (at the end: the one the bound reached).
     pub(crate) mip_rel_gap: f64,
+    /// The level of J the caller needs the bound to reach, if any ([`settling_level`]).
+    bound_target: Option<f64>,
     /// Whether a solve (or the clock) has stopped the search; its status is then final.
     stopped: bool,
 }
 
 impl Search {
-    fn new(mip_rel_gap: f64) -> Search {
+    fn new(mip_rel_gap: f64, bound_target: Option<f64>) -> Search {
         Search {
+            bound_target,
             status: PlanStatus::Infeasible,
             message: None,
             best: None,
@@ -59,12 +64,12 @@ impl Search {
     }
 
     /// What the settled part of a search proves below a best objective `j`: every settled
-    /// step was solved, cut off or pruned only to the gap, so no more than j less the gap
-    /// (HiGHS measures its gap on the model's objective without the arrival step's constant
+    /// step was solved, cut off or pruned only to the level that settles j (j less the gap,
+    /// or a bound target lying just within it: [`settling_level`]), so no more (HiGHS measures its gap on the model's objective without the arrival step's constant
     /// time term, which only makes it the tighter on J). An optimal search run to `--gap
     /// 0.002` thus reports a 0.2 % gap, not none.
     fn proven_bound(&self, j: f64) -> f64 {
-        j - self.mip_rel_gap * j.abs()
+        settling_level(j, self.mip_rel_gap, self.bound_target)
     }
 
     /// Solves one model; returns false when the search must stop (limit, interrupt, error).
@@ -186,6 +191,7 @@ fn step_options(
     let remaining = remaining_s(deadline);
     (remaining > 0.0).then(|| SolveOptions {
         time_limit_s: remaining,
+        mip_rel_gap: shared.map_or(base.mip_rel_gap, SharedCutoff::solver_gap),
         objective_cutoff: best_objective.map(|b| b - built.objective_offset),
         initial_solution,
         shared_cutoff: shared.map(|c| c.for_model(built.objective_offset)),
@@ -279,10 +285,12 @@ pub(crate) fn start_values(
 /// ([`SharedCutoff`]). The optimum is the same; which of two equally good trajectories is
 /// reported, and the figures, may then vary from run to run.
 ///
-/// With a `bound_target` (a level of J the caller needs the bound to reach) and a start whose
-/// objective lies above it by a relative δ below the gap (and at least a tenth of it), every
-/// step is solved to the gap δ instead: if the start stays the incumbent, the bound then
-/// reaches the target ([`tightened_gap`]).
+/// With a `bound_target` (a level of J the caller needs the bound to reach), whenever the
+/// incumbent lies above it by a relative δ below the gap (and at least a tenth of it), the
+/// steps are settled at the target instead of within the gap: those solved before, at a
+/// higher incumbent, were settled at a level no lower ([`settling_level`]), so the bound
+/// reaches the target if the final incumbent lies that close above it. The solves then run
+/// under a cutoff of their own (one worker) or the shared one, which applies the level.
 pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
@@ -298,12 +306,10 @@ pub(crate) fn decomposed(
         ..base.clone()
     };
     let base = if fork.is_some() { &one_thread } else { base };
-    // The options with a gap a bound target tightened (declared first: the steps borrow it).
-    let tightened: SolveOptions;
-    let steps = StepSearch::new(analysis, base, with, start);
+    let steps = StepSearch::new(analysis, base, with, start, bound_target);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut shared = Shared {
-        search: Search::new(base.mip_rel_gap),
+        search: Search::new(base.mip_rel_gap, bound_target),
         next: 0,
         settled: vec![false; steps.horizon + 1],
         seeded: None,
@@ -328,28 +334,20 @@ pub(crate) fn decomposed(
             shared.seeded = Some((t, built, values));
         }
     }
-    let seed = shared.search.best.as_ref().map(|b| b.objective);
-    let mut steps = steps;
-    if let Some(gap) = tightened_gap(bound_target, seed, base.mip_rel_gap) {
-        tightened = SolveOptions {
-            mip_rel_gap: gap,
-            ..base.clone()
-        };
-        shared.search.mip_rel_gap = gap;
-        steps.base = &tightened;
+    // The cutoff the solves settle by: shared by two workers, or one worker's own where a
+    // target asks for levels HiGHS's gap rule cannot apply.
+    let cutoff = SharedCutoff::new(base.mip_rel_gap, bound_target);
+    if let Some(best) = &shared.search.best {
+        cutoff.offer(best.objective);
     }
-    let base = steps.base;
     let search = match fork {
         None => {
             let mut shared = shared;
-            steps.work(&mut Locked::Alone(&mut shared), solver, deadline, None)?;
+            let own = bound_target.is_some().then_some(&cutoff);
+            steps.work(&mut Locked::Alone(&mut shared), solver, deadline, own)?;
             shared
         }
         Some(other) => {
-            let cutoff = SharedCutoff::new(base.mip_rel_gap);
-            if let Some(best) = &shared.search.best {
-                cutoff.offer(best.objective);
-            }
             // Solve time is wall-clock here: the two workers' solves overlap.
             let solve_time_before_s = shared.search.solve_time_s;
             let phase = Instant::now();
@@ -385,15 +383,6 @@ pub(crate) fn decomposed(
     Ok(steps.finish(search))
 }
 
-/// The gap that takes the bound to `target` if the incumbent stays at `seed`: the relative
-/// distance between them, where it is below `gap` (the gap gives up more) and at least a
-/// tenth of it (a much tighter proof would rarely pay for its time); `None` otherwise.
-pub(crate) fn tightened_gap(target: Option<f64>, seed: Option<f64>, gap: f64) -> Option<f64> {
-    let (target, seed) = (target?, seed?);
-    let needed = (seed - target) / seed.abs().max(1e-12);
-    (needed < gap && needed >= gap / 10.0).then_some(needed)
-}
-
 /// The decomposed search's exact strengthenings that can be switched (both on by default).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Strengthenings {
@@ -421,6 +410,8 @@ struct StepSearch<'a> {
     /// Those of the finer grid, once the search has proven hard ([`FINE_BOUNDS_AFTER_NODES`];
     /// `Some(None)`: the limits allow no finer grid, the quick floors stay).
     fine: OnceLock<Option<Floors<'a>>>,
+    /// The level of J the caller needs the bound to reach, if any ([`settling_level`]).
+    bound_target: Option<f64>,
 }
 
 /// After this many branch-and-bound nodes over the steps solved so far, the search moves to
@@ -530,6 +521,7 @@ impl<'a> StepSearch<'a> {
         base: &'a SolveOptions,
         with: Strengthenings,
         start: Option<&Trajectory>,
+        bound_target: Option<f64>,
     ) -> StepSearch<'a> {
         let s = analysis.scenario();
         let path_bounds = analysis.path_bounds().filter(|_| with.path_bounds);
@@ -545,6 +537,7 @@ impl<'a> StepSearch<'a> {
             start_first: false,
             quick: Floors::new(analysis, path_bounds.map(Cow::Borrowed), None),
             fine: OnceLock::new(),
+            bound_target,
         };
         // A start's own arrival step goes first, its point being the first incumbent; then
         // the steps in order, the small early models giving the later, larger ones their
@@ -572,8 +565,8 @@ impl<'a> StepSearch<'a> {
     /// a worker arriving while the other computes them waits for them), and with an
     /// incumbent `best_objective` on to those of the corridor it leaves on a grid finer
     /// still ([`PathBounds::finer_within`]): they bound only the points better than the
-    /// incumbent by more than the gap, which is all the search asks of its floors (every
-    /// later incumbent, and so every later cutoff, is lower).
+    /// incumbent's settling level, which is all the search asks of its floors (every later
+    /// incumbent, and so every later level, is lower).
     fn refine_floors(&self, nodes_so_far: u64, best_objective: Option<f64>) {
         // Without path bounds (switched off, or too large a grid) there is nothing to refine.
         if self.quick.path_bounds.is_some() && nodes_so_far >= FINE_BOUNDS_AFTER_NODES {
@@ -605,13 +598,13 @@ impl<'a> StepSearch<'a> {
         }
     }
 
-    /// Per arrival step, the exposure (D·s) below which a trajectory arriving then beats
-    /// `best_objective` by more than the gap; `None` without a risk weight.
+    /// Per arrival step, the exposure (D·s) below which a trajectory arriving then lies below
+    /// `best_objective`'s settling level; `None` without a risk weight.
     fn exposure_cutoff(&self, best_objective: f64, t: usize) -> Option<f64> {
         let s = self.analysis.scenario();
         let o = &s.objective;
         (o.mu_risk > 0.0).then(|| {
-            let wanted = best_objective - self.base.mip_rel_gap * best_objective.abs();
+            let wanted = self.level(best_objective);
             (wanted - o.mu_time * s.time.dt_s * t as f64) / o.mu_risk
         })
     }
@@ -620,10 +613,16 @@ impl<'a> StepSearch<'a> {
         self.floors().objective_floor(self.analysis.scenario(), t)
     }
 
-    /// Within the gap of the incumbent is as good as it.
+    /// Within the gap of the incumbent is as good as it (or at the bound target, where that
+    /// lies just within the gap: [`settling_level`]).
     fn no_better(&self, lower: f64, best: &Option<Best>) -> bool {
         best.as_ref()
-            .is_some_and(|b| lower >= b.objective - self.base.mip_rel_gap * b.objective.abs())
+            .is_some_and(|b| lower >= self.level(b.objective))
+    }
+
+    /// The level a bound must reach to settle a step against a best objective J.
+    fn level(&self, best_objective: f64) -> f64 {
+        settling_level(best_objective, self.base.mip_rel_gap, self.bound_target)
     }
 
     /// The model of arrival step t with its path inequalities and split binaries;
@@ -728,7 +727,9 @@ impl<'a> StepSearch<'a> {
                 }
             };
             // `cutoff`: None for the start's step, else the best objective when it was taken.
-            let own_cutoff = shared_cutoff.filter(|_| cutoff.is_some());
+            // The start's step is left to HiGHS's own gap rule, unless a bound target asks
+            // for the cutoff's levels (the start is then the group's best already).
+            let own_cutoff = shared_cutoff.filter(|c| cutoff.is_some() || c.target.is_some());
             let Some(options) = step_options(
                 &built,
                 self.base,
@@ -790,6 +791,11 @@ impl<'a> StepSearch<'a> {
             search.status = PlanStatus::Optimal;
             search.best_bound = Some(search.proven_bound(best.objective));
         }
+        // The gap the bound reached: the one asked, or less where a bound target tightened it.
+        if let Some(best) = &search.best {
+            search.mip_rel_gap =
+                settling_gap(best.objective, search.mip_rel_gap, self.bound_target);
+        }
         search
     }
 }
@@ -803,7 +809,7 @@ pub(crate) fn single(
     start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
-    let mut search = Search::new(base.mip_rel_gap);
+    let mut search = Search::new(base.mip_rel_gap, None);
     let build_start = Instant::now();
     let options = if paper {
         BuildOptions::paper()
@@ -908,21 +914,6 @@ mod tests {
     use crate::PlanOptions;
     use crate::scenario::Scenario;
 
-    #[test]
-    fn the_gap_tightens_only_between_a_tenth_and_the_whole() {
-        let gap = 2e-3;
-        // 1000 against 999: 0.1 %, within (0.02 %, 0.2 %).
-        let g = tightened_gap(Some(999.0), Some(1000.0), gap).unwrap();
-        assert!((g - 1e-3).abs() < 1e-12, "{g}");
-        // The gap already reaches a target 1 % below the start, a far tighter proof (0.01 %)
-        // is not tried, a start below the target cannot reach it, and nothing to aim at.
-        assert_eq!(tightened_gap(Some(990.0), Some(1000.0), gap), None);
-        assert_eq!(tightened_gap(Some(999.9), Some(1000.0), gap), None);
-        assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
-        assert_eq!(tightened_gap(None, Some(1000.0), gap), None);
-        assert_eq!(tightened_gap(Some(999.0), None, gap), None);
-    }
-
     /// Once hard, a search with an incumbent moves to the floors of its corridor, on a grid
     /// twice as fine as the finer grid's. With an incumbent 1 % worse than the paper
     /// optimum, the optimum is one of the points the floors must bound: its step's floor
@@ -940,7 +931,7 @@ mod tests {
             path_bounds: true,
             cell_splits: true,
         };
-        let steps = StepSearch::new(&analysis, &base, with, None);
+        let steps = StepSearch::new(&analysis, &base, with, None, None);
         let incumbent = 1.01 * j;
         steps.refine_floors(FINE_BOUNDS_AFTER_NODES - 1, Some(incumbent));
         assert!(steps.fine.get().is_none(), "not hard yet");
@@ -1065,5 +1056,56 @@ mod tests {
         let j = aimed.objective.unwrap();
         assert!(j <= optimum + 1e-6, "{j} above the start's {optimum}");
         assert!(j * (1.0 - gap) >= target - 1e-6, "{j}, gap {gap}");
+    }
+
+    /// Started from a worse trajectory (the fastest plan, μ2 = 0), with a target 0.1 % below
+    /// the optimum and a 0.2 % gap, the paper scenario is proven to the target: the steps'
+    /// levels follow the incumbent down to the optimum (a gap tightened from the start alone
+    /// would end at J·(1 − 0.2 %), below the target).
+    #[test]
+    fn a_bound_target_is_reached_from_a_start_worse_than_the_optimum() {
+        let s = Scenario::paper_fig6();
+        let exact = PlanOptions {
+            mip_rel_gap: Some(0.0),
+            ..PlanOptions::default()
+        };
+        let optimum = crate::plan(&s, &exact)
+            .expect("plans")
+            .objective
+            .expect("an optimum");
+        let mut fastest = s.clone();
+        fastest.objective.mu_risk = 0.0;
+        let start = crate::plan(&fastest, &PlanOptions::default()).expect("plans");
+        let start_j = crate::polish::exact_objective(&s, start.trajectory.as_ref().unwrap());
+        assert!(
+            start_j > optimum * 1.01,
+            "start {start_j}, optimum {optimum}"
+        );
+        let target = optimum * (1.0 - 1e-3);
+        let aimed = crate::plan(
+            &s,
+            &PlanOptions {
+                mip_rel_gap: Some(2e-3),
+                bound_target: Some(target),
+                ..PlanOptions::default().starting_from(start.trajectory.as_ref())
+            },
+        )
+        .expect("plans");
+        assert_eq!(aimed.status, crate::PlanStatus::Optimal);
+        let j = aimed.objective.unwrap();
+        assert!(
+            j <= optimum * (1.0 + 1e-6),
+            "{j} above the optimum {optimum}"
+        );
+        let bound = aimed.best_bound.expect("a bound");
+        assert!(
+            bound >= target - 1e-6,
+            "bound {bound} below the target {target}"
+        );
+        let gap = aimed.solved_to_gap.expect("a gap");
+        assert!(
+            gap < 2e-3 && j * (1.0 - gap) >= target - 1e-6,
+            "{j}, gap {gap}"
+        );
     }
 }

@@ -78,7 +78,13 @@ unsafe extern "C" fn on_callback(
     let mut cut_off = false;
     if kind == CALLBACK_MIP_INTERRUPT && !out.is_null() {
         // SAFETY: HiGHS fills the output struct before a MIP interrupt callback.
-        let (nodes, bound) = unsafe { ((*out).mip_node_count, (*out).mip_dual_bound) };
+        let (nodes, bound, own) = unsafe {
+            (
+                (*out).mip_node_count,
+                (*out).mip_dual_bound,
+                (*out).mip_primal_bound,
+            )
+        };
         if nodes == 0 && bound.is_finite() {
             guard
                 .root_bound_bits
@@ -88,7 +94,7 @@ unsafe extern "C" fn on_callback(
             && guard
                 .shared_cutoff
                 .as_ref()
-                .is_some_and(|c| c.is_reached_by(bound));
+                .is_some_and(|c| c.is_reached_by(bound, Some(own).filter(|o| o.is_finite())));
     }
     if data_in.is_null() {
         return;
@@ -391,8 +397,16 @@ impl Highs {
             ffi::MODEL_STATUS_REACHED_TIME_LIMIT => Outcome::TimeLimit(incumbent),
             ffi::MODEL_STATUS_REACHED_INTERRUPT | ffi::MODEL_STATUS_HIGHS_INTERRUPT => {
                 if guard.stopped_for_cutoff.load(Ordering::Relaxed) {
-                    // As with a static cutoff: no point better than the group's best.
-                    Outcome::Infeasible
+                    // Settled at the level of its own incumbent where that is the best: the
+                    // incumbent is the answer, as at HiGHS's own gap. Else, as with a static
+                    // cutoff: no point better than the group's best.
+                    let group_best = options.shared_cutoff.as_ref().map(|c| (c.best(), c.offset));
+                    match (incumbent, group_best) {
+                        (Some(i), Some((best, offset))) if i.objective + offset < best => {
+                            Outcome::Optimal(i)
+                        }
+                        _ => Outcome::Infeasible,
+                    }
                 } else if guard.stopped_for_interrupt.load(Ordering::Relaxed) {
                     Outcome::Interrupted(incumbent)
                 } else {
@@ -635,7 +649,7 @@ mod tests {
         };
         // Another solve of the group (in its terms, offset 10 from this model's) already
         // has a point better than anything here.
-        let group = super::super::SharedCutoff::new(1e-6);
+        let group = super::super::SharedCutoff::new(1e-6, None);
         group.offer(optimum + 10.0 - 1.0);
         let opts = SolveOptions {
             shared_cutoff: Some(group.for_model(10.0)),
@@ -644,7 +658,7 @@ mod tests {
         let r = Highs.solve(&m, &opts).unwrap();
         assert_eq!(r.outcome, Outcome::Infeasible);
         // Above the optimum the cutoff leaves the solve alone.
-        let group = super::super::SharedCutoff::new(1e-6);
+        let group = super::super::SharedCutoff::new(1e-6, None);
         group.offer(optimum + 10.0 + 1.0);
         let opts = SolveOptions {
             shared_cutoff: Some(group.for_model(10.0)),
@@ -658,7 +672,7 @@ mod tests {
 
     #[test]
     fn a_halted_group_interrupts_its_solves() {
-        let group = super::super::SharedCutoff::new(1e-6);
+        let group = super::super::SharedCutoff::new(1e-6, None);
         group.halt();
         let opts = SolveOptions {
             shared_cutoff: Some(group),

@@ -54,16 +54,44 @@ pub struct SharedCutoff {
     pub offset: f64,
     /// A bound within this relative gap of the best counts as reaching it.
     pub rel_gap: f64,
+    /// The level (group terms) the caller needs the bound to reach, if any: a best lying
+    /// above it by less than the gap asks for the proof to reach it ([`settling_level`]).
+    pub target: Option<f64>,
+}
+
+/// The gap that takes a bound to `target` from a best objective `best`: their relative
+/// distance, where it is below `gap` (the gap gives up more) and at least a tenth of it (a
+/// much tighter proof would rarely pay for its time); `None` otherwise.
+pub fn tightened_gap(target: Option<f64>, best: Option<f64>, gap: f64) -> Option<f64> {
+    let (target, best) = (target?, best?);
+    let needed = (best - target) / best.abs().max(1e-12);
+    (needed < gap && needed >= gap / 10.0).then_some(needed)
+}
+
+/// The level a bound must reach to settle a solve whose best objective is `best`: within
+/// `gap` of it, or `target` where [`tightened_gap`] tightens the gap to it. As the best falls
+/// the level never rises, so a bound that settled a solve at an earlier best still settles
+/// it at the final one.
+pub fn settling_level(best: f64, gap: f64, target: Option<f64>) -> f64 {
+    best - settling_gap(best, gap, target) * best.abs()
+}
+
+/// The relative gap of [`settling_level`] below `best`: `gap`, or the one [`tightened_gap`]
+/// takes to the target.
+pub fn settling_gap(best: f64, gap: f64, target: Option<f64>) -> f64 {
+    tightened_gap(target, Some(best), gap).unwrap_or(gap)
 }
 
 impl SharedCutoff {
-    /// A group with nothing offered yet.
-    pub fn new(rel_gap: f64) -> SharedCutoff {
+    /// A group with nothing offered yet, whose solves settle within `rel_gap` of the best,
+    /// or at `target` where that lies a little closer ([`settling_level`]).
+    pub fn new(rel_gap: f64, target: Option<f64>) -> SharedCutoff {
         SharedCutoff {
             best: Arc::new(AtomicU64::new(f64::INFINITY.to_bits())),
             halt: Arc::new(AtomicBool::new(false)),
             offset: 0.0,
             rel_gap,
+            target,
         }
     }
 
@@ -89,11 +117,26 @@ impl SharedCutoff {
         f64::from_bits(self.best.load(Ordering::Relaxed))
     }
 
-    /// Whether a model bound (model terms) shows the solve cannot beat the best by more
-    /// than the gap.
-    pub fn is_reached_by(&self, model_bound: f64) -> bool {
-        let best = self.best();
-        best.is_finite() && model_bound + self.offset >= best - self.rel_gap * best.abs()
+    /// Whether a model bound (model terms) settles the solve: it reaches the settling level
+    /// of the best of the group's and the solve's own incumbent (`own`, model terms).
+    pub fn is_reached_by(&self, model_bound: f64, own: Option<f64>) -> bool {
+        let best = own
+            .map(|o| o + self.offset)
+            .filter(|o| o.is_finite())
+            .map_or(self.best(), |o| o.min(self.best()));
+        best.is_finite()
+            && model_bound + self.offset >= settling_level(best, self.rel_gap, self.target)
+    }
+
+    /// The gap HiGHS must be run to under this cutoff: the least [`settling_level`] may ask
+    /// (a tenth of the gap) when there is a target, so that the level, not HiGHS's own gap
+    /// rule, settles the solve; the gap itself otherwise.
+    pub fn solver_gap(&self) -> f64 {
+        if self.target.is_some() {
+            self.rel_gap / 10.0
+        } else {
+            self.rel_gap
+        }
     }
 
     /// Ends every solve of the group.
@@ -239,14 +282,14 @@ pub trait MilpSolver {
 
 #[cfg(test)]
 mod tests {
-    use super::SharedCutoff;
+    use super::{SharedCutoff, settling_level, tightened_gap};
 
     #[test]
     fn a_shared_cutoff_keeps_the_least_offer_and_reads_bounds_in_the_groups_terms() {
-        let group = SharedCutoff::new(0.01);
+        let group = SharedCutoff::new(0.01, None);
         assert!(group.best().is_infinite());
         assert!(
-            !group.is_reached_by(1e300),
+            !group.is_reached_by(1e300, None),
             "nothing offered: nothing is cut off"
         );
         group.offer(100.0);
@@ -254,10 +297,56 @@ mod tests {
         assert_eq!(group.best().to_bits(), 100.0f64.to_bits());
         let model = group.for_model(40.0);
         // 59 + 40 = 99 is within 1 % of 100; 58 + 40 = 98 is not.
-        assert!(model.is_reached_by(59.0));
-        assert!(!model.is_reached_by(58.0));
+        assert!(model.is_reached_by(59.0, None));
+        assert!(!model.is_reached_by(58.0, None));
+        // The solve's own incumbent, 55 + 40 = 95 < 100, settles it at 94.05 in group terms.
+        assert!(model.is_reached_by(54.1, Some(55.0)));
+        assert!(!model.is_reached_by(54.0, Some(55.0)));
         assert!(!model.halted());
         group.halt();
         assert!(model.halted(), "a halt reaches every model of the group");
+    }
+
+    #[test]
+    fn a_target_within_the_gap_is_the_level_and_the_level_never_rises_as_the_best_falls() {
+        let gap = 0.01;
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        // 995 lies 0.5 % below 1000, within [0.1 %, 1 %): the level is the target.
+        assert!(close(settling_level(1000.0, gap, Some(995.0)), 995.0));
+        // The gap already reaches 985; 999.5 is closer than a tenth of the gap; no target.
+        for target in [Some(985.0), Some(999.5), None] {
+            assert!(
+                close(settling_level(1000.0, gap, target), 990.0),
+                "{target:?}"
+            );
+        }
+        let mut last = f64::INFINITY;
+        for k in 0..=2000 {
+            let best = 1100.0 - 0.1 * f64::from(k);
+            let level = settling_level(best, gap, Some(995.0));
+            assert!(level <= last + 1e-9, "best {best}: {level} above {last}");
+            assert!(level <= best, "best {best}: level {level} above it");
+            last = level;
+        }
+        let group = SharedCutoff::new(gap, Some(995.0));
+        group.offer(1000.0);
+        assert!(group.is_reached_by(995.0, None));
+        assert!(!group.is_reached_by(994.0, None));
+        assert!(close(group.solver_gap(), 1e-3));
+    }
+
+    #[test]
+    fn the_gap_tightens_only_between_a_tenth_and_the_whole() {
+        let gap = 2e-3;
+        // 1000 against 999: 0.1 %, within (0.02 %, 0.2 %).
+        let g = tightened_gap(Some(999.0), Some(1000.0), gap).unwrap();
+        assert!((g - 1e-3).abs() < 1e-12, "{g}");
+        // The gap already reaches a target 1 % below the start, a far tighter proof (0.01 %)
+        // is not tried, a start below the target cannot reach it, and nothing to aim at.
+        assert_eq!(tightened_gap(Some(990.0), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(999.9), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(1001.0), Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(None, Some(1000.0), gap), None);
+        assert_eq!(tightened_gap(Some(999.0), None, gap), None);
     }
 }

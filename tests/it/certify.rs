@@ -130,25 +130,33 @@ fn the_polish_lowers_the_exact_j_of_a_least_squares_plan_at_low_altitude() {
     );
 }
 
-/// A round whose optimum lies just above the bound the tolerance needs is solved once more as
-/// it is (same cells and cuts) to the tighter gap that reaches it, never twice in a row; on
-/// this case (measured) the certificate converges on such a round, its bound still below the
-/// exact J of the UB trajectory.
+/// A round whose optimum lies just above the bound the tolerance needs is proven to it in the
+/// round itself: its arrival steps are settled at the target, not within the round's own gap
+/// (1 %), so its bound is the target to round-off, (1 − 0.999·TOL)·UB. On this case (measured)
+/// that certifies in round 2; before the levels followed the incumbent it took two more
+/// rounds and two re-solves of a model to tighter gaps. A round that lowers the UB below its
+/// own target may still be re-solved as it is ("proof only"), never twice in a row.
 #[test]
-fn a_round_just_above_the_target_is_proved_further_on_the_same_model() {
+fn a_round_just_above_the_target_is_proven_to_it_in_the_round() {
     let s = small(1.0, 5.0);
+    let tol = 0.05;
     let opts = CertifyOptions {
         time_limit_s: 60.0,
-        ..CertifyOptions::new(0.05)
+        ..CertifyOptions::new(tol)
     };
     let c = certify(&s, &options(), &opts, &|_| {}).unwrap();
     let (lb, ub) = (c.lower_bound.unwrap(), c.upper_bound.unwrap());
     assert!(lb <= ub, "{lb} > {ub}");
     assert!(c.converged, "{}", c.stop_words);
+    let last = c.rounds.last().unwrap();
+    let target = (1.0 - 0.999 * tol) * ub;
+    let last_lb = last.lower_bound.unwrap();
     assert!(
-        c.rounds.iter().any(|r| r.proof_only),
-        "no round proved further"
+        (last_lb - target).abs() <= 1e-6 * target,
+        "round {}: LB {last_lb}, target {target}",
+        last.round
     );
+    assert!(c.rounds.len() <= 3, "{} rounds", c.rounds.len());
     for pair in c.rounds.windows(2) {
         let (before, this) = (&pair[0], &pair[1]);
         if this.proof_only {
@@ -157,17 +165,10 @@ fn a_round_just_above_the_target_is_proved_further_on_the_same_model() {
             assert_eq!(this.heading_cuts, before.heading_cuts);
         }
     }
-    let last = c.rounds.last().unwrap();
-    assert!(last.proof_only, "converged on round {}", last.round);
-    assert!(
-        last.lower_bound.unwrap() >= (1.0 - 0.05) * ub,
-        "{:?}",
-        last.lower_bound
-    );
     let json: serde_json::Value = serde_json::from_str(&c.to_json()).unwrap();
     assert_eq!(
         json["certificate"]["rounds"][last.round]["proof_only"],
-        serde_json::Value::Bool(true)
+        serde_json::Value::Bool(last.proof_only)
     );
 }
 
