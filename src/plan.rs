@@ -65,9 +65,10 @@ pub struct PlanOptions {
     /// budget for many runs, e.g. the certificate's rounds, need not guess the fitting time).
     pub finish_by: Option<Instant>,
     /// A level of J the caller needs the bound to reach (the certificate's (1 − TOL)·UB).
-    /// When the [`start`](PlanOptions::start) lies above it by less than the gap would give
-    /// up (but not ten times less), the decomposed search proves its steps to the smaller
-    /// gap that reaches it ([`Report::solved_to_gap`]): the same optimum, a tighter bound.
+    /// Whenever the incumbent lies above it by less than the gap would give up (but not ten
+    /// times less), the decomposed search settles its steps at the target instead
+    /// ([`crate::solver::settling_level`]); if the final J lies that close, the bound is the
+    /// target ([`Report::solved_to_gap`] the smaller gap): the same optimum, a tighter bound.
     pub bound_target: Option<f64>,
     /// With the optimistic fit, let the grid-path floors charge each grid cell the exact
     /// risk's proven least value where it lies above the planes' ([`RiskTable::floor_risk`]):

@@ -104,8 +104,8 @@ pub struct Report {
     /// Relative MIP gap.
     pub mip_gap: Option<f64>,
     /// The relative gap the solves were run to: the options', or the smaller one a
-    /// [`bound_target`](crate::PlanOptions::bound_target) asked for; an optimal objective J
-    /// has J·(1 − gap) as a proven bound. `None` before a search.
+    /// [`bound_target`](crate::PlanOptions::bound_target) takes the final J's bound to; an
+    /// optimal objective J has J·(1 − gap) as a proven bound. `None` before a search.
     pub solved_to_gap: Option<f64>,
     /// Branch-and-bound nodes.
     pub nodes: u64,

@@ -65,9 +65,10 @@ impl Search {
 
     /// What the settled part of a search proves below a best objective `j`: every settled
     /// step was solved, cut off or pruned only to the level that settles j (j less the gap,
-    /// or a bound target lying just within it: [`settling_level`]), so no more (HiGHS measures its gap on the model's objective without the arrival step's constant
-    /// time term, which only makes it the tighter on J). An optimal search run to `--gap
-    /// 0.002` thus reports a 0.2 % gap, not none.
+    /// or a bound target lying just within it: [`settling_level`]), so no more (HiGHS
+    /// measures its gap on the model's objective without the arrival step's constant time
+    /// term, which only makes it the tighter on J). An optimal search run to `--gap 0.002`
+    /// thus reports a 0.2 % gap, not none.
     fn proven_bound(&self, j: f64) -> f64 {
         settling_level(j, self.mip_rel_gap, self.bound_target)
     }
@@ -1082,30 +1083,34 @@ mod tests {
             "start {start_j}, optimum {optimum}"
         );
         let target = optimum * (1.0 - 1e-3);
-        let aimed = crate::plan(
-            &s,
-            &PlanOptions {
-                mip_rel_gap: Some(2e-3),
-                bound_target: Some(target),
-                ..PlanOptions::default().starting_from(start.trajectory.as_ref())
-            },
-        )
-        .expect("plans");
-        assert_eq!(aimed.status, crate::PlanStatus::Optimal);
-        let j = aimed.objective.unwrap();
-        assert!(
-            j <= optimum * (1.0 + 1e-6),
-            "{j} above the optimum {optimum}"
-        );
-        let bound = aimed.best_bound.expect("a bound");
-        assert!(
-            bound >= target - 1e-6,
-            "bound {bound} below the target {target}"
-        );
-        let gap = aimed.solved_to_gap.expect("a gap");
-        assert!(
-            gap < 2e-3 && j * (1.0 - gap) >= target - 1e-6,
-            "{j}, gap {gap}"
-        );
+        // One worker (the search's own cutoff applies the levels) and two (the shared one).
+        for threads in [1, 2] {
+            let aimed = crate::plan(
+                &s,
+                &PlanOptions {
+                    mip_rel_gap: Some(2e-3),
+                    bound_target: Some(target),
+                    threads,
+                    ..PlanOptions::default().starting_from(start.trajectory.as_ref())
+                },
+            )
+            .expect("plans");
+            assert_eq!(aimed.status, crate::PlanStatus::Optimal);
+            let j = aimed.objective.unwrap();
+            assert!(
+                j <= optimum * (1.0 + 1e-6),
+                "{threads}: {j} above {optimum}"
+            );
+            let bound = aimed.best_bound.expect("a bound");
+            assert!(
+                bound >= target - 1e-6,
+                "{threads}: bound {bound} below {target}"
+            );
+            let gap = aimed.solved_to_gap.expect("a gap");
+            assert!(
+                gap < 2e-3 && j * (1.0 - gap) >= target - 1e-6,
+                "{j}, gap {gap}"
+            );
+        }
     }
 }
