@@ -1025,6 +1025,15 @@ mod tests {
         assert!(reported >= gap * (1.0 - 1e-9), "gap {reported}");
     }
 
+    /// The scenario's plan proven to a gap of 0 (the bound-target tests' reference).
+    fn proven_exactly(s: &Scenario) -> crate::Report {
+        let exact = PlanOptions {
+            mip_rel_gap: Some(0.0),
+            ..PlanOptions::default()
+        };
+        crate::plan(s, &exact).expect("plans")
+    }
+
     /// Started from its own optimum with a target 0.1 % below it and a 0.2 % gap, the paper
     /// scenario is proven to 0.1 %: same optimum, the bound J·(1 − gap) at the target. (The
     /// start is the exact optimum: from a start only within the gap of it, the search may find
@@ -1032,11 +1041,7 @@ mod tests {
     #[test]
     fn a_bound_target_proves_the_steps_to_the_gap_it_needs() {
         let s = Scenario::paper_fig6();
-        let exact = PlanOptions {
-            mip_rel_gap: Some(0.0),
-            ..PlanOptions::default()
-        };
-        let first = crate::plan(&s, &exact).expect("plans");
+        let first = proven_exactly(&s);
         let optimum = first.objective.expect("an optimum");
         let loose = PlanOptions {
             mip_rel_gap: Some(2e-3),
@@ -1066,14 +1071,7 @@ mod tests {
     #[test]
     fn a_bound_target_is_reached_from_a_start_worse_than_the_optimum() {
         let s = Scenario::paper_fig6();
-        let exact = PlanOptions {
-            mip_rel_gap: Some(0.0),
-            ..PlanOptions::default()
-        };
-        let optimum = crate::plan(&s, &exact)
-            .expect("plans")
-            .objective
-            .expect("an optimum");
+        let optimum = proven_exactly(&s).objective.expect("an optimum");
         let mut fastest = s.clone();
         fastest.objective.mu_risk = 0.0;
         let start = crate::plan(&fastest, &PlanOptions::default()).expect("plans");
