@@ -40,16 +40,13 @@ pub(crate) struct Search {
     pub(crate) subproblems: Vec<Subproblem>,
     /// The relative gap the solves were run to (at the end: the one the bound reached).
     pub(crate) mip_rel_gap: f64,
-    /// The level of J the caller needs the bound to reach, if any ([`settling_level`]).
-    bound_target: Option<f64>,
     /// Whether a solve (or the clock) has stopped the search; its status is then final.
     stopped: bool,
 }
 
 impl Search {
-    fn new(mip_rel_gap: f64, bound_target: Option<f64>) -> Search {
+    fn new(mip_rel_gap: f64) -> Search {
         Search {
-            bound_target,
             status: PlanStatus::Infeasible,
             message: None,
             best: None,
@@ -63,14 +60,12 @@ impl Search {
         }
     }
 
-    /// What the settled part of a search proves below a best objective `j`: every settled
-    /// step was solved, cut off or pruned only to the level that settles j (j less the gap,
-    /// or a bound target lying just within it: [`settling_level`]), so no more (HiGHS
-    /// measures its gap on the model's objective without the arrival step's constant time
-    /// term, which only makes it the tighter on J). An optimal search run to `--gap 0.002`
-    /// thus reports a 0.2 % gap, not none.
+    /// What a single MILP's search proves below a best objective `j`: it was solved only to
+    /// the gap, so no more than j less the gap. An optimal search run to `--gap 0.002` thus
+    /// reports a 0.2 % gap, not none. (The decomposed search's steps settle at
+    /// [`StepSearch::level`], which a bound target may lift.)
     fn proven_bound(&self, j: f64) -> f64 {
-        settling_level(j, self.mip_rel_gap, self.bound_target)
+        j - self.mip_rel_gap * j.abs()
     }
 
     /// Solves one model; returns false when the search must stop (limit, interrupt, error).
@@ -310,7 +305,7 @@ pub(crate) fn decomposed(
     let steps = StepSearch::new(analysis, base, with, start, bound_target);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut shared = Shared {
-        search: Search::new(base.mip_rel_gap, bound_target),
+        search: Search::new(base.mip_rel_gap),
         next: 0,
         settled: vec![false; steps.horizon + 1],
         seeded: None,
@@ -621,7 +616,10 @@ impl<'a> StepSearch<'a> {
             .is_some_and(|b| lower >= self.level(b.objective))
     }
 
-    /// The level a bound must reach to settle a step against a best objective J.
+    /// The level a bound must reach to settle a step against a best objective J: J less the
+    /// gap, or a bound target lying just within it ([`settling_level`]). What an optimal
+    /// search proves (HiGHS measures its gap on the model's objective without the arrival
+    /// step's constant time term, which only makes it the tighter on J).
     fn level(&self, best_objective: f64) -> f64 {
         settling_level(best_objective, self.base.mip_rel_gap, self.bound_target)
     }
@@ -767,8 +765,8 @@ impl<'a> StepSearch<'a> {
     }
 
     /// The search's end: optimal when nothing stopped it; else its bound is the least of the
-    /// stopped solves' bounds, the floors of the steps left unsettled and the best objective
-    /// less the gap (the settled steps were solved to that gap, not further).
+    /// stopped solves' bounds, the floors of the steps left unsettled and the best objective's
+    /// settling level (the settled steps were solved to that level, not further).
     fn finish(&self, shared: Shared) -> Search {
         let Shared {
             mut search,
@@ -785,17 +783,17 @@ impl<'a> StepSearch<'a> {
                     Some(search.best_bound.map_or(unexplored, |b| b.min(unexplored)));
             }
             if let Some(best) = &search.best {
-                let settled = search.proven_bound(best.objective);
+                let settled = self.level(best.objective);
                 search.best_bound = Some(search.best_bound.map_or(settled, |b| b.min(settled)));
             }
         } else if let Some(best) = &search.best {
             search.status = PlanStatus::Optimal;
-            search.best_bound = Some(search.proven_bound(best.objective));
+            search.best_bound = Some(self.level(best.objective));
         }
         // The gap the bound reached: the one asked, or less where a bound target tightened it.
         if let Some(best) = &search.best {
             search.mip_rel_gap =
-                settling_gap(best.objective, search.mip_rel_gap, self.bound_target);
+                settling_gap(best.objective, self.base.mip_rel_gap, self.bound_target);
         }
         search
     }
@@ -810,7 +808,7 @@ pub(crate) fn single(
     start: Option<&Trajectory>,
 ) -> Result<Search, crate::Error> {
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
-    let mut search = Search::new(base.mip_rel_gap, None);
+    let mut search = Search::new(base.mip_rel_gap);
     let build_start = Instant::now();
     let options = if paper {
         BuildOptions::paper()

@@ -94,7 +94,7 @@ unsafe extern "C" fn on_callback(
             && guard
                 .shared_cutoff
                 .as_ref()
-                .is_some_and(|c| c.is_reached_by(bound, Some(own).filter(|o| o.is_finite())));
+                .is_some_and(|c| c.is_reached_by(bound, Some(own)));
     }
     if data_in.is_null() {
         return;

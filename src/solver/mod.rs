@@ -120,10 +120,8 @@ impl SharedCutoff {
     /// Whether a model bound (model terms) settles the solve: it reaches the settling level
     /// of the best of the group's and the solve's own incumbent (`own`, model terms).
     pub fn is_reached_by(&self, model_bound: f64, own: Option<f64>) -> bool {
-        let best = own
-            .map(|o| o + self.offset)
-            .filter(|o| o.is_finite())
-            .map_or(self.best(), |o| o.min(self.best()));
+        // `min` passes over an infinite or NaN own incumbent (none found yet).
+        let best = own.map_or(self.best(), |o| self.best().min(o + self.offset));
         best.is_finite()
             && model_bound + self.offset >= settling_level(best, self.rel_gap, self.target)
     }
@@ -291,6 +289,10 @@ mod tests {
         assert!(
             !group.is_reached_by(1e300, None),
             "nothing offered: nothing is cut off"
+        );
+        assert!(
+            !group.is_reached_by(1e300, Some(f64::INFINITY)),
+            "no own incumbent either (HiGHS reports +inf): nothing is cut off"
         );
         group.offer(100.0);
         group.offer(120.0);
