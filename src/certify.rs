@@ -541,6 +541,8 @@ pub fn certify(
     let mut build_per_cell_s = 0.0;
     // Whether this round re-solves the last round's model to a tighter gap.
     let mut proof_only = false;
+    // The nodes of the searches so far on this geometry: the own fit's plan, then the rounds.
+    let mut prior_nodes = last_report.as_ref().map_or(0, |r| r.nodes);
     let (stop, words) = loop {
         // The round's plan (fit, build and MILP) may run until what its polish needs is left;
         // it starts only if its fit leaves the MILP at least a second (a fit is not stopped
@@ -573,10 +575,13 @@ pub fn certify(
                 // Floors on the exact risk where it lies above the planes: still a
                 // relaxation of the exact problem, and a much tighter one at low altitude.
                 exact_floors: true,
+                // The earlier rounds' searches tell how hard this one is.
+                prior_nodes,
                 ..plan_options.starting_from(start)
             },
         )?;
         lower_table = report.table.clone();
+        prior_nodes += report.nodes;
         let lb = lower_bound_of(&report, report.solved_to_gap.unwrap_or(mip_gap));
         if let Some(l) = lb {
             lower = Some(lower.map_or(l, |x: f64| x.max(l)));

@@ -77,6 +77,12 @@ pub struct PlanOptions {
     /// may then exceed the planes' J of its trajectory. Ignored with other fits, terrain (no
     /// proven bound) and altitude layers.
     pub exact_floors: bool,
+    /// Branch-and-bound nodes the searches before this one took on the same problem (a
+    /// certificate's earlier rounds): counted toward the decomposed search's move to its finer
+    /// floors, which, where they reach its threshold and the start is a point of the model,
+    /// then comes before the first solve. The optimum is the same; the hard start's step is
+    /// solved on the tighter floors.
+    pub prior_nodes: u64,
 }
 
 impl PlanOptions {
@@ -257,6 +263,7 @@ pub fn plan_with(
             },
             start,
             options.bound_target,
+            options.prior_nodes,
         )?,
         Formulation::Canonical => search::single(&analysis, false, &base, solver, start)?,
         Formulation::Paper => search::single(&analysis, true, &base, solver, start)?,

@@ -287,6 +287,12 @@ pub(crate) fn start_values(
 /// higher incumbent, were settled at a level no lower ([`settling_level`]), so the bound
 /// reaches the target if the final incumbent lies that close above it. The solves then run
 /// under a cutoff of their own (one worker) or the shared one, which applies the level.
+///
+/// `prior_nodes` counts the branch-and-bound nodes of the searches before this one on the
+/// same problem (a certificate's earlier rounds) toward the move to the finer floors
+/// ([`FINE_BOUNDS_AFTER_NODES`]); where they reach it and a start gives an incumbent, the
+/// move comes before the first solve, so that the start's own step, which holds the
+/// incumbent and is the hardest to settle, is solved on the finer floors too.
 pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
@@ -294,6 +300,7 @@ pub(crate) fn decomposed(
     with: Strengthenings,
     start: Option<&Trajectory>,
     bound_target: Option<f64>,
+    prior_nodes: u64,
 ) -> Result<Search, crate::Error> {
     let fork = (base.threads >= 2).then(|| solver.fork()).flatten();
     // With two solves at once, each has one solver thread: the two solves are the parallelism.
@@ -302,7 +309,7 @@ pub(crate) fn decomposed(
         ..base.clone()
     };
     let base = if fork.is_some() { &one_thread } else { base };
-    let steps = StepSearch::new(analysis, base, with, start, bound_target);
+    let steps = StepSearch::new(analysis, base, with, start, bound_target, prior_nodes);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(base.time_limit_s);
     let mut shared = Shared {
         search: Search::new(base.mip_rel_gap),
@@ -313,21 +320,15 @@ pub(crate) fn decomposed(
     // A start gives the search its first incumbent before any step is solved: its own step's
     // model with the start as a point of it (the MIP start of that step's solve).
     if let (Some(trajectory), Some(&t)) = (start, steps.order.first()) {
-        let build_start = Instant::now();
-        let built = steps.build(t, None);
-        shared.search.build_time_s += build_start.elapsed().as_secs_f64();
-        if let Ok(built) = built {
-            let (values, time_s) =
-                start_values(&built, trajectory, base, remaining_s(deadline), solver)?;
-            shared.search.solve_time_s += time_s;
-            if let Some(values) = &values {
-                shared.search.best = Some(Best {
-                    objective: built.milp.objective(values) + built.objective_offset,
-                    built: built.clone(),
-                    values: values.clone(),
-                });
-            }
-            shared.seeded = Some((t, built, values));
+        steps.seed(&mut shared, t, trajectory, solver, deadline)?;
+        if let Some(best) = &shared.search.best
+            && prior_nodes >= FINE_BOUNDS_AFTER_NODES
+        {
+            let refine_start = Instant::now();
+            steps.refine_floors(prior_nodes, Some(best.objective));
+            shared.search.build_time_s += refine_start.elapsed().as_secs_f64();
+            // Its model again, on the finer floors.
+            steps.seed(&mut shared, t, trajectory, solver, deadline)?;
         }
     }
     // The cutoff the solves settle by: shared by two workers, or one worker's own where a
@@ -408,6 +409,8 @@ struct StepSearch<'a> {
     fine: OnceLock<Option<Floors<'a>>>,
     /// The level of J the caller needs the bound to reach, if any ([`settling_level`]).
     bound_target: Option<f64>,
+    /// Nodes of the searches before this one on the same problem, counted toward the move.
+    prior_nodes: u64,
 }
 
 /// After this many branch-and-bound nodes over the steps solved so far, the search moves to
@@ -518,6 +521,7 @@ impl<'a> StepSearch<'a> {
         with: Strengthenings,
         start: Option<&Trajectory>,
         bound_target: Option<f64>,
+        prior_nodes: u64,
     ) -> StepSearch<'a> {
         let s = analysis.scenario();
         let path_bounds = analysis.path_bounds().filter(|_| with.path_bounds);
@@ -534,6 +538,7 @@ impl<'a> StepSearch<'a> {
             quick: Floors::new(analysis, path_bounds.map(Cow::Borrowed), None),
             fine: OnceLock::new(),
             bound_target,
+            prior_nodes,
         };
         // A start's own arrival step goes first, its point being the first incumbent; then
         // the steps in order, the small early models giving the later, larger ones their
@@ -547,6 +552,45 @@ impl<'a> StepSearch<'a> {
             .collect();
         steps.start_first = start_step.is_some();
         steps
+    }
+
+    /// Builds the start's step t and takes the start as a point of it: the search's first
+    /// incumbent (where it is one, and none is better), and the model and MIP start that
+    /// step's solve takes (none where the build proves the step empty).
+    fn seed(
+        &self,
+        shared: &mut Shared,
+        t: usize,
+        trajectory: &Trajectory,
+        solver: &dyn MilpSolver,
+        deadline: Instant,
+    ) -> Result<(), crate::Error> {
+        let build_start = Instant::now();
+        let built = self.build(t, None);
+        shared.search.build_time_s += build_start.elapsed().as_secs_f64();
+        shared.seeded = None;
+        if let Ok(built) = built {
+            let (values, time_s) =
+                start_values(&built, trajectory, self.base, remaining_s(deadline), solver)?;
+            shared.search.solve_time_s += time_s;
+            if let Some(values) = &values {
+                let objective = built.milp.objective(values) + built.objective_offset;
+                if shared
+                    .search
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| objective < b.objective)
+                {
+                    shared.search.best = Some(Best {
+                        objective,
+                        built: built.clone(),
+                        values: values.clone(),
+                    });
+                }
+            }
+            shared.seeded = Some((t, built, values));
+        }
+        Ok(())
     }
 
     /// The floors in use: the finer grid's once the search has moved to it.
@@ -757,7 +801,7 @@ impl<'a> StepSearch<'a> {
             // in place, the solve loop neither times nor locks for them.
             if self.fine.get().is_none() {
                 let refine_start = Instant::now();
-                self.refine_floors(nodes_so_far, best);
+                self.refine_floors(nodes_so_far + self.prior_nodes, best);
                 let refine_time_s = refine_start.elapsed().as_secs_f64();
                 locked.with(|shared| shared.search.build_time_s += refine_time_s);
             }
@@ -930,7 +974,7 @@ mod tests {
             path_bounds: true,
             cell_splits: true,
         };
-        let steps = StepSearch::new(&analysis, &base, with, None, None);
+        let steps = StepSearch::new(&analysis, &base, with, None, None, 0);
         let incumbent = 1.01 * j;
         steps.refine_floors(FINE_BOUNDS_AFTER_NODES - 1, Some(incumbent));
         assert!(steps.fine.get().is_none(), "not hard yet");
@@ -1108,5 +1152,48 @@ mod tests {
                 "{j}, gap {gap}"
             );
         }
+    }
+    /// A search that follows hard ones (`prior_nodes`) from a start moves to the finer floors
+    /// before its first solve: the 1.5 km, μ2 = 20 plan from its own optimum reaches the same
+    /// optimum, and the start's step, solved first, has a model whose corridor of the finer
+    /// floors left fewer cell binaries (119 against 87 when measured), where the search
+    /// without prior nodes never moves (it takes under 200 nodes).
+    #[test]
+    fn a_search_after_hard_ones_takes_the_finer_floors_from_its_first_solve() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("benches/scenarios/low-1500m-mu20.toml");
+        let s = Scenario::from_file(&path).expect("the bench scenario reads");
+        let first = crate::plan(&s, &PlanOptions::default()).expect("plans");
+        let from = |prior_nodes| {
+            crate::plan(
+                &s,
+                &PlanOptions {
+                    prior_nodes,
+                    ..PlanOptions::default().starting_from(first.trajectory.as_ref())
+                },
+            )
+            .expect("plans")
+        };
+        let (fresh, after) = (from(0), from(super::FINE_BOUNDS_AFTER_NODES));
+        assert!(
+            fresh.nodes < super::FINE_BOUNDS_AFTER_NODES,
+            "{}",
+            fresh.nodes
+        );
+        let (j0, j1) = (fresh.objective.unwrap(), after.objective.unwrap());
+        assert_eq!(after.status, crate::PlanStatus::Optimal);
+        assert!((j0 - j1).abs() <= 1e-6 * j0, "{j0} against {j1}");
+        let start_step = first.arrival_step();
+        let binaries = |r: &crate::Report| {
+            let p = &r.subproblems[0];
+            assert_eq!(p.arrival_step, start_step, "the start's step goes first");
+            p.model.binaries
+        };
+        assert!(
+            binaries(&after) < binaries(&fresh),
+            "{} against {}",
+            binaries(&after),
+            binaries(&fresh)
+        );
     }
 }

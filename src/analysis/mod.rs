@@ -195,8 +195,12 @@ impl<'a> Analysis<'a> {
         self.fine_path_bounds
             .get_or_init(|| {
                 let quick = self.path_bounds().map_or(0.0, PathBounds::cells_per_step);
-                PathBounds::of(self.scenario, self.table, &self.reach, GridLimits::FINE)
-                    .filter(|fine| fine.cells_per_step() > quick)
+                // A grid no finer than the quick one is not built (it was, and thrown away).
+                PathBounds::resolution(self.scenario, GridLimits::FINE)
+                    .filter(|&per_step| per_step > quick)
+                    .and_then(|_| {
+                        PathBounds::of(self.scenario, self.table, &self.reach, GridLimits::FINE)
+                    })
             })
             .as_ref()
     }

@@ -187,9 +187,18 @@ impl PathBounds {
         reach: &Reach,
         limits: GridLimits,
     ) -> Option<PathBounds> {
+        PathBounds::resolution(s, limits).map(|per_step| {
+            let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
+            PathBounds::on(space, per_step, s, table, reach, None)
+        })
+    }
+
+    /// The grid cells per step length [`PathBounds::of`] takes within `limits` (`None`: even
+    /// the coarsest grid exceeds them), counted without building a grid: the finer ones can
+    /// be millions of cells.
+    pub fn resolution(s: &Scenario, limits: GridLimits) -> Option<f64> {
         let steps = f64::from(s.time.horizon_steps.max(1));
         let layers = (s.mission.waypoints.len() + 1) as f64;
-        // Count first and build only the grid chosen: the finer ones can be millions of cells.
         [
             32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0, 1.0, 0.5, 0.25,
         ]
@@ -198,10 +207,6 @@ impl PathBounds {
             let (nx, ny) = FreeSpace::cells_per_axis(s, per_step, MAX_PATH_CELLS_PER_AXIS);
             let cells = (nx * ny) as f64 * layers;
             cells * steps <= limits.work && cells * (steps + 1.0) <= limits.table
-        })
-        .map(|per_step| {
-            let space = FreeSpace::with_resolution(s, per_step, MAX_PATH_CELLS_PER_AXIS);
-            PathBounds::on(space, per_step, s, table, reach, None)
         })
     }
 
