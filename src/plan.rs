@@ -78,10 +78,10 @@ pub struct PlanOptions {
     /// proven bound) and altitude layers.
     pub exact_floors: bool,
     /// Branch-and-bound nodes the searches before this one took on the same problem (a
-    /// certificate's earlier rounds): counted toward the decomposed search's move to its finer
-    /// floors, which, where they reach its threshold and the start is a point of the model,
-    /// then comes before the first solve. The optimum is the same; the hard start's step is
-    /// solved on the tighter floors.
+    /// certificate's or a refinement's earlier rounds): counted toward the decomposed
+    /// search's move to its finer floors, which, where they reach its threshold and the start
+    /// is a point of the model, then comes before the first solve. The optimum is the same;
+    /// the hard start's step is solved on the tighter floors.
     pub prior_nodes: u64,
 }
 

@@ -225,9 +225,18 @@ pub fn refine(
     // The previous round's trajectory is a point of the next, finer model (only the cells
     // differ): its MIP start.
     let mut previous: Option<crate::Trajectory> = None;
+    // The nodes of the rounds so far: a round after hard ones starts on the finer floors.
+    let mut prior_nodes = 0;
     loop {
         observer.started(rounds.len());
-        let report = plan(&s, &plan_options.starting_from(previous.as_ref()))?;
+        let report = plan(
+            &s,
+            &PlanOptions {
+                prior_nodes,
+                ..plan_options.starting_from(previous.as_ref())
+            },
+        )?;
+        prior_nodes += report.nodes;
         if report.trajectory.is_some() {
             previous = report.trajectory.clone();
         }

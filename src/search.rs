@@ -289,10 +289,10 @@ pub(crate) fn start_values(
 /// under a cutoff of their own (one worker) or the shared one, which applies the level.
 ///
 /// `prior_nodes` counts the branch-and-bound nodes of the searches before this one on the
-/// same problem (a certificate's earlier rounds) toward the move to the finer floors
-/// ([`FINE_BOUNDS_AFTER_NODES`]); where they reach it and a start gives an incumbent, the
-/// move comes before the first solve, so that the start's own step, which holds the
-/// incumbent and is the hardest to settle, is solved on the finer floors too.
+/// same problem (a certificate's or a refinement's earlier rounds) toward the move to the
+/// finer floors ([`FINE_BOUNDS_AFTER_NODES`]); where they reach it and a start gives an
+/// incumbent, the move comes before the first solve, so that the start's own step, which
+/// holds the incumbent and is the hardest to settle, is solved on the finer floors too.
 pub(crate) fn decomposed(
     analysis: &Analysis,
     base: &SolveOptions,
