@@ -1153,10 +1153,11 @@ mod tests {
             );
         }
     }
+
     /// A search that follows hard ones (`prior_nodes`) from a start moves to the finer floors
     /// before its first solve: the 1.5 km, μ2 = 20 plan from its own optimum reaches the same
     /// optimum, and the start's step, solved first, has a model whose corridor of the finer
-    /// floors left fewer cell binaries (119 against 87 when measured), where the search
+    /// floors left fewer cell binaries (87 against 119 when measured), where the search
     /// without prior nodes never moves (it takes under 200 nodes).
     #[test]
     fn a_search_after_hard_ones_takes_the_finer_floors_from_its_first_solve() {
