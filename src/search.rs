@@ -321,14 +321,14 @@ pub(crate) fn decomposed(
     // model with the start as a point of it (the MIP start of that step's solve).
     if let (Some(trajectory), Some(&t)) = (start, steps.order.first()) {
         steps.seed(&mut shared, t, trajectory, solver, deadline)?;
-        if let Some(best) = &shared.search.best
-            && prior_nodes >= FINE_BOUNDS_AFTER_NODES
-        {
+        if let Some(best) = shared.search.best.as_ref().map(|b| b.objective) {
             let refine_start = Instant::now();
-            steps.refine_floors(prior_nodes, Some(best.objective));
+            let moved = steps.refine_floors(prior_nodes, Some(best));
             shared.search.build_time_s += refine_start.elapsed().as_secs_f64();
-            // Its model again, on the finer floors.
-            steps.seed(&mut shared, t, trajectory, solver, deadline)?;
+            if moved {
+                // Its model again, on the finer floors.
+                steps.seed(&mut shared, t, trajectory, solver, deadline)?;
+            }
         }
     }
     // The cutoff the solves settle by: shared by two workers, or one worker's own where a
@@ -607,10 +607,17 @@ impl<'a> StepSearch<'a> {
     /// still ([`PathBounds::finer_within`]): they bound only the points better than the
     /// incumbent's settling level, which is all the search asks of its floors (every later
     /// incumbent, and so every later level, is lower).
-    fn refine_floors(&self, nodes_so_far: u64, best_objective: Option<f64>) {
+    /// Returns whether this call changed the floors in use.
+    fn refine_floors(&self, nodes_so_far: u64, best_objective: Option<f64>) -> bool {
         // Without path bounds (switched off, or too large a grid) there is nothing to refine.
-        if self.quick.path_bounds.is_some() && nodes_so_far >= FINE_BOUNDS_AFTER_NODES {
-            self.fine.get_or_init(|| {
+        if self.quick.path_bounds.is_none()
+            || nodes_so_far < FINE_BOUNDS_AFTER_NODES
+            || self.fine.get().is_some()
+        {
+            return false;
+        }
+        self.fine
+            .get_or_init(|| {
                 let analysis = self.analysis;
                 let fine = analysis.fine_path_bounds()?;
                 let floors = Floors::new(
@@ -634,8 +641,8 @@ impl<'a> StepSearch<'a> {
                     )),
                     None => Some(floors),
                 }
-            });
-        }
+            })
+            .is_some()
     }
 
     /// Per arrival step, the exposure (D·s) below which a trajectory arriving then lies below

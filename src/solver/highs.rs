@@ -94,7 +94,7 @@ unsafe extern "C" fn on_callback(
             && guard
                 .shared_cutoff
                 .as_ref()
-                .is_some_and(|c| c.is_reached_by(bound, Some(own)));
+                .is_some_and(|c| c.is_reached_by(bound, own));
     }
     if data_in.is_null() {
         return;

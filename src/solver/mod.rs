@@ -118,10 +118,11 @@ impl SharedCutoff {
     }
 
     /// Whether a model bound (model terms) settles the solve: it reaches the settling level
-    /// of the best of the group's and the solve's own incumbent (`own`, model terms).
-    pub fn is_reached_by(&self, model_bound: f64, own: Option<f64>) -> bool {
+    /// of the best of the group's and the solve's own incumbent (`own`, model terms; +∞, as
+    /// HiGHS reports it, before the solve has one).
+    pub fn is_reached_by(&self, model_bound: f64, own: f64) -> bool {
         // `min` passes over an infinite or NaN own incumbent (none found yet).
-        let best = own.map_or(self.best(), |o| self.best().min(o + self.offset));
+        let best = self.best().min(own + self.offset);
         best.is_finite()
             && model_bound + self.offset >= settling_level(best, self.rel_gap, self.target)
     }
@@ -287,23 +288,19 @@ mod tests {
         let group = SharedCutoff::new(0.01, None);
         assert!(group.best().is_infinite());
         assert!(
-            !group.is_reached_by(1e300, None),
-            "nothing offered: nothing is cut off"
-        );
-        assert!(
-            !group.is_reached_by(1e300, Some(f64::INFINITY)),
-            "no own incumbent either (HiGHS reports +inf): nothing is cut off"
+            !group.is_reached_by(1e300, f64::INFINITY),
+            "nothing offered and no own incumbent (HiGHS reports +inf): nothing is cut off"
         );
         group.offer(100.0);
         group.offer(120.0);
         assert_eq!(group.best().to_bits(), 100.0f64.to_bits());
         let model = group.for_model(40.0);
         // 59 + 40 = 99 is within 1 % of 100; 58 + 40 = 98 is not.
-        assert!(model.is_reached_by(59.0, None));
-        assert!(!model.is_reached_by(58.0, None));
+        assert!(model.is_reached_by(59.0, f64::INFINITY));
+        assert!(!model.is_reached_by(58.0, f64::INFINITY));
         // The solve's own incumbent, 55 + 40 = 95 < 100, settles it at 94.05 in group terms.
-        assert!(model.is_reached_by(54.1, Some(55.0)));
-        assert!(!model.is_reached_by(54.0, Some(55.0)));
+        assert!(model.is_reached_by(54.1, 55.0));
+        assert!(!model.is_reached_by(54.0, 55.0));
         assert!(!model.halted());
         group.halt();
         assert!(model.halted(), "a halt reaches every model of the group");
@@ -332,8 +329,8 @@ mod tests {
         }
         let group = SharedCutoff::new(gap, Some(995.0));
         group.offer(1000.0);
-        assert!(group.is_reached_by(995.0, None));
-        assert!(!group.is_reached_by(994.0, None));
+        assert!(group.is_reached_by(995.0, f64::INFINITY));
+        assert!(!group.is_reached_by(994.0, f64::INFINITY));
         assert!(close(group.solver_gap(), 1e-3));
     }
 
